@@ -1,0 +1,82 @@
+"""Input validation shared by the kinematics and planner packages (private).
+
+All checks raise the typed errors of :mod:`kinematics.errors` with the argument's name.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import NonFiniteError, NotARotationError, ShapeError
+
+#: Largest accepted deviation of a rotation block from orthonormality,
+#: ``max|R^T R - I|``, and of the bottom row of a homogeneous matrix from ``[0, 0, 0, 1]``.
+ROTATION_TOLERANCE = 1e-6
+
+
+def as_float_array(value, name: str) -> np.ndarray:
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ShapeError(f"{name} must be numeric array-like, got {type(value).__name__}") from exc
+    return arr
+
+
+def require_finite(arr: np.ndarray, name: str) -> None:
+    if not np.all(np.isfinite(arr)):
+        bad = np.argwhere(~np.isfinite(arr))
+        raise NonFiniteError(f"{name} contains NaN or infinity (first at index {tuple(bad[0])})")
+
+
+def check_rotation(R: np.ndarray, name: str, tol: float = ROTATION_TOLERANCE) -> None:
+    """Raise NotARotationError unless every (..., 3, 3) block is in SO(3) within ``tol``."""
+    err = np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3)).max(axis=(-1, -2))
+    det = np.linalg.det(R)
+    bad = (err > tol) | (det <= 0)
+    if np.any(bad):
+        idx = tuple(np.argwhere(bad)[0]) if bad.ndim else ()
+        raise NotARotationError(
+            f"{name}{list(idx) if idx else ''} is not a rotation: max|R^T R - I| = "
+            f"{float(np.atleast_1d(err)[0] if not idx else err[idx]):.3g}, det = "
+            f"{float(np.atleast_1d(det)[0] if not idx else det[idx]):.6g} (tolerance {tol:g})"
+        )
+
+
+def as_pose(value, name: str = "pose", tol: float = ROTATION_TOLERANCE) -> np.ndarray:
+    """Validate a (..., 4, 4) homogeneous rigid transform; return it as a float array."""
+    T = as_float_array(value, name)
+    if T.ndim < 2 or T.shape[-2:] != (4, 4):
+        raise ShapeError(f"{name} must have shape (..., 4, 4), got {T.shape}")
+    require_finite(T, name)
+    bottom = np.abs(T[..., 3, :] - np.array([0.0, 0.0, 0.0, 1.0])).max(axis=-1)
+    if np.any(bottom > tol):
+        raise NotARotationError(f"{name} is not a homogeneous transform: bottom row is not [0, 0, 0, 1]")
+    check_rotation(T[..., :3, :3], name, tol)
+    return T
+
+
+def as_joints(value, name: str = "q") -> np.ndarray:
+    """Validate a (..., 7) joint array (radians)."""
+    q = as_float_array(value, name)
+    if q.ndim < 1 or q.shape[-1] != 7:
+        raise ShapeError(f"{name} must have shape (..., 7), got {q.shape}")
+    require_finite(q, name)
+    return q
+
+
+def as_angles(value, name: str = "psi") -> np.ndarray:
+    """Validate an array of angles (radians), any shape."""
+    a = as_float_array(value, name)
+    require_finite(a, name)
+    return a
+
+
+def per_joint(value, name: str, n: int = 7) -> np.ndarray:
+    """A scalar or length-n vector as a finite (n,) array."""
+    a = as_float_array(value, name)
+    if a.ndim == 0:
+        a = np.full(n, float(a))
+    if a.shape != (n,):
+        raise ShapeError(f"{name} must be a scalar or have shape ({n},), got {a.shape}")
+    require_finite(a, name)
+    return a

@@ -1,0 +1,248 @@
+"""The S-R-S arm model: geometry of the canonical chain, joint maps, limits, base and tool.
+
+Canonical chain (the paper's Table I, standard DH ``Rz(theta) Tz(d) Rx(alpha)``):
+
+====  =========  ======  ===
+link  alpha      a       d
+====  =========  ======  ===
+1     +90 deg    0       d1
+2     +90 deg    0       0
+3     -90 deg    0       d3
+4     +90 deg    0       d4   (elbow offset along the joint-4 axis; < 0, 0 or > 0)
+5     -90 deg    0       d5
+6     +90 deg    0       0
+7     0          0       d7
+====  =========  ======  ===
+
+The chain's joint variables ``theta`` enter with no offset. A real robot keeps its own
+joint values ``q``: ``theta = wrap(sign * q + offset)`` and ``q = wrap(sign * (theta - offset))``,
+both wrapped to (-pi, pi]. Limits, rates and everything returned to users are in the robot's
+joint values. Frames: the chain's frame 0 is the robot *base* frame; ``base`` (world <- base)
+and ``tool`` (flange <- TCP) are optional rigid transforms; poses passed to and returned by
+the arm are world <- TCP. Units: metres, radians, seconds.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _checks
+from .errors import ArmangleError, InvalidModelError
+from .rotations import wrap_angle
+
+__all__ = ["SRSArm", "CHAIN_ALPHA"]
+
+#: Twist angles alpha_i (radians) of the canonical chain.
+CHAIN_ALPHA = np.deg2rad([90.0, 90.0, -90.0, 90.0, -90.0, 90.0, 0.0])
+CHAIN_ALPHA.setflags(write=False)
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a = np.array(a, dtype=float)
+    a.setflags(write=False)
+    return a
+
+
+def _rigid(value, name: str) -> np.ndarray | None:
+    if value is None:
+        return None
+    try:
+        T = _checks.as_pose(value, name)
+    except ArmangleError as exc:
+        raise InvalidModelError(f"{name} must be a 4x4 rigid transform: {exc}") from exc
+    if T.shape != (4, 4):
+        raise InvalidModelError(f"{name} must be a single 4x4 transform, got shape {T.shape}")
+    return _frozen(T)
+
+
+@dataclass(frozen=True, eq=False)
+class SRSArm:
+    """An immutable S-R-S arm (see the module docstring for the chain and conventions).
+
+    Parameters
+    ----------
+    d1, d3, d4, d5, d7 : float
+        Chain lengths in metres: shoulder height ``d1``, upper arm ``d3 > 0``, elbow offset
+        ``d4`` (any sign), forearm ``d5 > 0``, flange distance from the wrist ``d7``.
+    lower, upper : (7,) array
+        Joint position limits in the robot's joint values, radians, ``lower < upper``.
+    max_velocity, max_acceleration, max_jerk : (7,) array or scalar
+        Positive rate limits per joint (rad/s, rad/s^2, rad/s^3).
+    joint_sign, joint_offset : (7,) array
+        Map from robot joint values to chain angles, ``theta = sign * q + offset``; signs are +-1.
+    base : (4, 4) array or None
+        World <- robot base rigid transform (None: identity).
+    tool : (4, 4) array or None
+        Flange (chain frame 7) <- TCP rigid transform (None: identity).
+    name : str
+        A label used in messages and previews.
+    """
+
+    d1: float
+    d3: float
+    d4: float
+    d5: float
+    d7: float
+    lower: np.ndarray = field(default_factory=lambda: np.full(7, -np.deg2rad(170.0)))
+    upper: np.ndarray = field(default_factory=lambda: np.full(7, np.deg2rad(170.0)))
+    max_velocity: np.ndarray = field(default_factory=lambda: np.full(7, 1.5))
+    max_acceleration: np.ndarray = field(default_factory=lambda: np.full(7, 6.0))
+    max_jerk: np.ndarray = field(default_factory=lambda: np.full(7, 60.0))
+    joint_sign: np.ndarray = field(default_factory=lambda: np.ones(7))
+    joint_offset: np.ndarray = field(default_factory=lambda: np.zeros(7))
+    base: np.ndarray | None = None
+    tool: np.ndarray | None = None
+    name: str = "srs-arm"
+
+    def __post_init__(self):
+        set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
+        for key in ("d1", "d3", "d4", "d5", "d7"):
+            try:
+                v = float(getattr(self, key))
+            except (TypeError, ValueError) as exc:
+                raise InvalidModelError(f"{key} must be a number, got {getattr(self, key)!r}") from exc
+            if not np.isfinite(v):
+                raise InvalidModelError(f"{key} must be finite, got {v}")
+            set_(key, v)
+        if self.d3 <= 0 or self.d5 <= 0:
+            raise InvalidModelError(f"d3 and d5 must be positive, got d3={self.d3}, d5={self.d5}")
+        for key in ("lower", "upper", "max_velocity", "max_acceleration", "max_jerk", "joint_sign", "joint_offset"):
+            try:
+                arr = _checks.per_joint(getattr(self, key), key)
+            except ArmangleError as exc:
+                raise InvalidModelError(str(exc)) from exc
+            set_(key, _frozen(arr))
+        if np.any(self.lower >= self.upper):
+            j = int(np.argmax(self.lower >= self.upper))
+            raise InvalidModelError(
+                f"joint {j + 1}: lower limit {self.lower[j]:.6g} rad is not below upper limit {self.upper[j]:.6g} rad"
+            )
+        for key in ("max_velocity", "max_acceleration", "max_jerk"):
+            arr = getattr(self, key)
+            if np.any(arr <= 0):
+                j = int(np.argmax(arr <= 0))
+                raise InvalidModelError(f"{key} of joint {j + 1} must be positive, got {arr[j]}")
+        if not np.all(np.abs(self.joint_sign) == 1.0):
+            raise InvalidModelError(f"joint_sign entries must be +1 or -1, got {self.joint_sign}")
+        set_("base", _rigid(self.base, "base"))
+        set_("tool", _rigid(self.tool, "tool"))
+
+    # ----- joint maps -------------------------------------------------------------
+    @property
+    def d(self) -> np.ndarray:
+        """The chain's d column (7,), metres."""
+        return np.array([self.d1, 0.0, self.d3, self.d4, self.d5, 0.0, self.d7])
+
+    def to_chain(self, q) -> np.ndarray:
+        """Robot joint values (..., 7) -> chain angles (..., 7), wrapped to (-pi, pi]."""
+        return wrap_angle(self.joint_sign * np.asarray(q, dtype=float) + self.joint_offset)
+
+    def from_chain(self, theta) -> np.ndarray:
+        """Chain angles (..., 7) -> robot joint values (..., 7), wrapped to (-pi, pi]."""
+        return wrap_angle(self.joint_sign * (np.asarray(theta, dtype=float) - self.joint_offset))
+
+    def within_limits(self, q, margin=0.0) -> np.ndarray:
+        """(...) bool: every joint of ``q`` (..., 7) inside [lower + margin, upper - margin]."""
+        q = np.asarray(q, dtype=float)
+        m = _checks.per_joint(margin, "margin")
+        with np.errstate(invalid="ignore"):
+            return np.all((q >= self.lower + m) & (q <= self.upper - m), axis=-1)
+
+    # ----- world/base/flange/TCP ---------------------------------------------------
+    def flange_pose(self, pose) -> np.ndarray:
+        """World <- TCP pose(s) (..., 4, 4) -> base <- flange (the chain's frame 7)."""
+        T = np.asarray(pose, dtype=float)
+        if self.base is not None:
+            T = np.linalg.inv(self.base) @ T
+        if self.tool is not None:
+            T = T @ np.linalg.inv(self.tool)
+        return T
+
+    def tcp_pose(self, flange) -> np.ndarray:
+        """Base <- flange pose(s) (..., 4, 4) -> world <- TCP."""
+        T = np.asarray(flange, dtype=float)
+        if self.tool is not None:
+            T = T @ self.tool
+        if self.base is not None:
+            T = self.base @ T
+        return T
+
+    # ----- kinematics (implemented in the method's modules) -------------------------
+    def fk(self, q):
+        """TCP pose(s) (..., 4, 4) in the world frame for joint values ``q`` (..., 7), radians."""
+        from .forward import forward_kinematics
+
+        return forward_kinematics(self, q)
+
+    def sew(self, q):
+        """Shoulder, elbow and wrist points (..., 3, 3) (rows S, E, W) in the world frame, metres."""
+        from .forward import shoulder_elbow_wrist
+
+        return shoulder_elbow_wrist(self, q)
+
+    def arm_angle(self, q, reference: str = "z"):
+        """Arm angle (...) of joint values ``q`` (..., 7) about the reference ``"z"``, ``"x"`` or ``"auto"``."""
+        from .arm_angle import arm_angle
+
+        return arm_angle(self, q, reference)
+
+    def dual_arm_angle(self, q):
+        """(..., 2) array of (psi_z, psi_x), radians."""
+        from .arm_angle import dual_arm_angle
+
+        return dual_arm_angle(self, q)
+
+    def branch(self, q):
+        """(..., 3) signs (+1/-1) of the chain's (theta2, theta4, theta6): shoulder, elbow, wrist."""
+        from .arm_angle import branch
+
+        return branch(self, q)
+
+    def reference_attitude(self, pose, reference: str = "z"):
+        """0R3 at psi = 0 (..., 2, 3, 3) for the elbow solutions (theta4 < 0, theta4 > 0)."""
+        from .reference_attitude import reference_attitude
+
+        return reference_attitude(self, pose, reference)
+
+    def reference_offset(self, pose):
+        """phi (...) with psi_x = psi_z + phi (Eq. 36), radians."""
+        from .arm_angle import reference_offset
+
+        return reference_offset(self, pose)
+
+    def ik(self, pose, psi, reference: str = "auto"):
+        """All 8 joint solutions for TCP pose(s) (..., 4, 4) and arm angle(s) psi (...); see :func:`kinematics.inverse.inverse_kinematics`."""
+        from .inverse import inverse_kinematics
+
+        return inverse_kinematics(self, pose, psi, reference)
+
+    def jacobian(self, q):
+        """Geometric Jacobian (..., 6, 7) of the TCP in the world frame, rows [linear; angular]."""
+        from .jacobian import jacobian
+
+        return jacobian(self, q)
+
+    def feasible_arm_angles(self, pose, reference: str = "z", margin=0.0):
+        """Joint-limit-feasible arm angles for each of the 8 branches; see :mod:`kinematics.feasibility`."""
+        from .feasibility import feasible_arm_angles
+
+        return feasible_arm_angles(self, pose, reference, margin)
+
+    def self_motion_derivatives(self, pose, psi, reference: str = "auto", order: int = 1):
+        """dq/dpsi (..., 8, 7) (and d2q/dpsi2 with ``order=2``) at (pose, psi); see :mod:`kinematics.self_motion`."""
+        from .self_motion import self_motion_derivatives
+
+        return self_motion_derivatives(self, pose, psi, reference, order)
+
+    def with_(self, **changes) -> "SRSArm":
+        """A copy with some fields replaced (validated again)."""
+        from dataclasses import replace
+
+        return replace(self, **changes)
+
+    def __repr__(self) -> str:
+        return (
+            f"SRSArm(name={self.name!r}, d1={self.d1}, d3={self.d3}, d4={self.d4}, d5={self.d5}, d7={self.d7})"
+        )

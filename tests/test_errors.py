@@ -1,0 +1,142 @@
+"""Bad input raises typed errors that name the problem."""
+
+import numpy as np
+import pytest
+
+import kinematics
+from kinematics import (
+    ArmangleError,
+    InvalidModelError,
+    NonFiniteError,
+    NotARotationError,
+    SRSArm,
+    ShapeError,
+    SingularReferenceError,
+    Status,
+    UnreachablePoseError,
+    iiwa14,
+)
+
+
+def _reachable(arm):
+    return arm.fk(np.array([0.1, 0.5, 0.2, -1.0, 0.3, 0.8, 0.1]))
+
+
+def test_errors_are_value_errors():
+    for cls in (ShapeError, NonFiniteError, NotARotationError, InvalidModelError, UnreachablePoseError, SingularReferenceError):
+        assert issubclass(cls, ArmangleError) and issubclass(cls, ValueError)
+
+
+def test_non_finite_pose_and_psi(iiwa):
+    T = _reachable(iiwa)
+    bad = T.copy()
+    bad[0, 3] = np.nan
+    with pytest.raises(NonFiniteError, match="pose"):
+        iiwa.ik(bad, 0.0)
+    with pytest.raises(NonFiniteError, match="psi"):
+        iiwa.ik(T, np.inf)
+    with pytest.raises(NonFiniteError, match="q"):
+        iiwa.fk(np.full(7, np.nan))
+
+
+def test_not_a_rotation(iiwa):
+    T = _reachable(iiwa)
+    T[:3, :3] *= 1.01
+    with pytest.raises(NotARotationError, match="not a rotation"):
+        iiwa.ik(T, 0.0)
+    T = _reachable(iiwa)
+    T[:3, :3] = -T[:3, :3]  # det = -1
+    with pytest.raises(NotARotationError):
+        iiwa.ik(T, 0.0)
+    T = _reachable(iiwa)
+    T[3, 0] = 0.5
+    with pytest.raises(NotARotationError, match="bottom row"):
+        iiwa.ik(T, 0.0)
+
+
+def test_wrong_shapes(iiwa):
+    with pytest.raises(ShapeError, match=r"\(\.\.\., 4, 4\)"):
+        iiwa.ik(np.eye(3), 0.0)
+    with pytest.raises(ShapeError, match=r"\(\.\.\., 7\)"):
+        iiwa.fk(np.zeros(6))
+    with pytest.raises(ShapeError, match="broadcast"):
+        iiwa.ik(np.broadcast_to(_reachable(iiwa), (3, 4, 4)), np.zeros(4))
+    with pytest.raises(ShapeError):
+        iiwa.ik("not a pose", 0.0)
+
+
+def test_unreachable_single_raises_and_batch_reports(iiwa):
+    far = np.eye(4)
+    far[:3, 3] = [3.0, 0.0, 0.5]
+    with pytest.raises(UnreachablePoseError, match="unreachable"):
+        iiwa.ik(far, 0.0)
+    batch = np.stack([_reachable(iiwa), far])
+    res = iiwa.ik(batch, 0.0)
+    assert res.valid[0].all() and not res.valid[1].any()
+    assert np.isnan(res.q[1]).all() and np.isfinite(res.q[0]).all()
+    assert res.status[1] == Status.UNREACHABLE and "unreachable" in res.reasons[1]
+    with pytest.raises(UnreachablePoseError):
+        iiwa.reference_attitude(far)
+
+
+def test_wrist_at_shoulder():
+    arm = SRSArm(d1=0.3, d3=0.4, d4=0.0, d5=0.4, d7=0.1)
+    theta = np.array([0.0, 0.3, 0.0, np.pi, 0.0, 0.5, 0.0])  # folded: W = S
+    T = arm.fk(theta)
+    with pytest.raises(UnreachablePoseError, match="coincides with the shoulder"):
+        arm.ik(T, 0.0)
+    res = arm.ik(T[None], 0.0)
+    assert res.status[0] == Status.WRIST_AT_SHOULDER and not res.valid.any()
+
+
+def test_explicit_singular_reference(iiwa):
+    q = np.array([0.3, 0.0, 0.0, 0.0, 0.4, 0.9, -0.2])  # W on the z0 axis
+    with pytest.raises(SingularReferenceError, match="reference"):
+        iiwa.ik(iiwa.fk(q), 0.0, reference="z")
+    with pytest.raises(SingularReferenceError):
+        iiwa.arm_angle(q, reference="z")
+    assert np.isfinite(iiwa.arm_angle(q, reference="auto"))
+    psi_z, psi_x = iiwa.dual_arm_angle(q)
+    assert psi_z == psi_x  # phi = 0 convention
+    assert iiwa.reference_offset(iiwa.fk(q)) == 0.0
+
+
+def test_bad_reference_name(iiwa):
+    with pytest.raises(ArmangleError, match="reference"):
+        iiwa.ik(_reachable(iiwa), 0.0, reference="y")
+
+
+@pytest.mark.parametrize(
+    "changes,match",
+    [
+        (dict(d3=0.0), "d3 and d5"),
+        (dict(d5=-0.1), "d3 and d5"),
+        (dict(d1=np.nan), "d1 must be finite"),
+        (dict(lower=np.zeros(7), upper=np.zeros(7)), "lower limit"),
+        (dict(max_velocity=np.zeros(7)), "max_velocity"),
+        (dict(max_jerk=-1.0), "max_jerk"),
+        (dict(joint_sign=np.full(7, 2.0)), "joint_sign"),
+        (dict(lower=np.zeros(6)), "lower"),
+        (dict(base=np.eye(4) * 2), "base"),
+        (dict(tool=np.ones((4, 4))), "tool"),
+    ],
+)
+def test_invalid_model(changes, match):
+    with pytest.raises(InvalidModelError, match=match):
+        iiwa14(**changes)
+
+
+def test_base_and_tool_are_applied():
+    base = np.eye(4)
+    base[:3, 3] = [1.0, -2.0, 0.5]
+    c, s = np.cos(0.3), np.sin(0.3)
+    base[:3, :3] = [[c, -s, 0], [s, c, 0], [0, 0, 1]]
+    tool = np.eye(4)
+    tool[:3, 3] = [0.0, 0.05, 0.1]
+    arm = iiwa14(base=base, tool=tool)
+    plain = iiwa14()
+    q = np.array([0.2, -0.6, 0.4, 1.2, -0.3, 0.7, 0.5])
+    np.testing.assert_allclose(arm.fk(q), base @ plain.fk(q) @ tool, atol=1e-14)
+    res = arm.ik(arm.fk(q), arm.arm_angle(q))
+    row = kinematics.branch_index(arm.branch(q))
+    np.testing.assert_allclose(res.q[row], q, atol=1e-10)
