@@ -31,7 +31,7 @@ def require_finite(arr: np.ndarray, name: str) -> None:
 def check_rotation(R: np.ndarray, name: str, tol: float = ROTATION_TOLERANCE) -> None:
     """Raise NotARotationError unless every (..., 3, 3) block is in SO(3) within ``tol``."""
     err = np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3)).max(axis=(-1, -2))
-    det = np.linalg.det(R)
+    det = np.sum(np.cross(R[..., :, 0], R[..., :, 1]) * R[..., :, 2], axis=-1)
     bad = (err > tol) | (det <= 0)
     if np.any(bad):
         idx = tuple(np.argwhere(bad)[0]) if bad.ndim else ()

@@ -15,19 +15,21 @@ Numerical treatment:
   theta1 - theta3 matters at theta2 = 0, theta1 + theta3 at theta2 = pi); the coupled angle
   is split evenly between them (the minimum-norm pair). Likewise for a singular wrist
   (theta5 + theta7 at theta6 = 0, theta5 - theta7 at theta6 = pi).
+* The negative shoulder (wrist) solution is (theta1 + pi, -theta2, theta3 + pi) of the positive
+  one (likewise theta5..7); at a singular shoulder (wrist) both rows hold the same solution.
 * Angles are wrapped to (-pi, pi] in the chain, then mapped to robot joint values.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from . import _checks
+from . import _checks, _ik_scalar
 from .errors import SingularReferenceError, UnreachablePoseError
 from .reference_attitude import Status, parse_reference, self_motion_geometry
-from .rotations import wrap_angle
 
 __all__ = ["BRANCHES", "IKResult", "inverse_kinematics", "solve_chain", "raise_for_status"]
 
@@ -60,49 +62,57 @@ def _split_coupled(first, second, coupled_sign, singular):
     )
 
 
-_SIGNS = np.array([1.0, -1.0])
+def _second_solution(t_a, t_b, t_c, singular):
+    """The other sign of a spherical joint: (a + pi, -b, c + pi), or the same where singular."""
+    flip = lambda x: np.where(x > 0, x - np.pi, x + np.pi)  # noqa: E731  wrap(x + pi) for x in (-pi, pi]
+    return (
+        np.where(singular, t_a, flip(t_a)),
+        np.where(singular, t_b, -t_b),
+        np.where(singular, t_c, flip(t_c)),
+    )
 
 
 def _shoulder_angles(R3):
     """theta1..3, each (..., 2, 2) [elbow, shoulder sign +/-], from 0R3 (..., 2, 3, 3) (Eq. 16)."""
-    r = R3[..., None, :, :]
-    r00, r01, r02 = r[..., 0, 0], r[..., 0, 1], r[..., 0, 2]
-    r10, r11, r12 = r[..., 1, 0], r[..., 1, 1], r[..., 1, 2]
-    r20, r21, r22 = r[..., 2, 0], r[..., 2, 1], r[..., 2, 2]
-    s2abs = np.hypot(r01, r11)
-    singular = s2abs < _SINGULAR_JOINT
-    t2 = np.arctan2(_SIGNS * s2abs, r21)
-    t1 = np.where(singular, 0.0, np.arctan2(-_SIGNS * r11, -_SIGNS * r01))
-    # 2R3 = Rz(t3) Rx(-90) = (0R1 1R2)^T 0R3, with 0R1 1R2 = [[c1c2, s1, c1s2], [s1c2, -c1, s1s2], [s2, 0, -c2]]
-    c1, s1, c2, s2 = np.cos(t1), np.sin(t1), np.cos(t2), np.sin(t2)
+    r00, r01, r02 = R3[..., 0, 0], R3[..., 0, 1], R3[..., 0, 2]
+    r10, r11, r12 = R3[..., 1, 0], R3[..., 1, 1], R3[..., 1, 2]
+    r20, r21, r22 = R3[..., 2, 0], R3[..., 2, 1], R3[..., 2, 2]
+    s2 = np.hypot(r01, r11)  # the positive shoulder solution
+    singular = s2 < _SINGULAR_JOINT
+    t2 = np.arctan2(s2, r21)
+    t1 = np.where(singular, 0.0, np.arctan2(-r11, -r01))
+    # 2R3 = Rz(t3) Rx(-90) = (0R1 1R2)^T 0R3, with 0R1 1R2 = [[c1c2, s1, c1s2], [s1c2, -c1, s1s2], [s2, 0, -c2]];
+    # cos/sin of t1 and t2 straight from the atan2 arguments (0R3 is orthonormal to rounding).
+    inv = 1.0 / np.where(singular, 1.0, s2)
+    c1, s1, c2 = np.where(singular, 1.0, -r01 * inv), np.where(singular, 0.0, -r11 * inv), r21
     m00 = c1 * c2 * r00 + s1 * c2 * r10 + s2 * r20
     m10 = s1 * r00 - c1 * r10
     m02 = c1 * c2 * r02 + s1 * c2 * r12 + s2 * r22
     m12 = s1 * r02 - c1 * r12
     t3 = np.arctan2(m10 - m02, m00 + m12)
     t1, t3 = _split_coupled(t1, t3, -np.sign(r21), singular)
-    return t1, t2, t3
+    return tuple(np.stack(p, axis=-1) for p in zip((t1, t2, t3), _second_solution(t1, t2, t3, singular)))
 
 
 def _wrist_angles(R47):
     """theta5..7, each (..., 2, 2) [elbow, wrist sign +/-], from 4R7 (..., 2, 3, 3) (Eq. 25 as 4R7)."""
-    m = R47[..., None, :, :]
-    m00, m01, m02 = m[..., 0, 0], m[..., 0, 1], m[..., 0, 2]
-    m10, m11, m12 = m[..., 1, 0], m[..., 1, 1], m[..., 1, 2]
-    m20, m21, m22 = m[..., 2, 0], m[..., 2, 1], m[..., 2, 2]
-    s6abs = np.hypot(m02, m12)
-    singular = s6abs < _SINGULAR_JOINT
-    t6 = np.arctan2(_SIGNS * s6abs, m22)
-    t5 = np.where(singular, 0.0, np.arctan2(_SIGNS * m12, _SIGNS * m02))
+    m00, m01, m02 = R47[..., 0, 0], R47[..., 0, 1], R47[..., 0, 2]
+    m10, m11, m12 = R47[..., 1, 0], R47[..., 1, 1], R47[..., 1, 2]
+    m20, m21, m22 = R47[..., 2, 0], R47[..., 2, 1], R47[..., 2, 2]
+    s6 = np.hypot(m02, m12)  # the positive wrist solution
+    singular = s6 < _SINGULAR_JOINT
+    t6 = np.arctan2(s6, m22)
+    t5 = np.where(singular, 0.0, np.arctan2(m12, m02))
     # 6R7 = Rz(t7) = (4R5 5R6)^T 4R7, with 4R5 5R6 = [[c5c6, -s5, c5s6], [s5c6, c5, s5s6], [-s6, 0, c6]]
-    c5, s5, c6, s6 = np.cos(t5), np.sin(t5), np.cos(t6), np.sin(t6)
+    inv = 1.0 / np.where(singular, 1.0, s6)
+    c5, s5, c6 = np.where(singular, 1.0, m02 * inv), np.where(singular, 0.0, m12 * inv), m22
     n00 = c5 * c6 * m00 + s5 * c6 * m10 - s6 * m20
     n10 = -s5 * m00 + c5 * m10
     n01 = c5 * c6 * m01 + s5 * c6 * m11 - s6 * m21
     n11 = -s5 * m01 + c5 * m11
     t7 = np.arctan2(n10 - n01, n00 + n11)
     t5, t7 = _split_coupled(t5, t7, np.sign(m22), singular)
-    return t5, t6, t7
+    return tuple(np.stack(p, axis=-1) for p in zip((t5, t6, t7), _second_solution(t5, t6, t7, singular)))
 
 
 # Row i = 4 * elbow + 2 * shoulder + wrist (0 = negative elbow / positive shoulder / positive wrist).
@@ -118,12 +128,13 @@ def solve_chain(geo, psi):
     t1, t2, t3 = _shoulder_angles(R3)  # (..., 2, 2)
     t5, t6, t7 = _wrist_angles(R47)
     es, ew = (_ROW_ELBOW, _ROW_SHOULDER), (_ROW_ELBOW, _ROW_WRIST)
-    theta = np.stack(
-        [t1[..., es[0], es[1]], t2[..., es[0], es[1]], t3[..., es[0], es[1]], geo.theta4[..., _ROW_ELBOW],
+    t4 = np.where(geo.theta4 <= -np.pi, np.pi, geo.theta4)  # theta4 = beta - pi: -pi wraps to pi
+    # atan2 results and their halves are already in (-pi, pi]
+    return np.stack(
+        [t1[..., es[0], es[1]], t2[..., es[0], es[1]], t3[..., es[0], es[1]], t4[..., _ROW_ELBOW],
          t5[..., ew[0], ew[1]], t6[..., ew[0], ew[1]], t7[..., ew[0], ew[1]]],
         axis=-1,
     )
-    return wrap_angle(theta)
 
 
 @dataclass(frozen=True)
@@ -186,6 +197,9 @@ def inverse_kinematics(arm, pose, psi, reference: str = "auto") -> IKResult:
     are marked ``valid = False`` with a status per pose.
     """
     reference = parse_reference(reference)
+    fast = _single_pose(arm, pose, psi, reference)
+    if fast is not None:
+        return fast
     T = _checks.as_pose(pose, "pose")
     psi = _checks.as_angles(psi, "psi")
     try:
@@ -212,4 +226,32 @@ def inverse_kinematics(arm, pose, psi, reference: str = "auto") -> IKResult:
         status=geo.status,
         reference=np.where(geo.use_x, "x", "z"),
         psi=np.array(psi),
+    )
+
+
+_ALL_VALID = np.ones(8, dtype=bool)
+_ALL_VALID.setflags(write=False)
+_STATUS_OK = np.array(Status.OK)
+_STATUS_OK.setflags(write=False)
+
+
+def _single_pose(arm, pose, psi, reference):
+    """The plain-float fast path for one (4, 4) pose and a scalar psi; None to use the batch path."""
+    if not isinstance(pose, np.ndarray) or pose.shape != (4, 4) or not isinstance(psi, (float, int, np.floating, np.integer)):
+        return None
+    psi_f = float(psi)
+    if not math.isfinite(psi_f):
+        return None  # the batch path raises the typed error
+    T = pose.tolist()
+    if _ik_scalar.validate_pose_list(T, _checks.ROTATION_TOLERANCE) is not None:
+        return None  # the batch path raises the typed error
+    if arm.base is not None or arm.tool is not None:
+        T = arm.flange_pose(pose).tolist()
+    rows, status, use_x = _ik_scalar.solve_single(arm, T, psi_f, reference)
+    if status != Status.OK:
+        raise_for_status(np.array(status))
+    q = arm.from_chain(np.array(rows))
+    return IKResult(
+        q=q, valid=_ALL_VALID, within_limits=((q >= arm.lower) & (q <= arm.upper)).all(axis=1),
+        branches=BRANCHES, status=_STATUS_OK, reference=np.array("x" if use_x else "z"), psi=np.array(psi_f),
     )

@@ -128,6 +128,8 @@ class SRSArm:
             raise InvalidModelError(f"joint_sign entries must be +1 or -1, got {self.joint_sign}")
         set_("base", _rigid(self.base, "base"))
         set_("tool", _rigid(self.tool, "tool"))
+        set_("_base_inv", None if self.base is None else _frozen(np.linalg.inv(self.base)))
+        set_("_tool_inv", None if self.tool is None else _frozen(np.linalg.inv(self.tool)))
 
     # ----- joint maps -------------------------------------------------------------
     @property
@@ -155,9 +157,9 @@ class SRSArm:
         """World <- TCP pose(s) (..., 4, 4) -> base <- flange (the chain's frame 7)."""
         T = np.asarray(pose, dtype=float)
         if self.base is not None:
-            T = np.linalg.inv(self.base) @ T
+            T = self._base_inv @ T
         if self.tool is not None:
-            T = T @ np.linalg.inv(self.tool)
+            T = T @ self._tool_inv
         return T
 
     def tcp_pose(self, flange) -> np.ndarray:

@@ -13,7 +13,8 @@ __all__ = ["wrap_angle", "rotation_about", "dh_transform", "nearest_pose", "rota
 
 def wrap_angle(x):
     """Wrap angles to the half-open interval (-pi, pi]."""
-    return np.pi - np.mod(np.pi - np.asarray(x, dtype=float), 2.0 * np.pi)
+    x = np.asarray(x, dtype=float)
+    return x - (2.0 * np.pi) * np.ceil((x - np.pi) / (2.0 * np.pi))
 
 
 def rotation_about(axis, angle):

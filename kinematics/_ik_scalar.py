@@ -1,0 +1,188 @@
+"""Single-pose fast path of the inverse kinematics, in plain Python floats (private).
+
+The same method and conventions as :mod:`kinematics.reference_attitude` and
+:mod:`kinematics.inverse` (which document them), written for one pose so that a single call
+costs tens of microseconds instead of the fixed overhead of ~400 small NumPy operations.
+``tests/test_ik_scalar.py`` checks that both paths agree on random poses and singular ones.
+"""
+
+from __future__ import annotations
+
+import math
+
+from .reference_attitude import (
+    AUTO_SWITCH_THRESHOLD,
+    REACH_TOLERANCE,
+    SINGULAR_THRESHOLD,
+    WRIST_AT_SHOULDER,
+    Status,
+)
+
+_SINGULAR_JOINT = 1e-12
+_TWO_PI = 2.0 * math.pi
+
+
+def _wrap(x):
+    return x - _TWO_PI * math.ceil((x - math.pi) / _TWO_PI)
+
+
+def _split(first, second, coupled_sign, singular):
+    if singular:
+        return coupled_sign * 0.5 * second, 0.5 * second
+    return first, second
+
+
+def _second(a, b, c):
+    """The other sign of a spherical joint: (a + pi, -b, c + pi) wrapped."""
+    return (a - math.pi if a > 0 else a + math.pi), -b, (c - math.pi if c > 0 else c + math.pi)
+
+
+def _copysign1(x):
+    return 1.0 if x >= 0 else -1.0
+
+
+def _shoulder(sgn, s2abs, ox, oy, oz, n3x, n3y, n3z, a3x, a3y, a3z, singular):
+    """theta1..3 from the columns n3, o3, a3 of 0R3 (Eq. 16; see inverse._shoulder_angles)."""
+    s2 = sgn * s2abs
+    t2 = math.atan2(s2, oz)
+    if singular:
+        t1, c1, s1 = 0.0, 1.0, 0.0
+    else:
+        t1 = math.atan2(-sgn * oy, -sgn * ox)
+        c1, s1 = -ox / s2, -oy / s2
+    c2 = oz
+    m00 = c1 * c2 * n3x + s1 * c2 * n3y + s2 * n3z
+    m10 = s1 * n3x - c1 * n3y
+    m02 = c1 * c2 * a3x + s1 * c2 * a3y + s2 * a3z
+    m12 = s1 * a3x - c1 * a3y
+    t3 = math.atan2(m10 - m02, m00 + m12)
+    t1, t3 = _split(t1, t3, -_copysign1(oz), singular)
+    return t1, t2, t3
+
+
+def _wrist(sgn, s6abs, m00, m01, m02, m10, m11, m12, m20, m21, m22, singular):
+    """theta5..7 from 4R7 (see inverse._wrist_angles)."""
+    s6 = sgn * s6abs
+    t6 = math.atan2(s6, m22)
+    if singular:
+        t5, c5, s5 = 0.0, 1.0, 0.0
+    else:
+        t5 = math.atan2(sgn * m12, sgn * m02)
+        c5, s5 = m02 / s6, m12 / s6
+    c6 = m22
+    n00 = c5 * c6 * m00 + s5 * c6 * m10 - s6 * m20
+    n10 = -s5 * m00 + c5 * m10
+    n01 = c5 * c6 * m01 + s5 * c6 * m11 - s6 * m21
+    n11 = -s5 * m01 + c5 * m11
+    t7 = math.atan2(n10 - n01, n00 + n11)
+    t5, t7 = _split(t5, t7, _copysign1(m22), singular)
+    return t5, t6, t7
+
+
+def solve_single(arm, T, psi, reference):
+    """Chain angles as 8 lists of 7 floats, or raise; T is a validated base <- flange 4x4 list of lists.
+
+    Returns (rows, status, use_x).
+    """
+    r00, r01, r02, px = T[0]
+    r10, r11, r12, py = T[1]
+    r20, r21, r22, pz = T[2]
+    d1, d3, d4, d5, d7 = arm.d1, arm.d3, arm.d4, arm.d5, arm.d7
+    wx, wy, wz = px - d7 * r02, py - d7 * r12, pz - d1 - d7 * r22
+    wn = math.sqrt(wx * wx + wy * wy + wz * wz)
+    if wn < WRIST_AT_SHOULDER:
+        return None, Status.WRIST_AT_SHOULDER, False
+    cb = (d3 * d3 + d5 * d5 + d4 * d4 - wn * wn) / (2.0 * d3 * d5)
+    if abs(cb) > 1.0 + REACH_TOLERANCE:
+        return None, Status.UNREACHABLE, False
+    cb = min(1.0, max(-1.0, cb))
+    beta = math.acos(cb)
+    sb = math.sin(beta)
+    ca, sa = d3 - d5 * cb, math.hypot(d4, d5 * sb)
+    r = math.hypot(ca, sa)
+    ca, sa = ca / r, sa / r
+    ux, uy, uz = wx / wn, wy / wn, wz / wn
+    if reference == "x":
+        use_x = True
+    elif reference == "z":
+        use_x = False
+    else:
+        use_x = math.hypot(ux, uy) < AUTO_SWITCH_THRESHOLD
+    if use_x:  # n = w_hat (w_hat . x) - x
+        nx, ny, nz = ux * ux - 1.0, uy * ux, uz * ux
+    else:
+        nx, ny, nz = ux * uz, uy * uz, uz * uz - 1.0
+    k = math.sqrt(nx * nx + ny * ny + nz * nz)
+    if k < SINGULAR_THRESHOLD:
+        return None, Status.SINGULAR_REFERENCE, use_x
+    nx, ny, nz = nx / k, ny / k, nz / k
+    bx, by, bz = uy * nz - uz * ny, uz * nx - ux * nz, ux * ny - uy * nx
+    sp, cp = math.sin(psi), math.cos(psi)
+    # rotated in-plane axes: n(psi) = c n + s b, b(psi) = c b - s n
+    npx, npy, npz = cp * nx + sp * bx, cp * ny + sp * by, cp * nz + sp * bz
+    bpx, bpy, bpz = cp * bx - sp * nx, cp * by - sp * ny, cp * bz - sp * nz
+    # o3 = -(ca w + sa n(psi)); t = sa w - ca n(psi)
+    ox, oy, oz = -(ca * ux + sa * npx), -(ca * uy + sa * npy), -(ca * uz + sa * npz)
+    tx, ty, tz = sa * ux - ca * npx, sa * uy - ca * npy, sa * uz - ca * npz
+    rows = [None] * 8
+    for e, t4 in enumerate((beta - math.pi, math.pi - beta)):
+        s4, c4 = math.sin(t4), math.cos(t4)
+        gx, gy = d5 * s4, d4
+        g = math.hypot(gx, gy)
+        if g < 1e-12 * d5:
+            cg, sg = (1.0 if t4 >= 0 else -1.0), 0.0
+        else:
+            cg, sg = gx / g, gy / g
+        # 0R3 columns n3, o3, a3
+        n3x, n3y, n3z = cg * tx + sg * bpx, cg * ty + sg * bpy, cg * tz + sg * bpz
+        a3x, a3y, a3z = sg * tx - cg * bpx, sg * ty - cg * bpy, sg * tz - cg * bpz
+        # shoulder (Eq. 16): r01 = o3x, r11 = o3y, r21 = o3z
+        s2abs = math.hypot(ox, oy)
+        sing2 = s2abs < _SINGULAR_JOINT
+        first = _shoulder(1.0, s2abs, ox, oy, oz, n3x, n3y, n3z, a3x, a3y, a3z, sing2)
+        sh = [first, first if sing2 else _second(*first)]
+        # X = 0R3^T 0R7 (rows: n3, o3, a3 dotted with the columns of R7)
+        x00 = n3x * r00 + n3y * r10 + n3z * r20
+        x01 = n3x * r01 + n3y * r11 + n3z * r21
+        x02 = n3x * r02 + n3y * r12 + n3z * r22
+        x10 = ox * r00 + oy * r10 + oz * r20
+        x11 = ox * r01 + oy * r11 + oz * r21
+        x12 = ox * r02 + oy * r12 + oz * r22
+        x20 = a3x * r00 + a3y * r10 + a3z * r20
+        x21 = a3x * r01 + a3y * r11 + a3z * r21
+        x22 = a3x * r02 + a3y * r12 + a3z * r22
+        # 4R7 = 3R4^T X, 3R4^T = [[c4, s4, 0], [0, 0, 1], [s4, -c4, 0]]
+        m00, m01, m02 = c4 * x00 + s4 * x10, c4 * x01 + s4 * x11, c4 * x02 + s4 * x12
+        m10, m11, m12 = x20, x21, x22
+        m20, m21, m22 = s4 * x00 - c4 * x10, s4 * x01 - c4 * x11, s4 * x02 - c4 * x12
+        s6abs = math.hypot(m02, m12)
+        sing6 = s6abs < _SINGULAR_JOINT
+        first = _wrist(1.0, s6abs, m00, m01, m02, m10, m11, m12, m20, m21, m22, sing6)
+        wr = [first, first if sing6 else _second(*first)]
+        t4w = math.pi if t4 <= -math.pi else t4
+        for i_s in range(2):
+            for i_w in range(2):
+                rows[4 * e + 2 * i_s + i_w] = [*sh[i_s], t4w, *wr[i_w]]
+    return rows, Status.OK, use_x
+
+
+def validate_pose_list(T, tol):
+    """Return an error message for a 4x4 list-of-lists pose, or None if it is a rigid transform."""
+    for row in T:
+        for v in row:
+            if not math.isfinite(v):
+                return "nonfinite"
+    if abs(T[3][0]) > tol or abs(T[3][1]) > tol or abs(T[3][2]) > tol or abs(T[3][3] - 1.0) > tol:
+        return "bottom"
+    (a0, b0, c0, _), (a1, b1, c1, _), (a2, b2, c2, _) = T[0], T[1], T[2]
+    if (
+        abs(a0 * a0 + a1 * a1 + a2 * a2 - 1.0) > tol
+        or abs(b0 * b0 + b1 * b1 + b2 * b2 - 1.0) > tol
+        or abs(c0 * c0 + c1 * c1 + c2 * c2 - 1.0) > tol
+        or abs(a0 * b0 + a1 * b1 + a2 * b2) > tol
+        or abs(a0 * c0 + a1 * c1 + a2 * c2) > tol
+        or abs(b0 * c0 + b1 * c1 + b2 * c2) > tol
+        or (a1 * b2 - a2 * b1) * c0 + (a2 * b0 - a0 * b2) * c1 + (a0 * b1 - a1 * b0) * c2 <= 0
+    ):
+        return "rotation"
+    return None
