@@ -115,26 +115,23 @@ def _wrist_angles(R47):
     return tuple(np.stack(p, axis=-1) for p in zip((t5, t6, t7), _second_solution(t5, t6, t7, singular)))
 
 
-# Row i = 4 * elbow + 2 * shoulder + wrist (0 = negative elbow / positive shoulder / positive wrist).
-_ROW_ELBOW = np.repeat([0, 1], 4)
-_ROW_SHOULDER = np.tile(np.repeat([0, 1], 2), 2)
-_ROW_WRIST = np.tile([0, 1], 4)
-
-
 def solve_chain(geo, psi):
-    """Chain angles (..., 8, 7) for a :class:`SelfMotionGeometry` and arm angles psi (...)."""
+    """Chain angles (..., 8, 7) for a :class:`SelfMotionGeometry` and arm angles psi (...).
+
+    Row i = 4 * elbow + 2 * shoulder + wrist, 0 meaning theta4 < 0 / theta2 > 0 / theta6 > 0.
+    """
     R3 = geo.shoulder_rotation(psi)  # (..., 2, 3, 3)
     R47 = geo.elbow_rotation_transposed() @ (np.swapaxes(R3, -1, -2) @ geo.R7[..., None, :, :])
-    t1, t2, t3 = _shoulder_angles(R3)  # (..., 2, 2)
-    t5, t6, t7 = _wrist_angles(R47)
-    es, ew = (_ROW_ELBOW, _ROW_SHOULDER), (_ROW_ELBOW, _ROW_WRIST)
-    t4 = np.where(geo.theta4 <= -np.pi, np.pi, geo.theta4)  # theta4 = beta - pi: -pi wraps to pi
-    # atan2 results and their halves are already in (-pi, pi]
-    return np.stack(
-        [t1[..., es[0], es[1]], t2[..., es[0], es[1]], t3[..., es[0], es[1]], t4[..., _ROW_ELBOW],
-         t5[..., ew[0], ew[1]], t6[..., ew[0], ew[1]], t7[..., ew[0], ew[1]]],
-        axis=-1,
-    )
+    shoulder = _shoulder_angles(R3)  # 3 x (..., 2, 2) [elbow, shoulder]
+    wrist = _wrist_angles(R47)  # 3 x (..., 2, 2) [elbow, wrist]
+    out = np.empty(geo.theta4.shape[:-1] + (2, 2, 2, 7))  # [elbow, shoulder, wrist, joint]
+    for j, t in enumerate(shoulder):
+        out[..., j] = t[..., :, :, None]
+    out[..., 3] = np.where(geo.theta4 <= -np.pi, np.pi, geo.theta4)[..., :, None, None]  # beta - pi = -pi -> pi
+    for j, t in enumerate(wrist):
+        out[..., 4 + j] = t[..., :, None, :]
+    # atan2 results, their halves and the pi-shifted second solutions are already in (-pi, pi]
+    return out.reshape(geo.theta4.shape[:-1] + (8, 7))
 
 
 @dataclass(frozen=True)

@@ -136,8 +136,8 @@ class SelfMotionGeometry:
 
     Arrays: ``w`` (..., 3) metres; ``w_norm`` (...); ``use_x`` (...) bool; ``k`` (...) =
     ``|w_hat x V|``; ``F`` (..., 3, 3); ``cos_alpha``, ``sin_alpha`` (...); ``theta4`` (..., 2)
-    chain elbow angles; ``A3, B3, C3`` (..., 2, 3, 3) of Eq. (14); ``R7`` (..., 3, 3) the
-    flange attitude 0R7; ``status`` (...) int.
+    chain elbow angles; ``cos_gamma``, ``sin_gamma`` (..., 2); ``R7`` (..., 3, 3) the flange
+    attitude 0R7; ``status`` (...) int. :meth:`coefficients` gives A3, B3, C3 of Eq. (14).
     Entries of poses whose status is not OK hold harmless placeholder values.
     """
 
@@ -149,16 +149,40 @@ class SelfMotionGeometry:
     cos_alpha: np.ndarray
     sin_alpha: np.ndarray
     theta4: np.ndarray
-    A3: np.ndarray
-    B3: np.ndarray
-    C3: np.ndarray
+    cos_gamma: np.ndarray
+    sin_gamma: np.ndarray
     R7: np.ndarray
     status: np.ndarray
 
+    def coefficients(self):
+        """(A3, B3, C3), each (..., 2, 3, 3), with 0R3 = A3 sin psi + B3 cos psi + C3 (Eq. 14)."""
+        cg, sg = self.cos_gamma, self.sin_gamma
+        ca, sa = self.cos_alpha[..., None], self.sin_alpha[..., None]
+        zero = np.zeros_like(cg)
+        # rows of the local matrices (local components w, n, b x columns n3, o3, a3)
+        row0 = np.stack([cg * sa, -ca + zero, sg * sa], axis=-1)  # w-component, constant
+        rc1 = np.stack([-cg * ca, -sa + zero, -sg * ca], axis=-1)  # n-component of the cos psi term
+        rc2 = np.stack([sg, zero, -cg], axis=-1)  # b-component of the cos psi term
+        F = self.F
+        w_col, n_col, b_col = F[..., None, :, 0, None], F[..., None, :, 1, None], F[..., None, :, 2, None]
+        C3 = w_col * row0[..., None, :]
+        B3 = n_col * rc1[..., None, :] + b_col * rc2[..., None, :]
+        A3 = -n_col * rc2[..., None, :] + b_col * rc1[..., None, :]
+        return A3, B3, C3
+
     def shoulder_rotation(self, psi):
-        """0R3 (..., 2, 3, 3) at arm angles psi (...)."""
-        s, c = np.sin(psi)[..., None, None, None], np.cos(psi)[..., None, None, None]
-        return self.A3 * s + self.B3 * c + self.C3
+        """0R3 (..., 2, 3, 3) at arm angles psi (...), columns (n3, o3, a3) in the base frame."""
+        s, c = np.sin(psi)[..., None], np.cos(psi)[..., None]
+        w_hat, n_hat, b_hat = self.F[..., :, 0], self.F[..., :, 1], self.F[..., :, 2]
+        n_psi, b_psi = c * n_hat + s * b_hat, c * b_hat - s * n_hat
+        ca, sa = self.cos_alpha[..., None], self.sin_alpha[..., None]
+        o3 = -(ca * w_hat + sa * n_psi)
+        t = sa * w_hat - ca * n_psi
+        cg, sg = self.cos_gamma[..., None], self.sin_gamma[..., None]
+        t, b_psi = t[..., None, :], b_psi[..., None, :]
+        n3 = cg * t + sg * b_psi
+        a3 = sg * t - cg * b_psi
+        return np.stack([n3, np.broadcast_to(o3[..., None, :], n3.shape), a3], axis=-1)
 
     def elbow_rotation_transposed(self):
         """3R4^T (..., 2, 3, 3) for the two elbow solutions."""
@@ -177,7 +201,7 @@ class SelfMotionGeometry:
     def wrist_coefficients(self):
         """(Aw, Bw, Cw), each (..., 2, 3, 3), with 4R7 = Aw sin psi + Bw cos psi + Cw (Eq. 24)."""
         R43, R7 = self.elbow_rotation_transposed(), self.R7[..., None, :, :]
-        return tuple(R43 @ (np.swapaxes(M, -1, -2) @ R7) for M in (self.A3, self.B3, self.C3))
+        return tuple(R43 @ (np.swapaxes(M, -1, -2) @ R7) for M in self.coefficients())
 
 
 def self_motion_geometry(arm, flange, reference: str) -> SelfMotionGeometry:
@@ -214,18 +238,7 @@ def self_motion_geometry(arm, flange, reference: str) -> SelfMotionGeometry:
         F = np.where(singular[..., None, None], np.eye(3), F)
 
     cg, sg = elbow_gamma(arm, theta4)  # (..., 2)
-    ca2, sa2 = ca[..., None], sa[..., None]
-    zero = np.zeros_like(cg)
-    # Rows of the local matrices L0, Lc, Ls (local components x columns n3, o3, a3).
-    row0 = np.stack([cg * sa2, -ca2 + zero, sg * sa2], axis=-1)  # local w-component, constant
-    rc1 = np.stack([-cg * ca2, -sa2 + zero, -sg * ca2], axis=-1)  # n-component, cos psi
-    rc2 = np.stack([sg, zero, -cg], axis=-1)  # b-component, cos psi
-    w_col, n_col, b_col = F[..., None, :, 0, None], F[..., None, :, 1, None], F[..., None, :, 2, None]
-    C3 = w_col * row0[..., None, :]
-    B3 = n_col * rc1[..., None, :] + b_col * rc2[..., None, :]
-    A3 = -n_col * rc2[..., None, :] + b_col * rc1[..., None, :]
-
-    return SelfMotionGeometry(w, wn, use_x, k, F, ca, sa, theta4, A3, B3, C3, R7, status)
+    return SelfMotionGeometry(w, wn, use_x, k, F, ca, sa, theta4, cg, sg, R7, status)
 
 
 def reference_attitude(arm, pose, reference: str = "z"):
@@ -242,4 +255,4 @@ def reference_attitude(arm, pose, reference: str = "z"):
     T = _checks.as_pose(pose, "pose")
     geo = self_motion_geometry(arm, arm.flange_pose(T), reference)
     raise_for_status(geo.status)
-    return geo.B3 + geo.C3
+    return geo.shoulder_rotation(np.zeros(geo.w_norm.shape))
