@@ -35,3 +35,7 @@ __all__ = [
     "UnreachablePoseError",
     "SingularReferenceError",
 ]
+
+from .feasibility import ArmAngleIntervals, FeasibleArmAngles  # noqa: E402
+
+__all__ += ["ArmAngleIntervals", "FeasibleArmAngles"]

@@ -26,9 +26,11 @@ def _wrap(x):
     return x - _TWO_PI * math.ceil((x - math.pi) / _TWO_PI)
 
 
-def _split(first, second, coupled_sign, singular):
+def _split(first, second, kappa, singular, o_first, o_second):
+    """See inverse._split_coupled."""
     if singular:
-        return coupled_sign * 0.5 * second, 0.5 * second
+        g = _wrap(kappa * second - o_first - kappa * o_second)
+        return _wrap(0.5 * g + o_first), _wrap(kappa * 0.5 * g + o_second)
     return first, second
 
 
@@ -41,7 +43,7 @@ def _copysign1(x):
     return 1.0 if x >= 0 else -1.0
 
 
-def _shoulder(sgn, s2abs, ox, oy, oz, n3x, n3y, n3z, a3x, a3y, a3z, singular):
+def _shoulder(sgn, s2abs, ox, oy, oz, n3x, n3y, n3z, a3x, a3y, a3z, singular, off):
     """theta1..3 from the columns n3, o3, a3 of 0R3 (Eq. 16; see inverse._shoulder_angles)."""
     s2 = sgn * s2abs
     t2 = math.atan2(s2, oz)
@@ -56,11 +58,11 @@ def _shoulder(sgn, s2abs, ox, oy, oz, n3x, n3y, n3z, a3x, a3y, a3z, singular):
     m02 = c1 * c2 * a3x + s1 * c2 * a3y + s2 * a3z
     m12 = s1 * a3x - c1 * a3y
     t3 = math.atan2(m10 - m02, m00 + m12)
-    t1, t3 = _split(t1, t3, -_copysign1(oz), singular)
+    t1, t3 = _split(t1, t3, -_copysign1(oz), singular, off[0], off[2])
     return t1, t2, t3
 
 
-def _wrist(sgn, s6abs, m00, m01, m02, m10, m11, m12, m20, m21, m22, singular):
+def _wrist(sgn, s6abs, m00, m01, m02, m10, m11, m12, m20, m21, m22, singular, off):
     """theta5..7 from 4R7 (see inverse._wrist_angles)."""
     s6 = sgn * s6abs
     t6 = math.atan2(s6, m22)
@@ -75,7 +77,7 @@ def _wrist(sgn, s6abs, m00, m01, m02, m10, m11, m12, m20, m21, m22, singular):
     n01 = c5 * c6 * m01 + s5 * c6 * m11 - s6 * m21
     n11 = -s5 * m01 + c5 * m11
     t7 = math.atan2(n10 - n01, n00 + n11)
-    t5, t7 = _split(t5, t7, _copysign1(m22), singular)
+    t5, t7 = _split(t5, t7, _copysign1(m22), singular, off[4], off[6])
     return t5, t6, t7
 
 
@@ -88,6 +90,7 @@ def solve_single(arm, T, psi, reference):
     r10, r11, r12, py = T[1]
     r20, r21, r22, pz = T[2]
     d1, d3, d4, d5, d7 = arm.d1, arm.d3, arm.d4, arm.d5, arm.d7
+    off = arm.joint_offset.tolist()
     wx, wy, wz = px - d7 * r02, py - d7 * r12, pz - d1 - d7 * r22
     wn = math.sqrt(wx * wx + wy * wy + wz * wz)
     if wn < WRIST_AT_SHOULDER:
@@ -139,7 +142,7 @@ def solve_single(arm, T, psi, reference):
         # shoulder (Eq. 16): r01 = o3x, r11 = o3y, r21 = o3z
         s2abs = math.hypot(ox, oy)
         sing2 = s2abs < _SINGULAR_JOINT
-        first = _shoulder(1.0, s2abs, ox, oy, oz, n3x, n3y, n3z, a3x, a3y, a3z, sing2)
+        first = _shoulder(1.0, s2abs, ox, oy, oz, n3x, n3y, n3z, a3x, a3y, a3z, sing2, off)
         sh = [first, first if sing2 else _second(*first)]
         # X = 0R3^T 0R7 (rows: n3, o3, a3 dotted with the columns of R7)
         x00 = n3x * r00 + n3y * r10 + n3z * r20
@@ -157,7 +160,7 @@ def solve_single(arm, T, psi, reference):
         m20, m21, m22 = s4 * x00 - c4 * x10, s4 * x01 - c4 * x11, s4 * x02 - c4 * x12
         s6abs = math.hypot(m02, m12)
         sing6 = s6abs < _SINGULAR_JOINT
-        first = _wrist(1.0, s6abs, m00, m01, m02, m10, m11, m12, m20, m21, m22, sing6)
+        first = _wrist(1.0, s6abs, m00, m01, m02, m10, m11, m12, m20, m21, m22, sing6, off)
         wr = [first, first if sing6 else _second(*first)]
         t4w = math.pi if t4 <= -math.pi else t4
         for i_s in range(2):

@@ -13,8 +13,9 @@ Numerical treatment:
   of the result is exact to rounding even where sin(theta2) or sin(theta6) is tiny.
 * Singular shoulder (``|sin theta2| < 1e-12``): theta1 and theta3 are coupled (only
   theta1 - theta3 matters at theta2 = 0, theta1 + theta3 at theta2 = pi); the coupled angle
-  is split evenly between them (the minimum-norm pair). Likewise for a singular wrist
-  (theta5 + theta7 at theta6 = 0, theta5 - theta7 at theta6 = pi).
+  is split evenly between them *in the robot's joint values* (``|q1| = |q3|``, the
+  minimum-norm pair). Likewise for a singular wrist (theta5 + theta7 at theta6 = 0,
+  theta5 - theta7 at theta6 = pi; ``|q5| = |q7|``).
 * The negative shoulder (wrist) solution is (theta1 + pi, -theta2, theta3 + pi) of the positive
   one (likewise theta5..7); at a singular shoulder (wrist) both rows hold the same solution.
 * Angles are wrapped to (-pi, pi] in the chain, then mapped to robot joint values.
@@ -30,6 +31,7 @@ import numpy as np
 from . import _checks, _ik_scalar
 from .errors import SingularReferenceError, UnreachablePoseError
 from .reference_attitude import Status, parse_reference, self_motion_geometry
+from .rotations import wrap_angle
 
 __all__ = ["BRANCHES", "IKResult", "inverse_kinematics", "solve_chain", "raise_for_status"]
 
@@ -54,11 +56,19 @@ def raise_for_status(status) -> None:
     raise cls(Status.MESSAGES[code] + where)
 
 
-def _split_coupled(first, second, coupled_sign, singular):
-    """At singular entries set ``first = coupled_sign * second / 2``, ``second = second / 2``."""
+def _split_coupled(first, second, kappa, singular, o_first, o_second):
+    """Split a coupled pair evenly in the robot's joint values, where ``singular``.
+
+    On entry ``first = 0`` and ``second`` is the angle that reproduces the rotation; only
+    ``theta_first + kappa * theta_second`` matters (kappa = +-1). With robot values
+    ``q = sign * (theta - offset)`` the minimum-norm pair has ``|q_first| = |q_second|``:
+    ``theta_first = g / 2 + o_first``, ``theta_second = kappa g / 2 + o_second`` with
+    ``g = wrap(kappa * second - o_first - kappa * o_second)``.
+    """
+    g = wrap_angle(kappa * second - o_first - kappa * o_second)
     return (
-        np.where(singular, coupled_sign * 0.5 * second, first),
-        np.where(singular, 0.5 * second, second),
+        np.where(singular, wrap_angle(0.5 * g + o_first), first),
+        np.where(singular, wrap_angle(kappa * 0.5 * g + o_second), second),
     )
 
 
@@ -72,7 +82,7 @@ def _second_solution(t_a, t_b, t_c, singular):
     )
 
 
-def _shoulder_angles(R3):
+def _shoulder_angles(R3, offset):
     """theta1..3, each (..., 2, 2) [elbow, shoulder sign +/-], from 0R3 (..., 2, 3, 3) (Eq. 16)."""
     r00, r01, r02 = R3[..., 0, 0], R3[..., 0, 1], R3[..., 0, 2]
     r10, r11, r12 = R3[..., 1, 0], R3[..., 1, 1], R3[..., 1, 2]
@@ -90,11 +100,11 @@ def _shoulder_angles(R3):
     m02 = c1 * c2 * r02 + s1 * c2 * r12 + s2 * r22
     m12 = s1 * r02 - c1 * r12
     t3 = np.arctan2(m10 - m02, m00 + m12)
-    t1, t3 = _split_coupled(t1, t3, -np.sign(r21), singular)
+    t1, t3 = _split_coupled(t1, t3, -np.sign(r21), singular, offset[0], offset[2])
     return tuple(np.stack(p, axis=-1) for p in zip((t1, t2, t3), _second_solution(t1, t2, t3, singular)))
 
 
-def _wrist_angles(R47):
+def _wrist_angles(R47, offset):
     """theta5..7, each (..., 2, 2) [elbow, wrist sign +/-], from 4R7 (..., 2, 3, 3) (Eq. 25 as 4R7)."""
     m00, m01, m02 = R47[..., 0, 0], R47[..., 0, 1], R47[..., 0, 2]
     m10, m11, m12 = R47[..., 1, 0], R47[..., 1, 1], R47[..., 1, 2]
@@ -111,19 +121,22 @@ def _wrist_angles(R47):
     n01 = c5 * c6 * m01 + s5 * c6 * m11 - s6 * m21
     n11 = -s5 * m01 + c5 * m11
     t7 = np.arctan2(n10 - n01, n00 + n11)
-    t5, t7 = _split_coupled(t5, t7, np.sign(m22), singular)
+    t5, t7 = _split_coupled(t5, t7, np.sign(m22), singular, offset[4], offset[6])
     return tuple(np.stack(p, axis=-1) for p in zip((t5, t6, t7), _second_solution(t5, t6, t7, singular)))
 
 
-def solve_chain(geo, psi):
+def solve_chain(geo, psi, joint_offset):
     """Chain angles (..., 8, 7) for a :class:`SelfMotionGeometry` and arm angles psi (...).
+
+    ``joint_offset`` (7,) is the arm's robot-to-chain offset (used only to split coupled
+    joints at a singular shoulder or wrist evenly in robot joint values).
 
     Row i = 4 * elbow + 2 * shoulder + wrist, 0 meaning theta4 < 0 / theta2 > 0 / theta6 > 0.
     """
     R3 = geo.shoulder_rotation(psi)  # (..., 2, 3, 3)
     R47 = geo.elbow_rotation_transposed() @ (np.swapaxes(R3, -1, -2) @ geo.R7[..., None, :, :])
-    shoulder = _shoulder_angles(R3)  # 3 x (..., 2, 2) [elbow, shoulder]
-    wrist = _wrist_angles(R47)  # 3 x (..., 2, 2) [elbow, wrist]
+    shoulder = _shoulder_angles(R3, joint_offset)  # 3 x (..., 2, 2) [elbow, shoulder]
+    wrist = _wrist_angles(R47, joint_offset)  # 3 x (..., 2, 2) [elbow, wrist]
     out = np.empty(geo.theta4.shape[:-1] + (2, 2, 2, 7))  # [elbow, shoulder, wrist, joint]
     for j, t in enumerate(shoulder):
         out[..., j] = t[..., :, :, None]
@@ -210,7 +223,7 @@ def inverse_kinematics(arm, pose, psi, reference: str = "auto") -> IKResult:
     geo = self_motion_geometry(arm, arm.flange_pose(T), reference)
     if shape == ():
         raise_for_status(geo.status)
-    theta = solve_chain(geo, psi)
+    theta = solve_chain(geo, psi, arm.joint_offset)
     q = arm.from_chain(theta)
     ok = geo.status == Status.OK
     q = np.where(ok[..., None, None], q, np.nan)

@@ -1,0 +1,338 @@
+"""The exact set of joint-limit-feasible arm angles of a pose, for each of the 8 branches.
+
+Method (analytical, after Shimizu et al., IEEE T-RO 24(5), 2008, and Faria et al., MMT 121,
+2018): every joint is a closed-form function of psi (:mod:`kinematics.joint_sinusoids`). A
+joint meets a limit b where
+
+* tangent type, ``theta = atan2(N, D)``: ``N cos b - D sin b = 0`` with ``N sin b + D cos b > 0``;
+* cosine type, ``theta = s acos(f)``: ``f = cos b``;
+
+both are roots of sinusoids ``a sin psi + b cos psi + c``, solved in closed form. Further
+critical arm angles are the *singular arm angles*, where a tangent-type joint's numerator and
+denominator vanish together (``|cos theta2| = 1`` or ``|cos theta6| = 1`` at an isolated psi):
+the joint jumps there, so no interval contains such a psi. All critical angles of a branch
+cut the circle into arcs on which feasibility cannot change; one evaluation of the joints at
+each arc's midpoint decides it, and adjacent feasible arcs are merged unless a singular arm
+angle separates them. Intervals therefore end exactly where a joint equals its limit (or at a
+singular arm angle). Degenerate poses where a joint does not depend on psi need no special
+case (the joint adds no critical angle, and the midpoint test decides).
+
+Conventions: psi in radians, about the reference of :attr:`FeasibleArmAngles.reference`:
+``reference="z"`` uses psi_z except where the z reference is (near-)singular, where, as in
+IK's ``"auto"``, psi_x is used; ``"x"`` always psi_x; ``"auto"`` as ``"z"``. Intervals are
+closed, sorted, disjoint and lie in [-pi, pi]; an interval through +-pi is reported as two
+pieces, ``[a, pi]`` and ``[-pi, b]``, by :meth:`FeasibleArmAngles.intervals`, and as one
+unwrapped interval (``hi > pi``) by :meth:`FeasibleArmAngles.interval_containing`. A margin
+shrinks every joint's range to ``[lower + margin, upper - margin]``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _checks
+from .errors import ArmangleError
+from .joint_sinusoids import TANGENT_JOINTS, COSINE_JOINTS, joint_sinusoids, sinusoid, sinusoid_roots
+from .reference_attitude import Status, parse_reference, self_motion_geometry
+
+__all__ = ["ArmAngleIntervals", "FeasibleArmAngles", "feasible_arm_angles", "SINGULAR_ANGLE_TOLERANCE"]
+
+#: An isolated psi is a singular arm angle where ``1 - |cos theta2|`` (or theta6) reaches
+#: below this (the shoulder or wrist passes within ~1.4e-5 rad of its singularity).
+SINGULAR_ANGLE_TOLERANCE = 1e-10
+
+_TWO_PI = 2.0 * np.pi
+_DEDUP = 1e-12
+
+
+def _wrap_lower(x):
+    """Wrap to [-pi, pi)."""
+    return x - _TWO_PI * np.floor((x + np.pi) / _TWO_PI)
+
+
+@dataclass(frozen=True)
+class ArmAngleIntervals:
+    """Feasible arm angles of one pose and branch: sorted disjoint closed intervals in [-pi, pi].
+
+    ``intervals`` (K, 2) radians; ``singular`` (S,) singular arm angles (excluded).
+    """
+
+    intervals: np.ndarray
+    singular: np.ndarray
+
+    def contains(self, psi) -> np.ndarray:
+        p = _wrap_lower(np.asarray(psi, dtype=float))
+        inside = np.zeros(p.shape, dtype=bool)
+        for lo, hi in self.intervals:
+            inside |= (p >= lo) & (p <= hi)
+            if hi >= np.pi:
+                inside |= np.isclose(p, -np.pi, atol=0) if lo <= -np.pi else False
+        for s in self.singular:
+            inside &= np.abs(_wrap_lower(p - s + np.pi) - np.pi) > _DEDUP
+        return inside
+
+    @property
+    def measure(self) -> float:
+        """Total length of the feasible set, radians."""
+        return float(np.sum(self.intervals[:, 1] - self.intervals[:, 0])) if len(self.intervals) else 0.0
+
+    @property
+    def empty(self) -> bool:
+        return len(self.intervals) == 0
+
+    def interval_containing(self, psi):
+        """(lo, hi) of the interval containing psi, or None."""
+        p = float(_wrap_lower(np.asarray(psi, dtype=float)))
+        for lo, hi in self.intervals:
+            if lo <= p <= hi:
+                return float(lo), float(hi)
+        return None
+
+
+@dataclass(frozen=True)
+class FeasibleArmAngles:
+    """Feasible arm angles of a batch of poses, per branch, as arcs of the circle.
+
+    Arrays (``...`` = the pose batch shape, rows = IK branches):
+
+    * ``points`` (..., 8, K): sorted critical arm angles in [-pi, pi), NaN-padded; arc k runs
+      from ``points[k]`` to ``points[k + 1]`` (the last one to ``points[0] + 2 pi``);
+    * ``singular_point`` (..., 8, K): True where ``points[k]`` is a singular arm angle;
+    * ``feasible`` (..., 8, K): every joint within limits on arc k;
+    * ``count`` (..., 8): number of arcs;
+    * ``reference`` (...): "z" or "x"; ``status`` (...): :class:`Status` per pose.
+    """
+
+    points: np.ndarray
+    singular_point: np.ndarray
+    feasible: np.ndarray
+    count: np.ndarray
+    reference: np.ndarray
+    status: np.ndarray
+
+    # --- arc bounds -----------------------------------------------------------------
+    def _arc_bounds(self):
+        k = np.arange(self.points.shape[-1])
+        nxt = np.concatenate([self.points[..., 1:], np.full(self.points.shape[:-1] + (1,), np.nan)], axis=-1)
+        last = k == (self.count[..., None] - 1)
+        hi = np.where(last, self.points[..., :1] + _TWO_PI, nxt)
+        valid = k < self.count[..., None]
+        return self.points, hi, valid
+
+    def measure(self) -> np.ndarray:
+        """(..., 8) total feasible length, radians."""
+        lo, hi, valid = self._arc_bounds()
+        return np.sum(np.where(valid & self.feasible, hi - lo, 0.0), axis=-1)
+
+    def _arc_of(self, psi):
+        p = _wrap_lower(np.asarray(psi, dtype=float))[..., None, None]  # (..., 1, 1)
+        lo, hi, valid = self._arc_bounds()
+        le = valid & (lo <= p)
+        k = np.sum(le, axis=-1) - 1
+        k = np.where(k < 0, self.count - 1, k)
+        return p[..., 0], np.maximum(k, 0)
+
+    def contains(self, psi) -> np.ndarray:
+        """(..., 8) bool: psi (...) is feasible for each branch (False at singular arm angles)."""
+        p, k = self._arc_of(psi)
+        ok = np.take_along_axis(self.feasible, k[..., None], -1)[..., 0] & (self.count > 0)
+        near_sing = np.abs(_wrap_lower(self.points - p[..., None] + np.pi) - np.pi) <= _DEDUP
+        return ok & ~np.any(near_sing & self.singular_point, axis=-1)
+
+    def interval_containing(self, psi) -> np.ndarray:
+        """(..., 8, 2) [lo, hi] of the feasible interval containing psi, unwrapped around psi
+        (lo <= psi' <= hi with psi' = psi wrapped to [-pi, pi) plus a multiple of 2 pi); NaN where
+        psi is infeasible; [-inf, inf] where the whole circle is feasible."""
+        p, k = self._arc_of(psi)
+        lo, hi, valid = self._arc_bounds()
+        n = np.maximum(self.count, 1)
+        K = self.points.shape[-1]
+        feas = self.feasible & valid
+        ok = np.take_along_axis(feas, k[..., None], -1)[..., 0]
+        a_lo = np.take_along_axis(lo, k[..., None], -1)[..., 0]
+        a_hi = np.take_along_axis(hi, k[..., None], -1)[..., 0]
+        out_lo, out_hi = a_lo.copy(), a_hi.copy()
+        full = np.all(feas | ~valid, axis=-1) & ~np.any(self.singular_point & valid, axis=-1) & (self.count > 0)
+        # extend forward
+        going = ok.copy()
+        for step in range(1, K):
+            j = (k + step) % n
+            sing = np.take_along_axis(self.singular_point, j[..., None], -1)[..., 0]
+            f = np.take_along_axis(feas, j[..., None], -1)[..., 0]
+            going &= f & ~sing & (step < n)
+            length = np.take_along_axis(hi - lo, j[..., None], -1)[..., 0]
+            out_hi = np.where(going, out_hi + length, out_hi)
+        going = ok.copy()
+        for step in range(1, K):
+            j = (k - step) % n
+            jn = (j + 1) % n
+            sing = np.take_along_axis(self.singular_point, jn[..., None], -1)[..., 0]
+            f = np.take_along_axis(feas, j[..., None], -1)[..., 0]
+            going &= f & ~sing & (step < n)
+            length = np.take_along_axis(hi - lo, j[..., None], -1)[..., 0]
+            out_lo = np.where(going, out_lo - length, out_lo)
+        # unwrap so that the interval contains psi itself (psi below the first point lies on the last arc)
+        res = np.stack([out_lo, out_hi], axis=-1)
+        shift = np.where(p < a_lo, -_TWO_PI, 0.0)[..., None]
+        res = res + shift
+        res = np.where(full[..., None], np.array([-np.inf, np.inf]), res)
+        contained = self.contains(psi)
+        return np.where(contained[..., None], res, np.nan)
+
+    def intervals(self, index=(), branch: int = 0) -> ArmAngleIntervals:
+        """The merged intervals of pose ``index`` (a tuple into the batch) and branch row ``branch``."""
+        index = index if isinstance(index, tuple) else (index,)
+        sel = index + (branch,)
+        n = int(self.count[sel])
+        pts = self.points[sel][:n]
+        sing = self.singular_point[sel][:n]
+        feas = self.feasible[sel][:n]
+        singular = pts[sing]
+        if n == 0:
+            return ArmAngleIntervals(np.zeros((0, 2)), singular)
+        if feas.all() and not sing.any():
+            return ArmAngleIntervals(np.array([[-np.pi, np.pi]]), singular)
+        his = np.append(pts[1:], pts[0] + _TWO_PI)
+        runs = []
+        # start at an arc whose predecessor is infeasible or separated by a singular point
+        start = next((k for k in range(n) if feas[k] and (not feas[k - 1] or sing[k])), None)
+        if start is None:
+            return ArmAngleIntervals(np.zeros((0, 2)), singular)
+        k, visited = start, 0
+        while visited < n:
+            if feas[k] and (not feas[k - 1] or sing[k] or not runs or visited == 0):
+                runs.append([pts[k] + (_TWO_PI if k < start else 0.0), his[k] + (_TWO_PI if k < start else 0.0)])
+            elif feas[k]:
+                runs[-1][1] = his[k] + (_TWO_PI if k < start else 0.0)
+            k = (k + 1) % n
+            visited += 1
+        pieces = []
+        for lo, hi in runs:
+            lo_w = _wrap_lower(lo)
+            hi_w = lo_w + (hi - lo)
+            if hi_w > np.pi:
+                pieces.append([lo_w, np.pi])
+                pieces.append([-np.pi, hi_w - _TWO_PI])
+            else:
+                pieces.append([lo_w, hi_w])
+        pieces = np.array(sorted(pieces))
+        return ArmAngleIntervals(pieces, singular)
+
+
+def _chain_arcs(arm, margin):
+    """Start (7,) and length (7,) of each joint's allowed arc in chain angles."""
+    lo = np.maximum(arm.lower + margin, -np.pi)
+    hi = np.minimum(arm.upper - margin, np.pi)
+    length = hi - lo
+    start = np.where(arm.joint_sign > 0, lo, -hi) + arm.joint_offset
+    return start, length
+
+
+def feasible_arm_angles(arm, pose, reference: str = "z", margin=0.0) -> FeasibleArmAngles:
+    """Joint-limit-feasible arm angles of world <- TCP pose(s) (..., 4, 4), for all 8 branches.
+
+    ``margin``: scalar or (7,) radians; the limits are shrunk by it. Returns
+    :class:`FeasibleArmAngles` (batched). A single pose that cannot be solved raises the
+    typed error of IK; in a batch such poses have no feasible arm angle and a status.
+    """
+    from .inverse import raise_for_status
+
+    reference = parse_reference(reference)
+    T = _checks.as_pose(pose, "pose")
+    m = _checks.per_joint(margin, "margin")
+    if np.any(m < 0):
+        raise ArmangleError(f"margin must be non-negative, got {m}")
+    geo = self_motion_geometry(arm, arm.flange_pose(T), "x" if reference == "x" else "auto")
+    if T.ndim == 2:
+        raise_for_status(geo.status)
+    js = joint_sinusoids(geo, arm.joint_offset)
+    start, length = _chain_arcs(arm, m)
+    bounds = np.stack([start, start + length], axis=-1)  # (7, 2) chain angles
+
+    pts, sing = [], []
+    # tangent-type joints: theta = scale * atan2(N, D) + shift = b  <=>  atan2(N, D) = wrap(b - shift) / scale
+    tb = bounds[list(TANGENT_JOINTS)]  # (4, 2)
+    scale = js.tan_scale[..., None]  # (..., 8, 4, 1)
+    bw = tb - js.tan_shift[..., None]
+    bw = np.pi - np.mod(np.pi - bw, _TWO_PI)  # (..., 8, 4, 2) in (-pi, pi]
+    beta = bw / scale  # (..., 8, 4, 2)
+    beta_ok = np.abs(beta) <= np.pi + 1e-15
+    cb, sb = np.cos(beta)[..., None], np.sin(beta)[..., None]
+    N, D = js.tan_num[..., None, :], js.tan_den[..., None, :]  # (..., 8, 4, 1, 3)
+    roots = sinusoid_roots(N * cb - D * sb)  # (..., 8, 4, 2, 2)
+    Nr = sinusoid(js.tan_num[..., None, None, :], roots)
+    Dr = sinusoid(js.tan_den[..., None, None, :], roots)
+    crossing = (Nr * np.sin(beta)[..., None] + Dr * np.cos(beta)[..., None]) > 0
+    roots = np.where(crossing & beta_ok[..., None], roots, np.nan)
+    pts.append(roots.reshape(roots.shape[:-3] + (-1,)))
+    sing.append(np.zeros(pts[-1].shape, bool))
+    # the coupled (scaled) joints jump where atan2(N, D) passes pi
+    jump = sinusoid_roots(-js.tan_num)  # N = 0
+    Dj = sinusoid(js.tan_den[..., None, :], jump)
+    jump = np.where((Dj < 0) & (np.abs(js.tan_scale) != 1.0)[..., None], jump, np.nan)
+    pts.append(jump.reshape(jump.shape[:-2] + (-1,)))
+    sing.append(np.ones(pts[-1].shape, bool))
+    # cosine-type joints: theta = s acos(f) = b  <=>  f = cos b  (for s b >= 0)
+    cbnd = bounds[list(COSINE_JOINTS)]  # (2, 2)
+    cbw = np.pi - np.mod(np.pi - cbnd, _TWO_PI)
+    f = js.cos_arg[..., None, :]  # (..., 8, 2, 1, 3)
+    shift = np.zeros(cbw.shape + (3,))
+    shift[..., 2] = np.cos(cbw)
+    croots = sinusoid_roots(f - shift)  # (..., 8, 2, 2, 2)
+    side_ok = (js.cos_sign[:, :, None] * cbw >= -1e-15) | (np.abs(cbw) >= np.pi - 1e-15)  # (8, 2, 2)
+    croots = np.where(side_ok[..., None], croots, np.nan)
+    pts.append(croots.reshape(croots.shape[:-3] + (-1,)))
+    sing.append(np.zeros(pts[-1].shape, bool))
+    # isolated singular arm angles: |f| reaches 1 at one psi
+    fa, fb, fc = js.cos_arg[..., 0], js.cos_arg[..., 1], js.cos_arg[..., 2]
+    amp = np.hypot(fa, fb)
+    phi = np.arctan2(fa, fb)
+    top = (np.abs(amp + fc - 1.0) < SINGULAR_ANGLE_TOLERANCE) & (amp > 1e-12)
+    bottom = (np.abs(fc - amp + 1.0) < SINGULAR_ANGLE_TOLERANCE) & (amp > 1e-12)
+    s_pts = np.stack([np.where(top, phi, np.nan), np.where(bottom, phi + np.pi, np.nan)], axis=-1)
+    pts.append(s_pts.reshape(s_pts.shape[:-2] + (-1,)))
+    sing.append(np.ones(pts[-1].shape, bool))
+
+    P = _wrap_lower(np.concatenate(pts, axis=-1))
+    S = np.concatenate(sing, axis=-1)
+    order = np.argsort(P, axis=-1)
+    P = np.take_along_axis(P, order, -1)
+    S = np.take_along_axis(S, order, -1)
+    # merge near-duplicates (keep the singular flag)
+    valid = ~np.isnan(P)
+    dup = np.zeros(P.shape, bool)
+    dup[..., 1:] = valid[..., 1:] & (np.abs(P[..., 1:] - P[..., :-1]) <= _DEDUP)
+    S_prev = np.zeros(S.shape, bool)
+    S_prev[..., :-1] = dup[..., 1:] & S[..., 1:]
+    S = S | S_prev
+    P = np.where(dup, np.nan, P)
+    order = np.argsort(P, axis=-1)
+    P = np.take_along_axis(P, order, -1)
+    S = np.take_along_axis(S, order, -1) & ~np.isnan(P)
+    count = np.sum(~np.isnan(P), axis=-1)
+    # drop a last point that equals the first across the +-pi seam
+    last = np.take_along_axis(P, np.maximum(count - 1, 0)[..., None], -1)[..., 0]
+    seam = (count > 1) & (P[..., 0] + _TWO_PI - last <= _DEDUP)
+    if np.any(seam):
+        idx = np.maximum(count - 1, 0)[..., None]
+        S0 = S[..., 0] | np.take_along_axis(S, idx, -1)[..., 0]
+        np.put_along_axis(P, idx, np.where(seam[..., None], np.nan, np.take_along_axis(P, idx, -1)), -1)
+        S[..., 0] = np.where(seam, S0, S[..., 0])
+        count = count - seam
+    # a branch without critical angles is one arc, the whole circle
+    none = count == 0
+    P[..., 0] = np.where(none, -np.pi, P[..., 0])
+    count = np.where(none, 1, count)
+    K = max(int(count.max(initial=1)), 1)
+    P, S = P[..., :K], S[..., :K]
+
+    arcs = FeasibleArmAngles(P, S, np.zeros(P.shape, bool), count, np.where(geo.use_x, "x", "z"), geo.status)
+    lo, hi, valid = arcs._arc_bounds()
+    mid = np.where(valid, 0.5 * (lo + hi), 0.0)
+    theta = js.chain_angles(mid)  # (..., 8, K, 7)
+    q = arm.from_chain(theta)
+    ok = np.all((q >= arm.lower + m) & (q <= arm.upper - m), axis=-1) & valid
+    ok &= (geo.status == Status.OK)[..., None, None]
+    return FeasibleArmAngles(P, S, ok, count, arcs.reference, geo.status)
