@@ -330,9 +330,12 @@ def feasible_arm_angles(arm, pose, reference: str = "z", margin=0.0) -> Feasible
 
     arcs = FeasibleArmAngles(P, S, np.zeros(P.shape, bool), count, np.where(geo.use_x, "x", "z"), geo.status)
     lo, hi, valid = arcs._arc_bounds()
-    mid = np.where(valid, 0.5 * (lo + hi), 0.0)
-    theta = js.chain_angles(mid)  # (..., 8, K, 7)
-    q = arm.from_chain(theta)
-    ok = np.all((q >= arm.lower + m) & (q <= arm.upper - m), axis=-1) & valid
-    ok &= (geo.status == Status.OK)[..., None, None]
+    valid &= (geo.status == Status.OK)[..., None, None]
+    flat_valid = valid.reshape(-1, K)
+    rows, arc = np.nonzero(flat_valid)
+    mid = 0.5 * (lo.reshape(-1, K)[rows, arc] + hi.reshape(-1, K)[rows, arc])
+    q = arm.from_chain(js.chain_angles_at(rows, mid))  # (M, 7)
+    ok = np.zeros(flat_valid.shape, dtype=bool)
+    ok[rows, arc] = np.all((q >= arm.lower + m) & (q <= arm.upper - m), axis=-1)
+    ok = ok.reshape(valid.shape)
     return FeasibleArmAngles(P, S, ok, count, arcs.reference, geo.status)

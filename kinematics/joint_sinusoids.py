@@ -82,15 +82,33 @@ class JointSinusoids:
 
     def chain_angles(self, psi):
         """Chain angles (..., 8, K, 7) at psi (..., 8, K) (broadcast against the branch axis)."""
-        psi = np.asarray(psi, dtype=float)[..., None]
-        num = sinusoid(self.tan_num[..., None, :, :], psi)
-        den = sinusoid(self.tan_den[..., None, :, :], psi)
-        tan = self.tan_scale[..., None, :] * np.arctan2(num, den) + self.tan_shift[..., None, :]  # (..., 8, K, 4)
-        f = np.clip(sinusoid(self.cos_arg[..., None, :, :], psi), -1.0, 1.0)
-        cos = self.cos_sign[:, None, :] * np.arccos(f)  # (..., 8, K, 2)
-        cos = np.where(cos <= -np.pi, np.pi, cos)  # (-pi, pi] like IK
-        t4 = np.broadcast_to(self.theta4[..., None], tan.shape[:-1])
-        return np.stack([tan[..., 0], cos[..., 0], tan[..., 1], t4, tan[..., 2], cos[..., 1], tan[..., 3]], axis=-1)
+        psi = np.asarray(psi, dtype=float)
+        shape = np.broadcast_shapes(self.theta4.shape, psi.shape[:-1]) + psi.shape[-1:]
+        flat = np.broadcast_to(psi, shape).reshape(-1, shape[-1])  # (B, K)
+        rows = np.repeat(np.arange(flat.shape[0]), shape[-1])
+        return self.chain_angles_at(rows, flat.reshape(-1)).reshape(shape + (7,))
+
+    def chain_angles_at(self, rows, psi):
+        """Chain angles (M, 7) at psi (M,) for flat (pose, branch) row indices ``rows`` (M,)."""
+        lead = self.theta4.size
+        coef = np.concatenate([self.tan_num, self.tan_den, self.cos_arg], axis=-2).reshape(lead, 10, 3)[rows]
+        s, c = np.sin(psi)[:, None], np.cos(psi)[:, None]
+        vals = s * coef[:, :, 0]
+        vals += c * coef[:, :, 1]
+        vals += coef[:, :, 2]
+        tan = np.arctan2(vals[:, 0:4], vals[:, 4:8])
+        scale = self.tan_scale.reshape(lead, 4)
+        if np.any(scale != 1.0):
+            tan = scale[rows] * tan + self.tan_shift.reshape(lead, 4)[rows]
+        cos = np.broadcast_to(self.cos_sign, self.theta4.shape + (2,)).reshape(lead, 2)[rows] * np.arccos(
+            np.clip(vals[:, 8:10], -1.0, 1.0)
+        )
+        cos[cos <= -np.pi] = np.pi  # (-pi, pi] like IK
+        out = np.empty((len(rows), 7))
+        out[:, [0, 2, 4, 6]] = tan
+        out[:, [1, 5]] = cos
+        out[:, 3] = self.theta4.reshape(lead)[rows]
+        return out
 
     def derivatives(self, psi, order: int = 1):
         """d theta / d psi (order 1) or d2 theta / d psi2 (order 2), chain, (..., 8, K, 7)."""
