@@ -181,6 +181,42 @@ class FeasibleArmAngles:
         contained = self.contains(psi)
         return np.where(contained[..., None], res, np.nan)
 
+    def runs(self, max_runs: int = 6):
+        """Merged feasible intervals of every pose and branch, vectorised.
+
+        Returns ``(lo, hi)``, each (..., 8, R) with R <= ``max_runs``, NaN-padded: run r covers
+        [lo, hi] with lo in [-pi, pi) and hi <= lo + 2 pi (a run through +-pi is one run with
+        hi > pi). A branch feasible on the whole circle (and free of singular arm angles) has
+        ``lo = -inf, hi = inf``.
+        """
+        lo_a, hi_a, valid = self._arc_bounds()
+        K = lo_a.shape[-1]
+        n = np.maximum(self.count, 1)
+        feas = self.feasible & valid
+        k_idx = np.arange(K)
+        prev = (k_idx[None, :] - 1) % n[..., None]  # (..., 8, K)
+        prev_feas = np.take_along_axis(feas, prev, -1)
+        starts = feas & (~prev_feas | self.singular_point)
+        full = np.all(feas | ~valid, axis=-1) & ~np.any(self.singular_point & valid, axis=-1) & (self.count > 0)
+        end = hi_a.copy()
+        going = starts.copy()
+        for step in range(1, K):
+            j = (k_idx[None, :] + step) % n[..., None]
+            ok = np.take_along_axis(feas, j, -1) & ~np.take_along_axis(self.singular_point, j, -1) & (step < n[..., None])
+            going &= ok
+            end = np.where(going, end + np.take_along_axis(hi_a - lo_a, j, -1), end)
+        lo_r = np.where(starts, lo_a, np.nan)
+        hi_r = np.where(starts, end, np.nan)
+        order = np.argsort(lo_r, axis=-1)[..., :max_runs]
+        lo_r = np.take_along_axis(lo_r, order, -1)
+        hi_r = np.take_along_axis(hi_r, order, -1)
+        if lo_r.shape[-1] < max_runs:
+            pad = np.full(lo_r.shape[:-1] + (max_runs - lo_r.shape[-1],), np.nan)
+            lo_r, hi_r = np.concatenate([lo_r, pad], -1), np.concatenate([hi_r, pad], -1)
+        lo_r = np.where(full[..., None], np.where(np.arange(max_runs) == 0, -np.inf, np.nan), lo_r)
+        hi_r = np.where(full[..., None], np.where(np.arange(max_runs) == 0, np.inf, np.nan), hi_r)
+        return lo_r, hi_r
+
     def intervals(self, index=(), branch: int = 0) -> ArmAngleIntervals:
         """The merged intervals of pose ``index`` (a tuple into the batch) and branch row ``branch``."""
         index = index if isinstance(index, tuple) else (index,)

@@ -1,6 +1,13 @@
-"""armangle.planner: joint-limit-aware Cartesian path following (work in progress).
+"""armangle.planner: joint-limit-aware Cartesian path following for S-R-S arms.
 
-For now this package holds the ``armangle`` command line (:mod:`planner.cli`).
+Public API: :class:`CartesianPath`, :func:`follow_path` -> :class:`JointPath`,
+:class:`InfeasiblePathError`, :class:`PathError`, :class:`QPWeights`.
 """
 
-__all__: list[str] = []
+from .arm_angle_qp import QPWeights
+from .errors import InfeasiblePathError, PathError
+from .follow import follow_path
+from .joint_path import JointPath
+from .path import CartesianPath
+
+__all__ = ["CartesianPath", "follow_path", "JointPath", "InfeasiblePathError", "PathError", "QPWeights"]

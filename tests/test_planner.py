@@ -1,0 +1,160 @@
+"""The path-following planner on the iiwa14."""
+
+import numpy as np
+import pytest
+
+from kinematics import BRANCHES, branch_index, iiwa14, wrap_angle
+from planner import CartesianPath, InfeasiblePathError, PathError, follow_path
+from planner.demo_paths import arc_around_base, demo_waypoints, line_over_base
+
+ARM = iiwa14()
+
+
+def _check_success(arm, path, jp, max_step=0.2):
+    assert jp.q.shape == (path.n_samples, 7)
+    # one branch at every sample
+    assert np.all(arm.branch(jp.q) == jp.branch)
+    assert np.all(arm.within_limits(jp.q))
+    steps = np.abs(wrap_angle(np.diff(jp.q, axis=0)))
+    assert steps.max() <= max_step
+    fk = arm.fk(jp.q)
+    assert np.abs(fk - path.poses).max() < 1e-9
+    # psi is the arm angle of q about the sample's reference
+    for ref in ("z", "x"):
+        m = jp.reference == ref
+        if m.any():
+            assert np.max(np.abs(wrap_angle(arm.arm_angle(jp.q[m], ref) - jp.psi[m]))) < 1e-8
+
+
+# Found by a seeded random search (see benchmarks/planner.py for the suite): on branch
+# (shoulder -, elbow -, wrist -) no constant arm angle keeps the joints inside the limits
+# along this path, but a varying one does.
+MOVING_PSI_PATH = np.array([
+    [[0.89481, 0.10542, 0.43382, -0.24552], [0.43699, -0.00795, -0.89943, -0.17588], [-0.09137, 0.9944, -0.05318, 0.76732], [0, 0, 0, 1]],
+    [[0.48633, 0.3029, 0.81959, -0.06726], [0.78155, 0.26864, -0.56304, -0.04873], [-0.39072, 0.91438, -0.10608, 0.77797], [0, 0, 0, 1]],
+    [[0.62619, 0.64328, 0.44053, -0.11801], [0.18445, 0.42675, -0.88536, 0.27192], [-0.75753, 0.63566, 0.14857, 0.59406], [0, 0, 0, 1]],
+])
+
+
+def test_no_constant_psi_works_but_the_planner_does():
+    from kinematics import nearest_pose
+
+    path = CartesianPath.from_poses(nearest_pose(MOVING_PSI_PATH), translation_step=0.01, rotation_step=np.deg2rad(1))
+    row = 3
+    grid = np.linspace(-np.pi, np.pi, 1440, endpoint=False)
+    res = ARM.ik(path.poses[:, None], grid[None, :], "z")  # (N, G, 8)
+    assert not res.within_limits[:, :, row].all(axis=0).any()  # every constant psi_z fails
+    fa = ARM.feasible_arm_angles(path.poses)
+    const = np.stack([fa.contains(np.full(path.n_samples, g))[:, row].all() for g in grid])
+    assert not const.any()  # ... and the exact ranges agree
+    jp = follow_path(ARM, path, branch=BRANCHES[row])
+    _check_success(ARM, path, jp)
+    assert np.ptp(jp.chi) > 0.2
+
+
+def test_demo_path():
+    path = CartesianPath.from_poses(demo_waypoints())
+    jp = follow_path(ARM, path)
+    _check_success(ARM, path, jp)
+
+
+def test_only_some_branches_follow_the_arc():
+    path = CartesianPath.from_poses(arc_around_base(161.0), translation_step=0.01, rotation_step=np.deg2rad(1))
+    jp = follow_path(ARM, path)
+    _check_success(ARM, path, jp)
+    assert jp.feasible_branches.any() and not jp.feasible_branches.all()
+    blocked = int(np.flatnonzero(~jp.feasible_branches)[0])
+    with pytest.raises(InfeasiblePathError) as info:
+        follow_path(ARM, path, branch=BRANCHES[blocked])
+    err = info.value
+    assert err.reason == "joint limits" and err.sample is not None and err.waypoint is not None
+    assert tuple(BRANCHES[blocked]) in err.blocking
+    assert err.blocking[tuple(BRANCHES[blocked])] == [1]  # joint 1 reaches its limit behind the robot
+    assert "joint(s) [1]" in str(err) and "waypoint" in str(err)
+
+
+def test_wrist_through_z0_axis_is_followed_continuously():
+    path = CartesianPath.from_poses(line_over_base())
+    W = path.poses[:, :3, 3] - 0.126 * path.poses[:, :3, 2]
+    assert np.min(np.hypot(W[:, 0], W[:, 1])) < 1e-12  # the wrist centre crosses the z0 axis
+    jp = follow_path(ARM, path)
+    _check_success(ARM, path, jp, max_step=0.05)
+    assert (jp.reference == "x").any() and (jp.reference == "z").any()
+    # chi is continuous across the reference switches
+    assert np.max(np.abs(np.diff(jp.chi))) <= 0.05 + 1e-9
+
+
+def test_unreachable_path_names_waypoint():
+    T0 = demo_waypoints()[0]
+    T1 = T0.copy()
+    T1[:3, 3] = [1.6, 0.0, 0.4]
+    T2 = T1.copy()
+    T2[:3, 3] = [1.6, 0.3, 0.4]
+    with pytest.raises(InfeasiblePathError) as info:
+        follow_path(ARM, CartesianPath.from_poses(np.stack([T0, T1, T2])))
+    err = info.value
+    assert err.reason == "unreachable" and err.waypoint == 0
+    assert "not reachable" in str(err) and "waypoint 0" in str(err)
+
+
+def test_start_configuration_fixes_branch_and_psi():
+    W = demo_waypoints()
+    path = CartesianPath.from_poses(W)
+    jp = follow_path(ARM, path)
+    # start from another branch's IK solution at the first pose
+    res = ARM.ik(W[0], jp.psi[0] + 0.3, "z")
+    rows = np.flatnonzero(res.within_limits)
+    for row in rows[:2]:
+        q0 = res.q[row]
+        try:
+            jp0 = follow_path(ARM, path, q0=q0)
+        except InfeasiblePathError as exc:
+            assert exc.reason in ("joint limits", "start configuration")
+            continue
+        assert np.array_equal(jp0.branch, BRANCHES[row])
+        np.testing.assert_allclose(jp0.q[0], q0, atol=1e-12)
+        _check_success(ARM, path, jp0)
+    bad = ARM.ik(W[1], 0.0, "z").q[0]
+    with pytest.raises(InfeasiblePathError, match="q0 does not reproduce"):
+        follow_path(ARM, path, q0=bad)
+
+
+def test_preferred_psi_pulls_the_elbow():
+    path = CartesianPath.from_poses(demo_waypoints()[:3])
+    a = follow_path(ARM, path, preferred_psi=-2.5)
+    b = follow_path(ARM, path, preferred_psi=2.5, branch=a.branch)
+    assert np.mean(np.abs(wrap_angle(a.psi + 2.5))) < np.mean(np.abs(wrap_angle(b.psi + 2.5)))
+
+
+@pytest.mark.parametrize(
+    "waypoints,match",
+    [
+        (demo_waypoints()[:1], "at least two"),
+        (np.stack([demo_waypoints()[0]] * 2), "duplicates"),
+        (np.full((2, 4, 4), np.nan), "NaN"),
+        (np.stack([np.diag([2.0, 1.0, 1.0, 1.0]), np.eye(4)]), "rotation"),
+    ],
+)
+def test_bad_paths(waypoints, match):
+    with pytest.raises(PathError, match=match):
+        CartesianPath.from_poses(waypoints)
+
+
+def test_quaternion_path_matches_matrix_path():
+    from planner.path import matrix_to_quaternion
+
+    W = demo_waypoints()
+    p1 = CartesianPath.from_poses(W)
+    p2 = CartesianPath.from_positions_quaternions(W[:, :3, 3], matrix_to_quaternion(W[:, :3, :3]))
+    np.testing.assert_allclose(p1.poses, p2.poses, atol=1e-12)
+    with pytest.raises(PathError, match="unit norm"):
+        CartesianPath.from_positions_quaternions(W[:, :3, 3], 2 * matrix_to_quaternion(W[:, :3, :3]))
+
+
+def test_sampling_steps():
+    W = demo_waypoints()
+    p = CartesianPath.from_poses(W, translation_step=0.004, rotation_step=np.deg2rad(0.5))
+    d = np.linalg.norm(np.diff(p.poses[:, :3, 3], axis=0), axis=1)
+    assert d.max() <= 0.004 + 1e-12
+    np.testing.assert_allclose(p.poses[p.sample_of_waypoint], W, atol=1e-15)
+    assert p.s[0] == 0 and p.s[-1] == len(W) - 1
