@@ -181,10 +181,10 @@ def follow_path(
         psi0 = float(arm.arm_angle(q0, "x" if use_x[0] else "z"))
         start = (row0, psi0 + c[0])
 
-    corridor = propagate(run_lo, run_hi, c, max_psi_step, start)
     candidates = [fixed_row] if fixed_row is not None else list(range(8))
+    corridor = propagate(run_lo, run_hi, c, max_psi_step, start, rows=candidates)
     alive = [r for r in candidates if corridor.dead[r] < 0]
-    feasible_branches = corridor.dead < 0
+    feasible_branches = corridor.dead == -1  # (branches not propagated count as not shown feasible)
     if not alive:
         k = int(max(corridor.dead[r] for r in candidates))
         blocking = {}
