@@ -26,13 +26,12 @@ def _check_success(arm, path, jp, max_step=0.2):
             assert np.max(np.abs(wrap_angle(arm.arm_angle(jp.q[m], ref) - jp.psi[m]))) < 1e-8
 
 
-# Found by a seeded random search (see benchmarks/planner.py for the suite): on branch
-# (shoulder -, elbow -, wrist -) no constant arm angle keeps the joints inside the limits
-# along this path, but a varying one does.
+# Found by a seeded random search over 3-waypoint paths: on no branch does a constant arm
+# angle keep the joints inside the limits along this path, but a varying one does.
 MOVING_PSI_PATH = np.array([
-    [[0.89481, 0.10542, 0.43382, -0.24552], [0.43699, -0.00795, -0.89943, -0.17588], [-0.09137, 0.9944, -0.05318, 0.76732], [0, 0, 0, 1]],
-    [[0.48633, 0.3029, 0.81959, -0.06726], [0.78155, 0.26864, -0.56304, -0.04873], [-0.39072, 0.91438, -0.10608, 0.77797], [0, 0, 0, 1]],
-    [[0.62619, 0.64328, 0.44053, -0.11801], [0.18445, 0.42675, -0.88536, 0.27192], [-0.75753, 0.63566, 0.14857, 0.59406], [0, 0, 0, 1]],
+    [[0.43014, -0.50106, -0.75094, -0.06588], [-0.90179, -0.27714, -0.33163, 0.44835], [-0.04195, 0.81984, -0.57106, 0.36496], [0, 0, 0, 1]],
+    [[0.31577, -0.81262, -0.48984, 0.18004], [-0.59543, 0.23224, -0.76911, 0.29849], [0.73875, 0.53452, -0.41052, 0.4659], [0, 0, 0, 1]],
+    [[0.7094, -0.41898, -0.56675, 0.32029], [-0.25574, 0.59631, -0.76093, 0.18567], [0.65677, 0.68475, 0.31588, 0.24901], [0, 0, 0, 1]],
 ])
 
 
@@ -40,14 +39,13 @@ def test_no_constant_psi_works_but_the_planner_does():
     from kinematics import nearest_pose
 
     path = CartesianPath.from_poses(nearest_pose(MOVING_PSI_PATH), translation_step=0.01, rotation_step=np.deg2rad(1))
-    row = 3
     grid = np.linspace(-np.pi, np.pi, 1440, endpoint=False)
     res = ARM.ik(path.poses[:, None], grid[None, :], "z")  # (N, G, 8)
-    assert not res.within_limits[:, :, row].all(axis=0).any()  # every constant psi_z fails
+    assert not res.within_limits.all(axis=0).any()  # every constant psi_z fails on every branch
     fa = ARM.feasible_arm_angles(path.poses)
-    const = np.stack([fa.contains(np.full(path.n_samples, g))[:, row].all() for g in grid])
+    const = np.stack([fa.contains(np.full(path.n_samples, g)).all(axis=0) for g in grid])
     assert not const.any()  # ... and the exact ranges agree
-    jp = follow_path(ARM, path, branch=BRANCHES[row])
+    jp = follow_path(ARM, path)
     _check_success(ARM, path, jp)
     assert np.ptp(jp.chi) > 0.2
 
