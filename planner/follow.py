@@ -270,4 +270,5 @@ def follow_path(
     return JointPath(
         s=path.s.copy(), poses=poses, q=q, psi=psi, reference=np.where(use_x, "x", "z"),
         branch=BRANCHES[row].copy(), arc_length=path.arc_length.copy(), chi=chi, feasible_branches=feasible_branches,
+        cartesian=path,
     )

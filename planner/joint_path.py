@@ -25,6 +25,7 @@ class JointPath:
     chi : (N,) the arm angle made continuous across reference switches (psi plus a constant per
         run of equal references), radians; what the QP optimised.
     feasible_branches : (8,) bool, which branches could follow the path (rows of BRANCHES).
+    cartesian : the :class:`~planner.path.CartesianPath` followed.
     """
 
     s: np.ndarray
@@ -36,7 +37,35 @@ class JointPath:
     arc_length: np.ndarray
     chi: np.ndarray
     feasible_branches: np.ndarray
+    cartesian: object = None
 
     @property
     def n_samples(self) -> int:
         return len(self.s)
+
+    @property
+    def chi_offset(self) -> np.ndarray:
+        """(N,) c with chi = psi + c (constant along each run of equal references)."""
+        return self.chi - self.psi
+
+    def configuration_at(self, arm, s) -> np.ndarray:
+        """Joint values (..., 7) at path parameters s (...): IK of the Cartesian path's pose at s
+        with the arm angle interpolated smoothly (a cubic spline of chi over s) on this path's
+        branch, so the TCP is exactly on the path between samples too."""
+        from scipy.interpolate import CubicSpline
+
+        from kinematics import branch_index
+
+        s = np.asarray(s, dtype=float)
+        spline = CubicSpline(self.s, self.chi)
+        k = np.clip(np.searchsorted(self.s, s, side="right") - 1, 0, self.n_samples - 1)
+        psi = spline(s) - self.chi_offset[k]
+        use_x = self.reference[k] == "x"
+        poses = self.cartesian.pose_at(s)
+        row = branch_index(self.branch)
+        q = np.empty(s.shape + (7,))
+        for flag, ref in ((False, "z"), (True, "x")):
+            m = use_x == flag
+            if np.any(m):
+                q[m] = arm.ik(poses[m], psi[m], ref).q[..., row, :]
+        return q

@@ -166,6 +166,35 @@ class CartesianPath:
         T[:, :3, 3] = P
         return cls.from_poses(T, **kw)
 
+    def pose_at(self, s) -> np.ndarray:
+        """Poses (..., 4, 4) at path parameters s (...), clipped to [0, M - 1]: straight segments
+        in position, slerp in orientation, exactly as the samples are made."""
+        s = np.clip(np.asarray(s, dtype=float), 0.0, len(self.waypoints) - 1)
+        seg = np.minimum(np.floor(s).astype(int), len(self.waypoints) - 2)
+        u = (s - seg)[..., None]
+        W = self.waypoints
+        quats = matrix_to_quaternion(W[:, :3, :3])
+        q0, q1 = quats[seg], quats[seg + 1]
+        d = np.sum(q0 * q1, axis=-1, keepdims=True)
+        q1 = np.where(d < 0, -q1, q1)
+        d = np.abs(d)
+        th = np.arccos(np.clip(d, -1.0, 1.0))
+        small = th < 1e-9
+        sin_th = np.where(small, 1.0, np.sin(th))
+        w0 = np.where(small, 1.0 - u, np.sin((1.0 - u) * th) / sin_th)
+        w1 = np.where(small, u, np.sin(u * th) / sin_th)
+        q = w0 * q0 + w1 * q1
+        T = np.zeros(s.shape + (4, 4))
+        T[..., :3, :3] = quaternion_to_matrix(q)
+        T[..., :3, 3] = W[seg, :3, 3] + u * (W[seg + 1, :3, 3] - W[seg, :3, 3])
+        T[..., 3, 3] = 1.0
+        return T
+
+    @property
+    def segment_lengths(self) -> np.ndarray:
+        """(M - 1,) translation length of each segment, metres."""
+        return np.linalg.norm(np.diff(self.waypoints[:, :3, 3], axis=0), axis=1)
+
     @property
     def n_samples(self) -> int:
         return len(self.s)

@@ -1,0 +1,116 @@
+"""Jerk-limited timing: limits by finite differences (1%), deviation from the path, rest at the
+ends, exports."""
+
+import numpy as np
+import pytest
+
+from kinematics import iiwa14
+from kinematics.rotations import rotation_angle_between
+from planner import CartesianPath, TimingError, follow_path, plan, read_trajectory, time_parameterize
+from planner.demo_paths import demo_waypoints, line_over_base
+
+from .test_planner import MOVING_PSI_PATH
+
+ARM = iiwa14()
+
+
+def _dense_path_points(cart, n=20001):
+    s = np.linspace(0, len(cart.waypoints) - 1, n)
+    return cart.pose_at(s)
+
+
+def _check(arm, p, speed_scale=1.0):
+    tr = p.trajectory
+    dt = tr.dt
+    assert dt == pytest.approx(0.001)
+    for k, lim in ((1, arm.max_velocity), (2, arm.max_acceleration), (3, arm.max_jerk)):
+        fd = np.diff(tr.q, k, axis=0) / dt**k
+        assert np.all(np.abs(fd) <= 1.01 * speed_scale * lim), k
+    assert np.all(arm.within_limits(tr.q))
+    # at rest at both ends
+    assert np.allclose(tr.q[0], tr.q[1]) and np.allclose(tr.q[-1], tr.q[-2])
+    assert np.all(tr.qd[[0, -1]] == 0) and np.all(tr.qdd[[0, -1]] == 0)
+    # the TCP against the path at the same parameter ...
+    fk = arm.fk(tr.q)
+    at_s = p.cartesian.pose_at(tr.s)
+    assert np.max(np.linalg.norm(fk[:, :3, 3] - at_s[:, :3, 3], axis=1)) < 1e-4
+    assert np.max(rotation_angle_between(fk[:, :3, :3], at_s[:, :3, :3])) < np.deg2rad(0.05)
+    # ... and against the nearest point of the (densely sampled) path
+    dense = _dense_path_points(p.cartesian)
+    idx = np.linspace(0, len(tr.q) - 1, 400).astype(int)
+    d = np.linalg.norm(fk[idx, None, :3, 3] - dense[None, :, :3, 3], axis=2)
+    near = np.argmin(d, axis=1)
+    assert d[np.arange(len(idx)), near].max() < 1e-4
+    assert np.max(rotation_angle_between(fk[idx, :3, :3], dense[near, :3, :3])) < np.deg2rad(0.05)
+    # ends at the path ends
+    np.testing.assert_allclose(fk[0], p.cartesian.poses[0], atol=1e-9)
+    np.testing.assert_allclose(fk[-1], p.cartesian.poses[-1], atol=1e-9)
+    return tr
+
+
+def test_straight_line():
+    T0 = demo_waypoints()[0]
+    T1 = T0.copy()
+    T1[:3, 3] += [0.0, 0.4, 0.1]
+    _check(ARM, plan(ARM, np.stack([T0, T1])))
+
+
+def test_through_the_z0_axis():
+    p = plan(ARM, line_over_base())
+    assert (p.path.reference == "x").any()
+    _check(ARM, p)
+
+
+def test_psi_varying_a_lot_and_speed_scaling():
+    from kinematics import nearest_pose
+
+    W = nearest_pose(MOVING_PSI_PATH)
+    p = plan(ARM, W, translation_step=0.01, rotation_step=np.deg2rad(1))
+    assert np.ptp(p.path.chi) > 0.2
+    _check(ARM, p)
+    slow = plan(ARM, W, translation_step=0.01, rotation_step=np.deg2rad(1), speed_scale=0.5)
+    _check(ARM, slow, speed_scale=0.5)
+    # halving every limit slows a jerk-limited motion by at least 2 ** (1/3)
+    assert slow.trajectory.duration >= 0.99 * 2 ** (1 / 3) * p.trajectory.duration
+
+
+def test_cartesian_speed_limit():
+    p = plan(ARM, demo_waypoints()[:3], cartesian_speed=0.05)
+    fk = ARM.fk(p.trajectory.q)
+    v = np.linalg.norm(np.diff(fk[:, :3, 3], axis=0), axis=1) / p.trajectory.dt
+    assert v.max() <= 0.05 * 1.01
+    _check(ARM, p)
+
+
+def test_at_interpolates_between_samples():
+    p = plan(ARM, demo_waypoints()[:2])
+    tr = p.trajectory
+    q, qd, qdd = tr.at(tr.t[10:20] + 0.0005)
+    assert q.shape == (10, 7)
+    np.testing.assert_allclose(tr.at(tr.t[10])[0], tr.q[10], atol=1e-15)
+    assert np.max(np.abs(q - 0.5 * (tr.q[10:20] + tr.q[11:21]))) < 1e-6
+
+
+@pytest.mark.parametrize("ext", [".csv", ".npz", ".json"])
+def test_export_round_trip(tmp_path, ext):
+    tr = plan(ARM, demo_waypoints()[:2]).trajectory
+    f = tmp_path / f"traj{ext}"
+    tr.save(f)
+    back = read_trajectory(f)
+    for name in ("t", "q", "qd", "qdd"):
+        np.testing.assert_array_equal(getattr(back, name), getattr(tr, name))
+    if ext != ".csv":
+        np.testing.assert_array_equal(back.jerk, tr.jerk)
+        np.testing.assert_array_equal(back.s, tr.s)
+    if ext == ".csv":
+        header = f.read_text().splitlines()[0].split(",")
+        assert header[:2] == ["t", "q1"] and header[-1] == "qdd7" and len(header) == 22
+
+
+def test_bad_timing_options():
+    jp = follow_path(ARM, CartesianPath.from_poses(demo_waypoints()[:2]))
+    with pytest.raises(ValueError, match="speed_scale"):
+        time_parameterize(ARM, jp, speed_scale=0)
+    with pytest.raises(ValueError, match="dt"):
+        time_parameterize(ARM, jp, dt=-1)
+    assert issubclass(TimingError, ValueError)
