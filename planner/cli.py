@@ -1,14 +1,20 @@
 """The ``armangle`` command line.
 
-``armangle ik``: solve a pose for an arm angle and print the 8 solutions (default: the
-paper's case study, Eq. 48 at psi = 0 on the paper arm), marking which are valid and within
-the joint limits.
+* ``armangle demo [--out DIR]``: plan the built-in demo path on the iiwa14 and write the
+  trajectory CSV, the HTML preview and the plots into DIR (default ``armangle-demo``).
+* ``armangle plan PATH_FILE -o traj.csv [--html preview.html] [--plots DIR]``: plan a path
+  file (see :mod:`planner.path_file`); the output format follows the extension (.csv, .npz, .json).
+* ``armangle ik``: the 8 IK solutions of a pose (default: the paper's Eq. 48 at psi = 0).
+* ``armangle preview traj.csv [--robot iiwa14] [--html out.html | --live]``: preview a
+  trajectory file.
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+import time
+from pathlib import Path
 
 import numpy as np
 
@@ -18,11 +24,12 @@ from kinematics.paper import paper_case_pose
 ROBOTS = {"paper": kinematics.paper_arm, "iiwa7": kinematics.iiwa7, "iiwa14": kinematics.iiwa14}
 
 
+def _progress(msg: str) -> None:
+    print(f"[armangle] {msg}", file=sys.stderr, flush=True)
+
+
 def _robot(name: str):
-    try:
-        return ROBOTS[name]()
-    except KeyError:
-        raise SystemExit(f"armangle: unknown robot {name!r}; choose one of {', '.join(ROBOTS)}")
+    return ROBOTS[name]()
 
 
 def _cmd_ik(args) -> int:
@@ -49,9 +56,110 @@ def _cmd_ik(args) -> int:
     return 0
 
 
+def _write_outputs(p, traj_file, html=None, plots=None):
+    from .plots import save_plots
+    from .preview import save_preview
+
+    _progress(f"writing {traj_file}")
+    p.trajectory.save(traj_file)
+    if html:
+        _progress(f"writing the preview {html}")
+        save_preview(p, html)
+    if plots:
+        _progress(f"writing plots into {plots}")
+        save_plots(p, plots)
+
+
+def _summary(p, t0):
+    tr, jp = p.trajectory, p.path
+    sgn = lambda v: "+" if v > 0 else "-"  # noqa: E731
+    print(
+        f"planned {jp.n_samples} samples on branch (shoulder {sgn(jp.branch[0])}, elbow {sgn(jp.branch[1])}, "
+        f"wrist {sgn(jp.branch[2])}); {int((jp.reference == 'x').sum())} samples on the x reference; "
+        f"trajectory {tr.duration:.3f} s at {1 / tr.dt:.0f} Hz ({len(tr.t)} samples); {time.perf_counter() - t0:.2f} s"
+    )
+
+
+def _plan(arm, waypoints, kw):
+    from . import plan
+
+    _progress(f"planning {len(waypoints)} waypoints on {arm.name}")
+    return plan(arm, waypoints, **kw)
+
+
+def _cmd_demo(args) -> int:
+    from .demo_paths import demo_waypoints
+
+    t0 = time.perf_counter()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    p = _plan(kinematics.iiwa14(), demo_waypoints(), {})
+    _write_outputs(p, out / "trajectory.csv", out / "preview.html", out / "plots")
+    _summary(p, t0)
+    print(f"wrote {out / 'trajectory.csv'}, {out / 'preview.html'} (open it in a browser) and {out / 'plots'}/*.png")
+    return 0
+
+
+def _cmd_plan(args) -> int:
+    from .errors import InfeasiblePathError
+    from .path_file import PathFileError, load_path_file
+
+    t0 = time.perf_counter()
+    try:
+        arm, W, kw = load_path_file(args.path_file)
+    except PathFileError as exc:
+        print(f"armangle plan: {args.path_file}: {exc}", file=sys.stderr)
+        return 2
+    try:
+        p = _plan(arm, W, kw)
+    except InfeasiblePathError as exc:
+        print(f"armangle plan: infeasible path: {exc}", file=sys.stderr)
+        return 3
+    except kinematics.ArmangleError as exc:
+        print(f"armangle plan: {exc}", file=sys.stderr)
+        return 2
+    _write_outputs(p, args.output, args.html, args.plots)
+    _summary(p, t0)
+    return 0
+
+
+def _cmd_preview(args) -> int:
+    from .preview import preview, save_preview
+    from .trajectory import read_trajectory
+
+    try:
+        tr = read_trajectory(args.trajectory)
+    except (kinematics.ArmangleError, OSError) as exc:
+        print(f"armangle preview: {exc}", file=sys.stderr)
+        return 2
+    arm = _robot(args.robot)
+    if args.live:
+        url, vis = preview(tr, arm=arm)
+        print(f"live preview at {url} (Ctrl-C to stop)")
+        try:
+            while True:
+                time.sleep(1)
+        except KeyboardInterrupt:
+            vis.window.server_proc.terminate()
+        return 0
+    html = args.html or str(Path(args.trajectory).with_suffix(".html"))
+    save_preview(tr, html, arm=arm)
+    print(f"wrote {html}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="armangle", description="Dual-arm-angle IK and joint-limit-aware planning for S-R-S arms")
     sub = p.add_subparsers(dest="command", required=True)
+    demo = sub.add_parser("demo", help="plan the built-in demo path on the iiwa14; write CSV, HTML preview and plots")
+    demo.add_argument("--out", default="armangle-demo", help="output directory (default: armangle-demo)")
+    demo.set_defaults(func=_cmd_demo)
+    pl = sub.add_parser("plan", help="plan a path file (TOML or JSON)")
+    pl.add_argument("path_file")
+    pl.add_argument("-o", "--output", required=True, help="trajectory file (.csv, .npz or .json)")
+    pl.add_argument("--html", help="also write a self-contained HTML preview")
+    pl.add_argument("--plots", help="also write PNG plots into this directory")
+    pl.set_defaults(func=_cmd_plan)
     ik = sub.add_parser("ik", help="print the 8 IK solutions of a pose at an arm angle")
     ik.add_argument("--robot", default="paper", choices=sorted(ROBOTS), help="built-in arm (default: paper)")
     ik.add_argument("--pose", nargs=16, type=float, metavar="T", help="world <- TCP pose, 16 numbers row-major, metres (default: Eq. 48)")
@@ -59,6 +167,12 @@ def build_parser() -> argparse.ArgumentParser:
     ik.add_argument("--psi", type=float, default=0.0, help="arm angle in degrees (default 0)")
     ik.add_argument("--reference", default="auto", choices=["z", "x", "auto"], help="reference of psi (default auto)")
     ik.set_defaults(func=_cmd_ik)
+    pv = sub.add_parser("preview", help="preview a trajectory file")
+    pv.add_argument("trajectory")
+    pv.add_argument("--robot", default="iiwa14", choices=sorted(ROBOTS))
+    pv.add_argument("--html", help="output HTML (default: the trajectory's name with .html)")
+    pv.add_argument("--live", action="store_true", help="serve a live viewer instead of writing HTML")
+    pv.set_defaults(func=_cmd_preview)
     return p
 
 

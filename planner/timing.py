@@ -19,7 +19,9 @@ Method:
    acceleration at both knots needs ``d >= (v0 + v1) / 2 * T(|v1 - v0|)`` with
    ``T = 2 sqrt(dv / J)`` (dv <= A^2 / J) or ``dv / A + A / J``.
 5. Ruckig (1 DOF, offline ``calculate``; never ``intermediate_positions``) produces the
-   time-optimal jerk-limited s(t) between consecutive knots.
+   time-optimal jerk-limited s(t) between consecutive knots, each knot's acceleration set to
+   the one the speed profile implies (``v dv/ds``, at most A/2); where that state cannot be
+   reached without moving backwards along the path, the knot acceleration falls back to 0.
 6. The result is sampled every dt, joints by IK; joint velocity, acceleration and jerk are
    the finite differences of the samples. They are verified against the limits (and the
    position limits at every sample); where the ratio exceeds 1 the whole time law is
@@ -32,7 +34,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from ruckig import InputParameter, Result, Ruckig, Trajectory as RuckigTrajectory
+from ruckig import InputParameter, Result, Ruckig, RuckigError, Trajectory as RuckigTrajectory
 
 from kinematics.errors import ArmangleError
 
@@ -80,28 +82,47 @@ def _segment_time_law(s_knots, v_cap, A, J, otg, inp):
     for k in range(n - 1, 0, -1):  # backward
         d = s_knots[k] - s_knots[k - 1]
         v[k - 1] = min(v[k - 1], _max_next_speed(v[k], d, v[k - 1], A[k - 1], J[k - 1]))
+    # knot accelerations implied by the speed profile (dv/dt = v dv/ds), within A
+    acc = np.zeros(n)
+    for k in range(1, n - 1):
+        ds = s_knots[k + 1] - s_knots[k - 1]
+        acc[k] = np.clip((v[k + 1] ** 2 - v[k - 1] ** 2) / (2 * ds), -0.5 * A[k], 0.5 * A[k])
     pieces = []
     t0 = 0.0
-    for k in range(n - 1):
-        inp.current_position = [float(s_knots[k])]
-        inp.current_velocity = [float(v[k])]
-        inp.current_acceleration = [0.0]
-        inp.target_position = [float(s_knots[k + 1])]
-        inp.target_velocity = [float(v[k + 1])]
-        inp.target_acceleration = [0.0]
-        inp.max_velocity = [float(max(v_cap[k], v_cap[k + 1], v[k], v[k + 1], 1e-9))]
-        inp.max_acceleration = [float(A[k])]
-        inp.max_jerk = [float(J[k])]
-        tr = RuckigTrajectory(1)
-        res = otg.calculate(inp, tr)
-        if res not in (Result.Working, Result.Finished):
-            raise TimingError(f"Ruckig could not time the path between s = {s_knots[k]:.4f} and {s_knots[k + 1]:.4f} ({res})")
-        ext = tr.position_extrema[0]
-        if ext.min < s_knots[k] - 1e-9 or ext.max > s_knots[k + 1] + 1e-9:
-            # a profile that would move backwards along the path: fall back to rest-to-rest at lower speed
-            raise TimingError(f"non-monotonic timing between s = {s_knots[k]:.4f} and {s_knots[k + 1]:.4f}")
+    k = 0
+    while k < n - 1:
+        tr = None
+        for a0, a1 in ((acc[k], acc[k + 1]), (acc[k], 0.0), (0.0, 0.0)):
+            inp.current_position = [float(s_knots[k])]
+            inp.current_velocity = [float(v[k])]
+            inp.current_acceleration = [float(a0)]
+            inp.target_position = [float(s_knots[k + 1])]
+            inp.target_velocity = [float(v[k + 1])]
+            inp.target_acceleration = [float(a1)]
+            inp.max_velocity = [float(max(v_cap[k], v_cap[k + 1], v[k], v[k + 1], 1e-9))]
+            inp.max_acceleration = [float(A[k])]
+            inp.max_jerk = [float(J[k])]
+            # the piece takes the time the speed profile implies (not the time-optimal one,
+            # which would speed up and brake again inside every piece)
+            vm = 0.5 * (v[k] + v[k + 1])
+            inp.minimum_duration = float((s_knots[k + 1] - s_knots[k]) / vm) if vm > 1e-12 else None
+            cand = RuckigTrajectory(1)
+            try:
+                res = otg.calculate(inp, cand)
+            except RuckigError:  # the state would exceed a limit: try a simpler knot state
+                continue
+            if res not in (Result.Working, Result.Finished):
+                continue
+            ext = cand.position_extrema[0]
+            if ext.min >= s_knots[k] - 1e-9 and ext.max <= s_knots[k + 1] + 1e-9:
+                tr = cand
+                acc[k + 1] = a1  # the next piece starts from the acceleration actually reached
+                break
+        if tr is None:
+            raise TimingError(f"Ruckig could not time the path monotonically between s = {s_knots[k]:.4f} and {s_knots[k + 1]:.4f}")
         pieces.append((t0, tr.duration, tr))
         t0 += tr.duration
+        k += 1
     return pieces, t0
 
 

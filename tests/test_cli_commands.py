@@ -1,0 +1,69 @@
+"""Every armangle command, through subprocess."""
+
+import csv
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _run(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "planner.cli", *args], capture_output=True, text=True, timeout=600, cwd=cwd)
+
+
+def test_demo_writes_trajectory_preview_and_plots(tmp_path):
+    out = _run("demo", "--out", str(tmp_path / "demo"))
+    assert out.returncode == 0, out.stderr
+    d = tmp_path / "demo"
+    assert (d / "preview.html").stat().st_size > 100_000
+    for name in ("joints.png", "feasibility.png", "rates.png"):
+        assert (d / "plots" / name).stat().st_size > 10_000
+    with open(d / "trajectory.csv") as fh:
+        rows = list(csv.reader(fh))
+    assert rows[0][:3] == ["t", "q1", "q2"] and len(rows[0]) == 22 and len(rows) > 1000
+    assert "planned" in out.stdout and "[armangle]" in out.stderr  # progress on stderr
+
+
+def test_plan_example_file(tmp_path):
+    out = _run("plan", str(ROOT / "examples" / "pick_and_place.toml"), "-o", str(tmp_path / "t.json"), "--html", str(tmp_path / "p.html"), "--plots", str(tmp_path / "plots"))
+    assert out.returncode == 0, out.stderr
+    assert (tmp_path / "t.json").exists() and (tmp_path / "p.html").exists() and (tmp_path / "plots" / "rates.png").exists()
+
+
+@pytest.mark.parametrize(
+    "text,field",
+    [
+        ('[robot]\npreset = "iiwa14"\nspeed = 3\n[[waypoints]]\nposition=[0.5,0,0.5]\nquaternion=[0,1,0,0]\n[[waypoints]]\nposition=[0.5,0.2,0.5]\nquaternion=[0,1,0,0]\n', "'speed'"),
+        ('[robot]\npreset = "iiwa14"\n[[waypoints]]\nposition=[0.5,0,0.5]\nquaternoin=[0,1,0,0]\n[[waypoints]]\nposition=[0.5,0.2,0.5]\nquaternion=[0,1,0,0]\n', "'quaternoin'"),
+        ('[robot]\npreset = "iiwa14"\n[[waypoints]]\nposition=[0.5,0,0.5]\nquaternion=[0,1,0,0]\n[[waypoints]]\nposition=[0.5,0.2]\nquaternion=[0,1,0,0]\n', "waypoints[1].position"),
+        ('[robot]\npreset = "iiwa14"\n[[waypoints]]\nposition=[0.5,0,0.5]\nquaternion=[0,1,0,0]\n[[waypoints]]\nposition=[0.5,0.2,0.5]\nquaternion=[0,1,0,0]\n[options]\nspeed_scale="fast"\n', "options.speed_scale"),
+    ],
+)
+def test_plan_reports_a_wrong_field_by_name(tmp_path, text, field):
+    f = tmp_path / "bad.toml"
+    f.write_text(text)
+    out = _run("plan", str(f), "-o", str(tmp_path / "t.csv"))
+    assert out.returncode == 2
+    assert field in out.stderr, out.stderr
+
+
+def test_plan_infeasible_path_reports(tmp_path):
+    f = tmp_path / "far.json"
+    f.write_text('{"robot": {"preset": "iiwa14"}, "waypoints": [{"position": [0.5, 0, 0.5], "quaternion": [0, 1, 0, 0]}, {"position": [1.8, 0, 0.5], "quaternion": [0, 1, 0, 0]}]}')
+    out = _run("plan", str(f), "-o", str(tmp_path / "t.csv"))
+    assert out.returncode == 3 and "not reachable" in out.stderr and "waypoint 0" in out.stderr
+
+
+def test_ik_and_preview_commands(tmp_path):
+    out = _run("ik", "--psi", "60")
+    assert out.returncode == 0 and "28.34" in out.stdout
+    demo = _run("plan", str(ROOT / "examples" / "pick_and_place.toml"), "-o", str(tmp_path / "t.csv"))
+    assert demo.returncode == 0, demo.stderr
+    pv = _run("preview", str(tmp_path / "t.csv"), "--html", str(tmp_path / "v.html"))
+    assert pv.returncode == 0, pv.stderr
+    assert (tmp_path / "v.html").stat().st_size > 100_000
+    bad = _run("preview", str(tmp_path / "missing.csv"))
+    assert bad.returncode == 2
