@@ -87,29 +87,29 @@ def _segment_time_law(s_knots, v_cap, A, J, otg, inp):
     for k in range(1, n - 1):
         ds = s_knots[k + 1] - s_knots[k - 1]
         acc[k] = np.clip((v[k + 1] ** 2 - v[k - 1] ** 2) / (2 * ds), -0.5 * A[k], 0.5 * A[k])
-    pieces = []
-    t0 = 0.0
+    pieces = [None] * (n - 1)
     k = 0
     while k < n - 1:
+        vm = 0.5 * (v[k] + v[k + 1])
+        natural = float((s_knots[k + 1] - s_knots[k]) / vm) if vm > 1e-12 else None
         tr = None
-        for a0, a1 in ((acc[k], acc[k + 1]), (acc[k], 0.0), (0.0, 0.0)):
+        # the piece takes the time the speed profile implies (the time-optimal one would speed
+        # up and brake again inside every piece); simpler target states as fallbacks
+        for a1, min_dur in ((acc[k + 1], natural), (0.0, natural), (0.0, None)):
             inp.current_position = [float(s_knots[k])]
             inp.current_velocity = [float(v[k])]
-            inp.current_acceleration = [float(a0)]
+            inp.current_acceleration = [float(acc[k])]
             inp.target_position = [float(s_knots[k + 1])]
             inp.target_velocity = [float(v[k + 1])]
             inp.target_acceleration = [float(a1)]
             inp.max_velocity = [float(max(v_cap[k], v_cap[k + 1], v[k], v[k + 1], 1e-9))]
             inp.max_acceleration = [float(A[k])]
             inp.max_jerk = [float(J[k])]
-            # the piece takes the time the speed profile implies (not the time-optimal one,
-            # which would speed up and brake again inside every piece)
-            vm = 0.5 * (v[k] + v[k + 1])
-            inp.minimum_duration = float((s_knots[k + 1] - s_knots[k]) / vm) if vm > 1e-12 else None
+            inp.minimum_duration = min_dur
             cand = RuckigTrajectory(1)
             try:
                 res = otg.calculate(inp, cand)
-            except RuckigError:  # the state would exceed a limit: try a simpler knot state
+            except RuckigError:  # the state would exceed a limit: try a simpler target state
                 continue
             if res not in (Result.Working, Result.Finished):
                 continue
@@ -118,11 +118,19 @@ def _segment_time_law(s_knots, v_cap, A, J, otg, inp):
                 tr = cand
                 acc[k + 1] = a1  # the next piece starts from the acceleration actually reached
                 break
-        if tr is None:
+        if tr is not None:
+            pieces[k] = tr
+            k += 1
+        elif k > 0 and acc[k] != 0.0:
+            acc[k] = 0.0  # arrive at this knot without acceleration: redo the previous piece
+            k -= 1
+        else:
             raise TimingError(f"Ruckig could not time the path monotonically between s = {s_knots[k]:.4f} and {s_knots[k + 1]:.4f}")
-        pieces.append((t0, tr.duration, tr))
+    out, t0 = [], 0.0
+    for tr in pieces:
+        out.append((t0, tr.duration, tr))
         t0 += tr.duration
-        k += 1
+    pieces = out
     return pieces, t0
 
 
