@@ -1,0 +1,84 @@
+"""Timing quality and speed: the Ruckig-based timing vs the time-optimal duration of the same
+joint path under the same velocity and acceleration limits, computed with TOPP-RA (``toppra``,
+a bench-only dependency: ``pip install -e ".[bench]"``) in the same run.
+
+Both time every segment between waypoints rest-to-rest (the path has corners there) on the
+same q(s) (IK on the Cartesian path with the planned arm angle); TOPP-RA ignores jerk, so
+the ratio also prices the jerk limit. Also prints the largest deviation of the timed TCP from
+the path, and the time to time a 1000-sample path.
+
+Run: python benchmarks/timing.py [--quick]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+# benchmarks/planner.py is named like the package: keep this folder off the import path
+_HERE = Path(__file__).resolve().parent
+sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
+
+from kinematics import iiwa14  # noqa: E402
+from kinematics.rotations import rotation_angle_between  # noqa: E402
+from planner import CartesianPath, follow_path, time_parameterize  # noqa: E402
+from planner.demo_paths import demo_waypoints, line_over_base  # noqa: E402
+
+
+def toppra_duration(arm, jp, n_grid=400):
+    import toppra as ta
+    import toppra.algorithm as algo
+    import toppra.constraint as constraint
+
+    ta.setup_logging("WARNING")
+    total = 0.0
+    for w in range(len(jp.cartesian.waypoints) - 1):
+        s = np.linspace(w, w + 1, 200)
+        q = jp.configuration_at(arm, s)
+        path = ta.SplineInterpolator(s - w, q)
+        vlim = np.stack([-arm.max_velocity, arm.max_velocity], axis=1)
+        alim = np.stack([-arm.max_acceleration, arm.max_acceleration], axis=1)
+        inst = algo.TOPPRA(
+            [constraint.JointVelocityConstraint(vlim), constraint.JointAccelerationConstraint(alim)],
+            path, gridpoints=np.linspace(0, 1, n_grid), parametrizer="ParametrizeConstAccel",
+        )
+        traj = inst.compute_trajectory(0, 0)
+        total += traj.duration
+    return total
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true")
+    ap.parse_args(argv)
+    arm = iiwa14()
+    cases = {"demo loop": demo_waypoints(), "line over the base": line_over_base(), "demo, first 3": demo_waypoints()[:3]}
+    print("timing: Ruckig-based (jerk-limited) vs TOPP-RA (velocity + acceleration only), iiwa14")
+    worst_dev = (0.0, 0.0)
+    for name, W in cases.items():
+        jp = follow_path(arm, CartesianPath.from_poses(W))
+        tr = time_parameterize(arm, jp)
+        try:
+            t_opt = toppra_duration(arm, jp)
+        except ImportError:
+            t_opt = float("nan")
+        fk = arm.fk(tr.q)
+        at = jp.cartesian.pose_at(tr.s)
+        dp = np.linalg.norm(fk[:, :3, 3] - at[:, :3, 3], axis=1).max()
+        dr = np.rad2deg(rotation_angle_between(fk[:, :3, :3], at[:, :3, :3]).max())
+        worst_dev = (max(worst_dev[0], dp), max(worst_dev[1], dr))
+        print(f"  {name:<20}: {tr.duration:7.3f} s vs TOPP-RA {t_opt:7.3f} s  ratio {tr.duration / t_opt:5.2f} (target <= 1.25)")
+    print(f"  largest TCP deviation from the path: {worst_dev[0] * 1e3:.2e} mm, {worst_dev[1]:.2e} deg (limits 0.1 mm, 0.05 deg)")
+    long = follow_path(arm, CartesianPath.from_poses(demo_waypoints(), translation_step=0.0025))
+    t = time.perf_counter()
+    tr = time_parameterize(arm, long)
+    el = time.perf_counter() - t
+    print(f"  timing a {long.n_samples}-sample path: {1e3 * el:.0f} ms for {len(tr.t)} samples at 1 kHz (target <= 50 ms)")
+
+
+if __name__ == "__main__":
+    main()
