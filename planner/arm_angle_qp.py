@@ -16,6 +16,8 @@ by OSQP through qpsolvers.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import qpsolvers
 import scipy.sparse as sp
@@ -60,11 +62,16 @@ def solve_arm_angle_qp(chi_bar, q_bar, J, lo, hi, target, max_step, weights: QPW
     step = D1 @ chi_bar
     G = sp.vstack([D1, -D1]).tocsc()
     h = np.concatenate([max_step - step, max_step + step])
-    sol = qpsolvers.solve_qp(
-        sp.csc_matrix(P), qv, G=G, h=h, lb=lo - chi_bar, ub=hi - chi_bar, solver="osqp",
-        eps_abs=1e-9, eps_rel=1e-9, max_iter=20000, polish=False, verbose=False,
-    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # an inexact OSQP exit is handled below
+        sol = qpsolvers.solve_qp(
+            sp.csc_matrix(P), qv, G=G, h=h, lb=lo - chi_bar, ub=hi - chi_bar, solver="osqp",
+            eps_abs=1e-9, eps_rel=1e-9, max_iter=20000, polish=False, verbose=False,
+        )
     if sol is None or not np.all(np.isfinite(sol)):
+        return chi_bar.copy()
+    # keep the solution only if it satisfies the step bound (the box is enforced by clipping)
+    if np.max(np.abs(np.diff(chi_bar + sol)) - max_step) > 1e-6:
         return chi_bar.copy()
     chi = chi_bar + sol
     return np.clip(chi, lo, hi)
