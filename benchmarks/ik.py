@@ -10,38 +10,17 @@ seed, one solution), measured in the same run, with the ratio.
 from __future__ import annotations
 
 import argparse
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
-from kinematics import iiwa14
-from kinematics.jacobian import jacobian
-from kinematics.rotations import rotation_angle_between
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _util import best_of, dls_ik  # noqa: E402
 
-
-def _best(fn, repeat):
-    best = np.inf
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t)
-    return best
-
-
-def dls_ik(arm, target, seed, damping=1e-3, tol=1e-10, max_iter=200):
-    """Damped least squares on the arm's FK; returns (q, iterations, converged)."""
-    q = seed.copy()
-    for it in range(max_iter):
-        T = arm.fk(q)
-        dp = target[:3, 3] - T[:3, 3]
-        Re = target[:3, :3] @ T[:3, :3].T
-        dr = 0.5 * np.array([Re[2, 1] - Re[1, 2], Re[0, 2] - Re[2, 0], Re[1, 0] - Re[0, 1]])
-        e = np.concatenate([dp, dr])
-        if np.linalg.norm(e) < tol:
-            return q, it, True
-        J = arm.jacobian(q)
-        q = q + J.T @ np.linalg.solve(J @ J.T + damping**2 * np.eye(6), e)
-    return q, max_iter, False
+from kinematics import iiwa14  # noqa: E402
+from kinematics.rotations import rotation_angle_between  # noqa: E402
 
 
 def main(argv=None):
@@ -55,11 +34,11 @@ def main(argv=None):
     poses = arm.fk(q)
     psi = arm.arm_angle(q, "auto")
 
-    single = _best(lambda: arm.ik(poses[0], psi[0]), 1) and min(
-        _best(lambda: arm.ik(poses[i], psi[i]), 1) for i in range(200)
+    single = best_of(lambda: arm.ik(poses[0], psi[0]), 1) and min(
+        best_of(lambda: arm.ik(poses[i], psi[i]), 1) for i in range(200)
     )
-    b3 = _best(lambda: arm.ik(poses[:1000], psi[:1000]), 5) / 1000
-    bbig = _best(lambda: arm.ik(poses, psi), 2) / n_big
+    b3 = best_of(lambda: arm.ik(poses[:1000], psi[:1000]), 5) / 1000
+    bbig = best_of(lambda: arm.ik(poses, psi), 2) / n_big
 
     # baseline: DLS from a seed 0.1 rad away, one solution per pose
     n_dls = 50

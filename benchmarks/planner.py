@@ -14,6 +14,7 @@ Run: python benchmarks/planner.py [--quick]
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import sys
 import time
 from pathlib import Path
@@ -23,6 +24,9 @@ import numpy as np
 # this file is named like the package it measures: keep its folder off the import path
 _HERE = Path(__file__).resolve().parent
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
+_spec = importlib.util.spec_from_file_location("_bench_util", _HERE / "_util.py")
+_util = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(_util)
 
 from kinematics import branch_index, iiwa14, wrap_angle  # noqa: E402
 from kinematics.rotations import rotation_about  # noqa: E402
@@ -63,23 +67,12 @@ def constant_psi(arm, q0, path):
     return bool(np.all(arm.within_limits(q)) and np.abs(wrap_angle(np.diff(q, axis=0))).max() <= JUMP)
 
 
-def greedy_dls(arm, q0, path, damping=0.05, tol=1e-6, max_iter=100):
+def greedy_dls(arm, q0, path):
     q = q0.copy()
     for T in path.poses[1:]:
-        q_prev = q.copy()
-        for _ in range(max_iter):
-            F = arm.fk(q)
-            dp = T[:3, 3] - F[:3, 3]
-            Re = T[:3, :3] @ F[:3, :3].T
-            dr = 0.5 * np.array([Re[2, 1] - Re[1, 2], Re[0, 2] - Re[2, 0], Re[1, 0] - Re[0, 1]])
-            e = np.concatenate([dp, dr])
-            if np.linalg.norm(e) < tol:
-                break
-            J = arm.jacobian(q)
-            q = np.clip(q + J.T @ np.linalg.solve(J @ J.T + damping**2 * np.eye(6), e), arm.lower, arm.upper)
-        else:
-            return False
-        if np.abs(q - q_prev).max() > JUMP:
+        q_prev = q
+        q, _, ok = _util.dls_ik(arm, T, q, damping=0.05, tol=1e-6, max_iter=100, clamp=True)
+        if not ok or np.abs(q - q_prev).max() > JUMP:
             return False
     return True
 

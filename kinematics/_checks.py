@@ -80,3 +80,14 @@ def per_joint(value, name: str, n: int = 7) -> np.ndarray:
         raise ShapeError(f"{name} must be a scalar or have shape ({n},), got {a.shape}")
     require_finite(a, name)
     return a
+
+
+def poses_and_angles(pose, psi):
+    """Validate poses (..., 4, 4) and angles (...) and broadcast them; returns (T, psi, shape)."""
+    T = as_pose(pose, "pose")
+    a = as_angles(psi, "psi")
+    try:
+        shape = np.broadcast_shapes(T.shape[:-2], a.shape)
+    except ValueError as exc:
+        raise ShapeError(f"pose batch shape {T.shape[:-2]} and psi shape {a.shape} do not broadcast") from exc
+    return np.broadcast_to(T, shape + (4, 4)), np.broadcast_to(a, shape), shape

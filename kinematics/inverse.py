@@ -210,16 +210,7 @@ def inverse_kinematics(arm, pose, psi, reference: str = "auto") -> IKResult:
     fast = _single_pose(arm, pose, psi, reference)
     if fast is not None:
         return fast
-    T = _checks.as_pose(pose, "pose")
-    psi = _checks.as_angles(psi, "psi")
-    try:
-        shape = np.broadcast_shapes(T.shape[:-2], psi.shape)
-    except ValueError as exc:
-        from .errors import ShapeError
-
-        raise ShapeError(f"pose batch shape {T.shape[:-2]} and psi shape {psi.shape} do not broadcast") from exc
-    T = np.broadcast_to(T, shape + (4, 4))
-    psi = np.broadcast_to(psi, shape)
+    T, psi, shape = _checks.poses_and_angles(pose, psi)
     geo = self_motion_geometry(arm, arm.flange_pose(T), reference)
     if shape == ():
         raise_for_status(geo.status)

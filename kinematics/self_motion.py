@@ -12,7 +12,6 @@ from __future__ import annotations
 import numpy as np
 
 from . import _checks
-from .errors import ShapeError
 from .joint_sinusoids import joint_sinusoids
 from .reference_attitude import Status, parse_reference, self_motion_geometry
 
@@ -30,14 +29,7 @@ def self_motion_derivatives(arm, pose, psi, reference: str = "auto", order: int 
     reference = parse_reference(reference)
     if order not in (1, 2):
         raise ValueError(f"order must be 1 or 2, got {order!r}")
-    T = _checks.as_pose(pose, "pose")
-    psi = _checks.as_angles(psi, "psi")
-    try:
-        shape = np.broadcast_shapes(T.shape[:-2], psi.shape)
-    except ValueError as exc:
-        raise ShapeError(f"pose batch shape {T.shape[:-2]} and psi shape {psi.shape} do not broadcast") from exc
-    T = np.broadcast_to(T, shape + (4, 4))
-    psi = np.broadcast_to(psi, shape)
+    T, psi, shape = _checks.poses_and_angles(pose, psi)
     geo = self_motion_geometry(arm, arm.flange_pose(T), reference)
     if shape == ():
         raise_for_status(geo.status)

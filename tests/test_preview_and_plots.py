@@ -26,19 +26,37 @@ def small_plan():
     return plan(iiwa14(), demo_waypoints()[:3])
 
 
-def _screenshot(html: Path, png: Path):
+def _screenshot(html: Path, png: Path, attempts: int = 3):
+    """Headless Chromium screenshot; the whole process group is killed on a time-out (its
+    helper processes would otherwise keep pipes open), and a hung start is retried."""
+    import signal
+
     assert CHROMIUM is not None, "CI must install Debian's chromium"
-    profile = tempfile.mkdtemp()
-    try:
-        subprocess.run(
+    for _ in range(attempts):
+        profile = tempfile.mkdtemp()
+        log = open(Path(profile).parent / (Path(profile).name + ".log"), "w")
+        proc = subprocess.Popen(
             [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
              "--disable-background-networking", "--disable-component-update", "--disable-sync",
              f"--user-data-dir={profile}", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
              "--window-size=800,600", "--virtual-time-budget=4000", f"--screenshot={png}", html.resolve().as_uri()],
-            check=True, capture_output=True, timeout=180,
+            stdout=subprocess.DEVNULL, stderr=log, start_new_session=True,
         )
-    finally:
-        shutil.rmtree(profile, ignore_errors=True)
+        try:
+            proc.wait(timeout=90)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+        finally:
+            log.close()
+            try:
+                os.killpg(proc.pid, signal.SIGKILL)  # leftover helpers
+            except ProcessLookupError:
+                pass
+            shutil.rmtree(profile, ignore_errors=True)
+        if proc.returncode == 0 and png.exists():
+            break
+    assert png.exists(), "headless Chromium produced no screenshot"
     import matplotlib.image as mpimg
 
     return mpimg.imread(png)[..., :3]
