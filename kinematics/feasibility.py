@@ -11,11 +11,15 @@ both are roots of sinusoids ``a sin psi + b cos psi + c``, solved in closed form
 critical arm angles are the *singular arm angles*, where a tangent-type joint's numerator and
 denominator vanish together (``|cos theta2| = 1`` or ``|cos theta6| = 1`` at an isolated psi):
 the joint jumps there, so no interval contains such a psi. All critical angles of a branch
-cut the circle into arcs on which feasibility cannot change; one evaluation of the joints at
-each arc's midpoint decides it, and adjacent feasible arcs are merged unless a singular arm
-angle separates them. Intervals therefore end exactly where a joint equals its limit (or at a
-singular arm angle). Degenerate poses where a joint does not depend on psi need no special
-case (the joint adds no critical angle, and the midpoint test decides).
+cut the circle into arcs on which feasibility cannot change. Every limit crossing toggles
+its joint in or out of its range, so one evaluation of the joints at a reference arm angle
+(the middle of the widest arc) and the parity of the crossings before each arc (7-bit masks,
+XOR-accumulated) decide all arcs at once; rows with singular arm angles or coupled joints
+(and numerically inconsistent parities) fall back to one evaluation per arc midpoint.
+Adjacent feasible arcs are merged unless a singular arm angle separates them. Intervals
+therefore end exactly where a joint equals its limit (or at a singular arm angle).
+Degenerate poses where a joint does not depend on psi need no special case (the joint adds no
+critical angle, and the reference evaluation decides).
 
 Conventions: psi in radians, about the reference of :attr:`FeasibleArmAngles.reference`:
 ``reference="z"`` uses psi_z except where the z reference is (near-)singular, where, as in
@@ -304,12 +308,14 @@ def feasible_arm_angles(arm, pose, reference: str = "z", margin=0.0) -> Feasible
     roots = np.where(crossing & beta_ok[..., None], roots, np.nan)
     pts.append(roots.reshape(roots.shape[:-3] + (-1,)))
     sing.append(np.zeros(pts[-1].shape, bool))
+    jids = [np.broadcast_to(np.array(TANGENT_JOINTS)[:, None, None], roots.shape[-3:]).reshape(-1)]
     # the coupled (scaled) joints jump where atan2(N, D) passes pi
     jump = sinusoid_roots(-js.tan_num)  # N = 0
     Dj = sinusoid(js.tan_den[..., None, :], jump)
     jump = np.where((Dj < 0) & (np.abs(js.tan_scale) != 1.0)[..., None], jump, np.nan)
     pts.append(jump.reshape(jump.shape[:-2] + (-1,)))
     sing.append(np.ones(pts[-1].shape, bool))
+    jids.append(np.full(pts[-1].shape[-1], -1))
     # cosine-type joints: theta = s acos(f) = b  <=>  f = cos b  (for s b >= 0)
     cbnd = bounds[list(COSINE_JOINTS)]  # (2, 2)
     cbw = np.pi - np.mod(np.pi - cbnd, _TWO_PI)
@@ -321,6 +327,7 @@ def feasible_arm_angles(arm, pose, reference: str = "z", margin=0.0) -> Feasible
     croots = np.where(side_ok[..., None], croots, np.nan)
     pts.append(croots.reshape(croots.shape[:-3] + (-1,)))
     sing.append(np.zeros(pts[-1].shape, bool))
+    jids.append(np.broadcast_to(np.array(COSINE_JOINTS)[:, None, None], croots.shape[-3:]).reshape(-1))
     # isolated singular arm angles: |f| reaches 1 at one psi
     fa, fb, fc = js.cos_arg[..., 0], js.cos_arg[..., 1], js.cos_arg[..., 2]
     amp = np.hypot(fa, fb)
@@ -330,16 +337,50 @@ def feasible_arm_angles(arm, pose, reference: str = "z", margin=0.0) -> Feasible
     s_pts = np.stack([np.where(top, phi, np.nan), np.where(bottom, phi + np.pi, np.nan)], axis=-1)
     pts.append(s_pts.reshape(s_pts.shape[:-2] + (-1,)))
     sing.append(np.ones(pts[-1].shape, bool))
+    jids.append(np.full(pts[-1].shape[-1], -1))
 
     P = _wrap_lower(np.concatenate(pts, axis=-1))
     S = np.concatenate(sing, axis=-1)
     order = np.argsort(P, axis=-1)
     P = np.take_along_axis(P, order, -1)
     S = np.take_along_axis(S, order, -1)
-    # merge near-duplicates (keep the singular flag)
+    jid = np.take_along_axis(np.broadcast_to(np.concatenate(jids), P.shape), order, -1)
     valid = ~np.isnan(P)
+    # Feasibility by toggles (rows without singular or coupled joints): each limit crossing
+    # toggles its joint in or out, so one evaluation of the joints at a reference arm angle and
+    # the parity of the crossings before each arc decide every arc.
+    toggle_rows = ~np.any(S & valid, axis=-1) & np.all(js.tan_scale == 1.0, axis=-1)
+    # the joint states as 7-bit masks: bit j set = joint j inside its limits
+    masks = np.where(valid & (jid >= 0), np.left_shift(1, np.maximum(jid, 0)), 0).astype(np.uint8)
+    parity = np.bitwise_xor.accumulate(masks, axis=-1)  # (..., 8, Kr): toggles up to each point
+    n_raw = valid.sum(axis=-1)
+    toggle_rows &= parity[..., -1] == 0  # an odd count would be a numerical inconsistency
+    nxt = np.concatenate([P[..., 1:], np.full(P.shape[:-1] + (1,), np.nan)], axis=-1)
+    is_last = np.arange(P.shape[-1]) == (n_raw[..., None] - 1)
+    gaps = np.where(is_last, P[..., :1] + _TWO_PI - P, nxt - P)
+    gaps = np.where(valid, gaps, -1.0)
+    g = np.argmax(gaps, axis=-1)
+    psi_ref = np.where(n_raw > 0, np.take_along_axis(P, g[..., None], -1)[..., 0] + 0.5 * np.take_along_axis(gaps, g[..., None], -1)[..., 0], 0.0)
+    psi_ref = _wrap_lower(np.nan_to_num(psi_ref))
+    par_ref = np.take_along_axis(parity, g[..., None], -1)  # (..., 8, 1)
+    ref_rows = np.flatnonzero(toggle_rows.reshape(-1))
+    ref_mask = np.zeros(toggle_rows.size, dtype=np.uint8)
+    if len(ref_rows):
+        q_ref = arm.from_chain(js.chain_angles_at(ref_rows, psi_ref.reshape(-1)[ref_rows]))
+        inside = (q_ref >= arm.lower + m) & (q_ref <= arm.upper - m)
+        ref_mask[ref_rows] = (inside * (1 << np.arange(7))).sum(axis=-1).astype(np.uint8)
+    ref_mask = ref_mask.reshape(toggle_rows.shape)[..., None]
+    feas_after = (ref_mask ^ parity ^ par_ref) == 0x7F  # (..., 8, Kr)
+    # merge near-duplicates (keep the singular flag); the arc starting at a run of equal
+    # points has the state after the whole run
     dup = np.zeros(P.shape, bool)
     dup[..., 1:] = valid[..., 1:] & (np.abs(P[..., 1:] - P[..., :-1]) <= _DEDUP)
+    idx = np.arange(P.shape[-1])
+    starts_at = np.where(~dup, idx, P.shape[-1])
+    next_start = np.minimum.accumulate(starts_at[..., ::-1], axis=-1)[..., ::-1]
+    next_start = np.concatenate([next_start[..., 1:], np.full(P.shape[:-1] + (1,), P.shape[-1])], axis=-1)
+    last_of_run = np.minimum(next_start - 1, np.maximum(n_raw[..., None] - 1, 0))
+    feas_run = np.take_along_axis(feas_after, last_of_run, -1)
     S_prev = np.zeros(S.shape, bool)
     S_prev[..., :-1] = dup[..., 1:] & S[..., 1:]
     S = S | S_prev
@@ -347,6 +388,7 @@ def feasible_arm_angles(arm, pose, reference: str = "z", margin=0.0) -> Feasible
     order = np.argsort(P, axis=-1)
     P = np.take_along_axis(P, order, -1)
     S = np.take_along_axis(S, order, -1) & ~np.isnan(P)
+    feas_run = np.take_along_axis(feas_run, order, -1)
     count = np.sum(~np.isnan(P), axis=-1)
     # drop a last point that equals the first across the +-pi seam
     last = np.take_along_axis(P, np.maximum(count - 1, 0)[..., None], -1)[..., 0]
@@ -357,21 +399,26 @@ def feasible_arm_angles(arm, pose, reference: str = "z", margin=0.0) -> Feasible
         np.put_along_axis(P, idx, np.where(seam[..., None], np.nan, np.take_along_axis(P, idx, -1)), -1)
         S[..., 0] = np.where(seam, S0, S[..., 0])
         count = count - seam
+        toggle_rows &= ~seam
     # a branch without critical angles is one arc, the whole circle
     none = count == 0
     P[..., 0] = np.where(none, -np.pi, P[..., 0])
+    feas_run[..., 0] = np.where(none, ref_mask[..., 0] == 0x7F, feas_run[..., 0])
     count = np.where(none, 1, count)
     K = max(int(count.max(initial=1)), 1)
-    P, S = P[..., :K], S[..., :K]
+    P, S, feas_run = P[..., :K], S[..., :K], feas_run[..., :K]
 
     arcs = FeasibleArmAngles(P, S, np.zeros(P.shape, bool), count, np.where(geo.use_x, "x", "z"), geo.status)
     lo, hi, valid = arcs._arc_bounds()
     valid &= (geo.status == Status.OK)[..., None, None]
-    flat_valid = valid.reshape(-1, K)
+    ok = np.where(toggle_rows[..., None], feas_run, False) & valid
+    # the other rows (singular arm angles, coupled joints, seams): one evaluation per arc midpoint
+    flat_valid = (valid & ~toggle_rows[..., None]).reshape(-1, K)
     rows, arc = np.nonzero(flat_valid)
-    mid = 0.5 * (lo.reshape(-1, K)[rows, arc] + hi.reshape(-1, K)[rows, arc])
-    q = arm.from_chain(js.chain_angles_at(rows, mid))  # (M, 7)
-    ok = np.zeros(flat_valid.shape, dtype=bool)
-    ok[rows, arc] = np.all((q >= arm.lower + m) & (q <= arm.upper - m), axis=-1)
-    ok = ok.reshape(valid.shape)
+    if len(rows):
+        mid = 0.5 * (lo.reshape(-1, K)[rows, arc] + hi.reshape(-1, K)[rows, arc])
+        q = arm.from_chain(js.chain_angles_at(rows, mid))  # (M, 7)
+        flat_ok = ok.reshape(-1, K).copy()
+        flat_ok[rows, arc] = np.all((q >= arm.lower + m) & (q <= arm.upper - m), axis=-1)
+        ok = flat_ok.reshape(valid.shape)
     return FeasibleArmAngles(P, S, ok, count, arcs.reference, geo.status)
