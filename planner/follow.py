@@ -14,7 +14,9 @@ Steps (all sample-batched):
    (the second term only when a preference is given);
 6. the QP (:mod:`planner.arm_angle_qp`), re-linearised ``relinearize`` times;
 7. IK at every sample and verification: every joint inside its limits, no joint step above
-   ``max_joint_step``, FK equal to the sample pose to 1e-9. A path that fails is never returned.
+   ``max_joint_step``, FK equal to the sample pose to 1e-9. A path that fails is never
+   returned: the next branch in order of cost is tried, and if none verifies the error lists
+   what failed on each.
 """
 
 from __future__ import annotations
@@ -203,35 +205,52 @@ def follow_path(
         )
 
     # candidate guesses and costs
-    best = None
+    ranked = []
     for r in alive:
-        mid_target = None
-        if pref_chi is not None:
-            target = pref_chi
-        else:
-            # pull towards the middle of each sample's feasible run (first pass: nearest to 0)
-            target = np.zeros(N) + c
+        target = pref_chi if pref_chi is not None else np.zeros(N) + c  # first pass: nearest to psi = 0
         chi_bar = backtrack(corridor, r, target, max_psi_step, run_lo, run_hi, c)
         lo, hi = bounds_around(run_lo, run_hi, c, chi_bar, r)
-        if pref_chi is None:
-            mid = np.where(np.isfinite(hi - lo) & (hi - lo < _TWO_PI * 1.5), 0.5 * (lo + hi), chi_bar)
-            mid_target = mid
+        if pref_chi is None:  # then pull towards the middle of each sample's feasible run
+            target = np.where(np.isfinite(hi - lo) & (hi - lo < _TWO_PI * 1.5), 0.5 * (lo + hi), chi_bar)
         margin = np.minimum(chi_bar - lo, hi - chi_bar)
         cost = -np.mean(np.minimum(margin, np.pi))
         if pref_chi is not None:
             cost += np.mean(np.abs(chi_bar - pref_chi))
-        if best is None or cost < best[0]:
-            best = (cost, r, chi_bar, lo, hi, mid_target)
-    _, row, chi_bar, lo, hi, mid_target = best
-    target = pref_chi if pref_chi is not None else mid_target
+        ranked.append((cost, r, chi_bar, lo, hi, target))
+    ranked.sort(key=lambda item: item[0])
 
+    # the QP and the verification, in order of cost: the first branch that verifies is returned
+    failures = []
+    for _, row, chi_bar, lo, hi, target in ranked:
+        result = _optimise_and_verify(
+            arm, poses, use_x, c, row, chi_bar, lo, hi, target, start, q0, max_psi_step, max_joint_step,
+            weights, relinearize,
+        )
+        if isinstance(result, tuple):
+            q, psi, chi = result
+            break
+        failures.append(f"branch {_branch_name(row)}: {result}")
+    else:
+        raise InfeasiblePathError(
+            "no planned path passed verification: " + "; ".join(failures), sample=None, reason="verification"
+        )
+    return JointPath(
+        s=path.s.copy(), poses=poses, q=q, psi=psi, reference=np.where(use_x, "x", "z"),
+        branch=BRANCHES[row].copy(), arc_length=path.arc_length.copy(), chi=chi, feasible_branches=feasible_branches,
+        cartesian=path,
+    )
+
+
+def _optimise_and_verify(arm, poses, use_x, c, row, chi_bar, lo, hi, target, start, q0, max_psi_step,
+                         max_joint_step, weights, relinearize):
+    """QP on one branch, IK and verification; returns (q, psi, chi) or a string saying what failed."""
     # keep the QP away from the run ends where the guess allows it
     shrink = np.minimum(0.02, 0.25 * (hi - lo))
     qlo = np.minimum(lo + shrink, chi_bar)
     qhi = np.maximum(hi - shrink, chi_bar)
+    chi_bar = chi_bar.copy()
     if start is not None:
         qlo[0] = qhi[0] = chi_bar[0] = start[1]
-
     chi = chi_bar.copy()
     for _ in range(max(1, relinearize)):
         psi = wrap_angle(chi - c)
@@ -239,36 +258,23 @@ def follow_path(
         J = _derivatives(arm, poses, psi, use_x, row)
         J = np.where(np.isfinite(J), J, 0.0)
         new = solve_arm_angle_qp(chi, q_bar, J, qlo, qhi, target, max_psi_step, weights)
-        if np.max(np.abs(new - chi)) < 1e-10:
-            chi = new
-            break
+        done = np.max(np.abs(new - chi)) < 1e-10
         chi = new
-
+        if done:
+            break
     psi = wrap_angle(chi - c)
     q = _ik_rows(arm, poses, psi, use_x, row)
-    # verification: limits, continuity, exactness
     if start is not None:
         q[0] = q0
-    problems = []
     inside = arm.within_limits(q)
     if not inside.all():
-        k = int(np.flatnonzero(~inside)[0])
-        problems.append(f"joint limits violated at sample {k}")
+        return f"joint limits violated at sample {int(np.flatnonzero(~inside)[0])}"
     steps = np.abs(wrap_angle(np.diff(q, axis=0)))
     if steps.size and steps.max() > max_joint_step:
         k, j = np.unravel_index(np.argmax(steps), steps.shape)
-        problems.append(f"joint {j + 1} jumps {steps[k, j]:.3f} rad between samples {k} and {k + 1}")
+        return f"joint {j + 1} jumps {steps[k, j]:.3f} rad between samples {k} and {k + 1}"
     fk = arm.fk(q)
     err = max(np.abs(fk[:, :3, 3] - poses[:, :3, 3]).max(), np.abs(fk[:, :3, :3] - poses[:, :3, :3]).max())
     if err > 1e-9:
-        problems.append(f"FK deviates from the path by {err:.2e}")
-    if problems:
-        raise InfeasiblePathError(
-            f"the planned path on branch {_branch_name(row)} failed verification: " + "; ".join(problems),
-            sample=None, reason="verification",
-        )
-    return JointPath(
-        s=path.s.copy(), poses=poses, q=q, psi=psi, reference=np.where(use_x, "x", "z"),
-        branch=BRANCHES[row].copy(), arc_length=path.arc_length.copy(), chi=chi, feasible_branches=feasible_branches,
-        cartesian=path,
-    )
+        return f"FK deviates from the path by {err:.2e}"
+    return q, psi, chi

@@ -156,3 +156,13 @@ def test_sampling_steps():
     assert d.max() <= 0.004 + 1e-12
     np.testing.assert_allclose(p.poses[p.sample_of_waypoint], W, atol=1e-15)
     assert p.s[0] == 0 and p.s[-1] == len(W) - 1
+
+
+def test_verification_failure_tries_every_branch_then_reports():
+    path = CartesianPath.from_poses(demo_waypoints()[:2])
+    with pytest.raises(InfeasiblePathError) as info:
+        follow_path(ARM, path, max_joint_step=1e-6)  # no real path moves its joints this little
+    err = info.value
+    assert err.reason == "verification"
+    alive = follow_path(ARM, path).feasible_branches.sum()
+    assert str(err).count("jumps") == alive  # every feasible branch was tried and failed the jump check
