@@ -5,6 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.interpolate import CubicSpline
+
+from kinematics import branch_index
 
 __all__ = ["JointPath"]
 
@@ -52,9 +55,6 @@ class JointPath:
         """Joint values (..., 7) at path parameters s (...): IK of the Cartesian path's pose at s
         with the arm angle interpolated smoothly (a cubic spline of chi over s) on this path's
         branch, so the TCP is exactly on the path between samples too."""
-        from scipy.interpolate import CubicSpline
-
-        from kinematics import branch_index
 
         s = np.asarray(s, dtype=float)
         spline = CubicSpline(self.s, self.chi)

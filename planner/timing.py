@@ -62,6 +62,25 @@ def _speed_profile(sg, v_lim, A_g, share):
     return V
 
 
+class _RangeMin:
+    """Minimum of a[i:j] in O(1) (a sparse table of minima over power-of-two windows)."""
+
+    def __init__(self, a):
+        a = np.asarray(a, dtype=float)
+        levels = [a]
+        w = 1
+        while 2 * w <= len(a):
+            prev = levels[-1]
+            levels.append(np.minimum(prev[:-w], prev[w:]))
+            w *= 2
+        self._levels = [lv.tolist() for lv in levels]
+
+    def __call__(self, i, j):
+        k = (j - i).bit_length() - 1
+        lv = self._levels[k]
+        return min(lv[i], lv[j - (1 << k)])
+
+
 def _run_segment(sg, V, A_g, J_g, dt, s_out):
     """Online Ruckig from rest at sg[0] to rest at sg[-1]; appends the s samples (excluding the start)."""
     otg = Ruckig(1, dt)
@@ -69,24 +88,29 @@ def _run_segment(sg, V, A_g, J_g, dt, s_out):
     out = OutputParameter(1)
     inp.current_position, inp.current_velocity, inp.current_acceleration = [float(sg[0])], [0.0], [0.0]
     inp.target_position, inp.target_velocity, inp.target_acceleration = [float(sg[-1])], [0.0], [0.0]
-    h = sg[1] - sg[0]
+    s0 = float(sg[0])
+    h = float(sg[1] - sg[0])
     G = len(sg)
     vfloor = 1e-3 * max(float(V.max()), 1e-9)
+    v_min, a_min, j_min = _RangeMin(V), _RangeMin(A_g), _RangeMin(J_g)
+    A_list, J_list = A_g.tolist(), J_g.tolist()
+    append = s_out.append
+    working, finished = Result.Working, Result.Finished
     for _ in range(50_000_000):
         pos, vel = inp.current_position[0], inp.current_velocity[0]
-        i = min(max(int((pos - sg[0]) / h), 0), G - 1)
-        a_loc, j_loc = float(A_g[i]), float(J_g[i])
+        i = min(max(int((pos - s0) / h), 0), G - 1)
+        a_loc, j_loc = A_list[i], J_list[i]
         brake = vel * vel / (2 * a_loc) + 2 * vel * a_loc / j_loc + 2 * h
         i_end = min(G, i + 2 + int(brake / h))
-        inp.max_velocity = [max(float(V[i:i_end].min()), vfloor)]
-        inp.max_acceleration = [float(A_g[i:i_end].min())]
-        inp.max_jerk = [float(J_g[i:i_end].min())]
+        inp.max_velocity = [max(v_min(i, i_end), vfloor)]
+        inp.max_acceleration = [a_min(i, i_end)]
+        inp.max_jerk = [j_min(i, i_end)]
         res = otg.update(inp, out)
-        if res not in (Result.Working, Result.Finished):
+        if res != working and res != finished:
             raise TimingError(f"Ruckig failed at s = {pos:.4f} ({res})")
-        s_out.append(out.new_position[0])
+        append(out.new_position[0])
         out.pass_to_input(inp)
-        if res == Result.Finished:
+        if res == finished:
             return
     raise TimingError("the timing did not finish")
 
