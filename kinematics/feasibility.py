@@ -71,8 +71,8 @@ class ArmAngleIntervals:
         inside = np.zeros(p.shape, dtype=bool)
         for lo, hi in self.intervals:
             inside |= (p >= lo) & (p <= hi)
-            if hi >= np.pi:
-                inside |= np.isclose(p, -np.pi, atol=0) if lo <= -np.pi else False
+            if hi >= np.pi:  # p is wrapped to [-pi, pi): pi itself arrives as -pi
+                inside |= p == -np.pi
         for s in self.singular:
             inside &= np.abs(_wrap_lower(p - s + np.pi) - np.pi) > _DEDUP
         return inside

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from kinematics import BRANCHES, branch_index, iiwa14, wrap_angle
+from kinematics import BRANCHES, iiwa14, wrap_angle
 from planner import CartesianPath, InfeasiblePathError, PathError, follow_path
 from planner.demo_paths import arc_around_base, demo_waypoints, line_over_base
 

@@ -61,9 +61,8 @@ def test_singular_shoulder_and_wrist(t2, t6):
     pose = arm.fk(theta)
     psi = arm.arm_angle(theta, "auto")
     res = _check_all_rows(arm, pose, psi, "auto")
-    # the documented convention: the coupled angle is split evenly
-    row = 0 if True else None
-    sol = res.q[row]
+    # the documented convention: the coupled angle is split evenly (|q1| = |q3|, |q5| = |q7|)
+    sol = res.q[0]
     if t2 in (0.0, np.pi):
         assert abs(abs(sol[0]) - abs(sol[2])) < 1e-12
     if t6 in (0.0, np.pi):
