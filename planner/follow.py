@@ -31,7 +31,7 @@ from kinematics.reference_attitude import local_frame
 from .arm_angle_qp import QPWeights, solve_arm_angle_qp
 from .corridor import backtrack, bounds_around, propagate
 from .errors import InfeasiblePathError
-from .joint_path import JointPath
+from .joint_path import JointPath, continue_through_singular
 from .path import CartesianPath
 from .references import SWITCH_TO_X, SWITCH_TO_Z, chi_offsets, choose_references
 
@@ -54,7 +54,7 @@ def _ik_rows(arm, poses, psi, use_x, row):
         if np.any(m):
             res = arm.ik(poses[m], psi[m], ref)
             q[m] = res.q[:, row]
-    return q
+    return continue_through_singular(arm, q)
 
 
 def _derivatives(arm, poses, psi, use_x, row):

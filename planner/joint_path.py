@@ -9,7 +9,41 @@ from scipy.interpolate import CubicSpline
 
 from kinematics import branch_index
 
-__all__ = ["JointPath"]
+__all__ = ["JointPath", "continue_through_singular"]
+
+#: A shoulder (wrist) counts as singular where |sin theta2| (|sin theta6|) is below this.
+_SINGULAR_SINE = 1e-9
+
+
+def continue_through_singular(arm, q):
+    """Make a joint sequence (N, 7) continuous through exactly singular samples.
+
+    At theta2 = 0 or pi (theta6 = 0 or pi) only theta1 + kappa theta3 (theta5 + kappa theta7)
+    is fixed by the pose, and IK returns the even split. Along a path that split need not
+    join the neighbouring samples; here the pair is moved along its null direction to the
+    values nearest the previous sample (the next one for the first sample). FK is unchanged.
+    """
+    q = np.array(q, dtype=float, copy=True)
+    if len(q) < 2:
+        return q
+    theta = arm.to_chain(q)
+    sign = arm.joint_sign
+    for a, b, mid in ((0, 2, 1), (4, 6, 5)):
+        sing = np.abs(np.sin(theta[:, mid])) < _SINGULAR_SINE
+        if not sing.any():
+            continue
+        # kappa: theta_a + kappa theta_b is fixed (shoulder: -cos theta2; wrist: +cos theta6)
+        kappa = np.sign(np.cos(theta[:, mid])) * (-1.0 if mid == 1 else 1.0)
+        for k in np.flatnonzero(sing):
+            ref = q[k - 1] if k > 0 else q[k + 1]
+            ra = np.pi - np.mod(np.pi - (ref[a] - q[k, a]), 2 * np.pi)
+            rb = np.pi - np.mod(np.pi - (ref[b] - q[k, b]), 2 * np.pi)
+            # d q_a = s_a t, d q_b = -kappa s_b t  (d theta_a = t, d theta_b = -kappa t)
+            t = 0.5 * (sign[a] * ra - kappa[k] * sign[b] * rb)
+            q[k, a] = q[k, a] + sign[a] * t
+            q[k, b] = q[k, b] - kappa[k] * sign[b] * t
+            q[k, [a, b]] = np.pi - np.mod(np.pi - q[k, [a, b]], 2 * np.pi)
+    return q
 
 
 @dataclass(frozen=True)
@@ -56,7 +90,7 @@ class JointPath:
         with the arm angle interpolated smoothly (a cubic spline of chi over s) on this path's
         branch, so the TCP is exactly on the path between samples too."""
 
-        s = np.asarray(s, dtype=float)
+        s = np.clip(np.asarray(s, dtype=float), self.s[0], self.s[-1])
         spline = CubicSpline(self.s, self.chi)
         k = np.clip(np.searchsorted(self.s, s, side="right") - 1, 0, self.n_samples - 1)
         psi = spline(s) - self.chi_offset[k]
@@ -68,4 +102,4 @@ class JointPath:
             m = use_x == flag
             if np.any(m):
                 q[m] = arm.ik(poses[m], psi[m], ref).q[..., row, :]
-        return q
+        return continue_through_singular(arm, q) if q.ndim == 2 else q

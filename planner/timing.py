@@ -96,19 +96,29 @@ def _run_segment(sg, V, A_g, J_g, dt, s_out):
     A_list, J_list = A_g.tolist(), J_g.tolist()
     append = s_out.append
     working, finished = Result.Working, Result.Finished
+    s_end = float(sg[-1])
+    frozen = False
     for _ in range(50_000_000):
         pos, vel = inp.current_position[0], inp.current_velocity[0]
         i = min(max(int((pos - s0) / h), 0), G - 1)
-        a_loc, j_loc = A_list[i], J_list[i]
-        brake = vel * vel / (2 * a_loc) + 2 * vel * a_loc / j_loc + 2 * h
-        i_end = min(G, i + 2 + int(brake / h))
-        inp.max_velocity = [max(v_min(i, i_end), vfloor)]
-        inp.max_acceleration = [a_min(i, i_end)]
-        inp.max_jerk = [j_min(i, i_end)]
+        if not frozen:
+            # braking distance with the local limits, then again with the limits over that window
+            a_loc, j_loc = A_list[i], J_list[i]
+            brake = vel * vel / (2 * a_loc) + 2 * vel * a_loc / j_loc + 2 * h
+            i_end = min(G, i + 2 + int(brake / h))
+            a_w, j_w = a_min(i, i_end), j_min(i, i_end)
+            brake = 1.5 * (vel * vel / (2 * a_w) + 2 * vel * a_w / j_w) + 2 * h
+            i_end = min(G, i + 2 + int(brake / h))
+            inp.max_velocity = [max(v_min(i, i_end), vfloor)]
+            inp.max_acceleration = [a_min(i, i_end)]
+            inp.max_jerk = [j_min(i, i_end)]
+            # once the final stop has begun, keep the limits: changing them then could make
+            # Ruckig brake past the end of the segment and come back
+            frozen = s_end - pos <= brake
         res = otg.update(inp, out)
         if res != working and res != finished:
             raise TimingError(f"Ruckig failed at s = {pos:.4f} ({res})")
-        append(out.new_position[0])
+        append(min(out.new_position[0], s_end))
         out.pass_to_input(inp)
         if res == finished:
             return
@@ -190,6 +200,11 @@ def time_parameterize(
         if max(rv, ra, rj) <= 1.0:
             break
         alpha *= max(rv, math.sqrt(ra), rj ** (1.0 / 3.0)) * 1.02
+        if alpha > 20.0:  # a rate that time scaling cannot tame: a kink in q(s), not a speed problem
+            raise TimingError(
+                f"the joint path cannot be timed within the rate limits (ratios {rv:.3f}, {ra:.3f}, {rj:.3f} "
+                f"would need the motion slowed down by more than 20x)"
+            )
     else:
         raise TimingError(f"could not meet the rate limits after {max_stretch_iterations} rescalings (ratios {rv:.3f}, {ra:.3f}, {rj:.3f})")
     if not np.all(arm.within_limits(q)):
