@@ -124,7 +124,7 @@ def _cmd_plan(args) -> int:
 
 
 def _cmd_preview(args) -> int:
-    from .preview import preview, save_preview
+    from .preview import preview, save_preview, stop_preview
     from .trajectory import read_trajectory
 
     try:
@@ -134,13 +134,13 @@ def _cmd_preview(args) -> int:
         return 2
     arm = _robot(args.robot)
     if args.live:
-        url, vis = preview(tr, arm=arm)
-        print(f"live preview at {url} (Ctrl-C to stop)")
+        url = preview(tr, arm=arm)
+        print(f"live preview at {url} (Ctrl-C to stop)", flush=True)
         try:
             while True:
                 time.sleep(1)
         except KeyboardInterrupt:
-            vis.window.server_proc.terminate()
+            stop_preview(url)
         return 0
     html = args.html or str(Path(args.trajectory).with_suffix(".html"))
     save_preview(tr, html, arm=arm)

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["preview", "save_preview", "build_scene"]
+__all__ = ["preview", "stop_preview", "save_preview", "build_scene"]
 
 _FPS = 30
 
@@ -141,19 +141,38 @@ def build_scene(vis, plan, fps: int = _FPS, arm=None):
     return vis
 
 
-def preview(plan, open_browser: bool = False, arm=None):
-    """Show ``plan`` (or a Trajectory with ``arm``) in a live local meshcat viewer; returns (url, visualizer).
+_LIVE = {}
 
-    The server runs in a child process bound to 127.0.0.1; end it with
-    ``vis.window.server_proc.terminate()`` (meshcat 0.3.2's ``close()`` is broken).
+
+def preview(plan, open_browser: bool = False, arm=None) -> str:
+    """Show ``plan`` (or a Trajectory with ``arm``) in a live local meshcat viewer; returns its URL.
+
+    The server runs in a child process bound to 127.0.0.1 until :func:`stop_preview` (or the
+    end of the interpreter); meshcat 0.3.2's own ``close()`` is broken.
     """
+    import contextlib
+    import io
+
     import meshcat
 
-    vis = meshcat.Visualizer()
+    with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints its URL
+        vis = meshcat.Visualizer()
     build_scene(vis, plan, arm=arm)
     if open_browser:
         vis.open()
-    return vis.url(), vis
+    url = vis.url()
+    _LIVE[url] = vis
+    return url
+
+
+def stop_preview(url: str | None = None) -> None:
+    """Stop the live preview server at ``url`` (all of them when None)."""
+    for key in [url] if url is not None else list(_LIVE):
+        vis = _LIVE.pop(key, None)
+        proc = getattr(getattr(vis, "window", None), "server_proc", None)
+        if proc is not None:
+            proc.terminate()
+            proc.wait(timeout=10)
 
 
 def save_preview(plan, path, arm=None) -> str:

@@ -123,3 +123,17 @@ def test_plots_have_content(tmp_path):
     assert grey.mean() > 0.02  # shaded infeasible arm angles
     switch = (np.abs(feas[..., 0] - 1.0) < 0.1) & (np.abs(feas[..., 1] - 0x7F / 255) < 0.1) & (feas[..., 2] < 0.2)
     assert switch.sum() > 20  # reference switches marked (orange)
+
+
+def test_live_preview_serves_on_localhost(small_plan):
+    import urllib.request
+
+    from planner.preview import preview, stop_preview
+
+    url = preview(small_plan)
+    try:
+        assert url.startswith("http://127.0.0.1:")
+        with urllib.request.urlopen(url, timeout=20) as resp:
+            assert resp.status == 200 and b"<" in resp.read(200)
+    finally:
+        stop_preview(url)
