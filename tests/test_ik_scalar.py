@@ -15,10 +15,7 @@ from .strategies import arms, chain_angles
 @given(arm=arms(), theta=chain_angles(), psi=st.floats(-np.pi, np.pi))
 def test_single_equals_batch(reference, arm, theta, psi):
     pose = arm.fk(arm.from_chain(theta))
-    try:
-        batch = arm.ik(pose[None], np.array([psi]), reference)
-    except Exception as exc:  # pragma: no cover - the batch path never raises for a reachable pose
-        raise AssertionError(exc)
+    batch = arm.ik(pose[None], np.array([psi]), reference)  # a batch reports, never raises
     if not batch.valid[0].all():
         with pytest.raises(ValueError):
             arm.ik(pose, psi, reference)

@@ -45,7 +45,9 @@ def test_paper_arm_geometry():
 
 def test_arm_is_immutable():
     arm = paper_arm()
-    with pytest.raises(Exception):
+    from dataclasses import FrozenInstanceError
+
+    with pytest.raises(FrozenInstanceError):
         arm.d3 = 1.0
     with pytest.raises(ValueError):
         arm.upper[0] = 0.0
