@@ -28,10 +28,25 @@ def require_finite(arr: np.ndarray, name: str) -> None:
         raise NonFiniteError(f"{name} contains NaN or infinity (first at index {tuple(bad[0])})")
 
 
+def _orthonormality(R: np.ndarray):
+    """(max|R^T R - I|, det R), each (...), for (..., 3, 3) blocks, written element-wise."""
+    (a0, b0, c0), (a1, b1, c1), (a2, b2, c2) = np.moveaxis(R, (-2, -1), (0, 1))
+    err = np.abs(a0 * a0 + a1 * a1 + a2 * a2 - 1.0)
+    for v in (
+        b0 * b0 + b1 * b1 + b2 * b2 - 1.0,
+        c0 * c0 + c1 * c1 + c2 * c2 - 1.0,
+        a0 * b0 + a1 * b1 + a2 * b2,
+        a0 * c0 + a1 * c1 + a2 * c2,
+        b0 * c0 + b1 * c1 + b2 * c2,
+    ):
+        err = np.maximum(err, np.abs(v))
+    det = (a1 * b2 - a2 * b1) * c0 + (a2 * b0 - a0 * b2) * c1 + (a0 * b1 - a1 * b0) * c2
+    return err, det
+
+
 def check_rotation(R: np.ndarray, name: str, tol: float = ROTATION_TOLERANCE) -> None:
     """Raise NotARotationError unless every (..., 3, 3) block is in SO(3) within ``tol``."""
-    err = np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3)).max(axis=(-1, -2))
-    det = np.sum(np.cross(R[..., :, 0], R[..., :, 1]) * R[..., :, 2], axis=-1)
+    err, det = _orthonormality(R)
     bad = (err > tol) | (det <= 0)
     if np.any(bad):
         idx = tuple(np.argwhere(bad)[0]) if bad.ndim else ()
@@ -48,8 +63,8 @@ def as_pose(value, name: str = "pose", tol: float = ROTATION_TOLERANCE) -> np.nd
     if T.ndim < 2 or T.shape[-2:] != (4, 4):
         raise ShapeError(f"{name} must have shape (..., 4, 4), got {T.shape}")
     require_finite(T, name)
-    bottom = np.abs(T[..., 3, :] - np.array([0.0, 0.0, 0.0, 1.0])).max(axis=-1)
-    if np.any(bottom > tol):
+    bottom = T[..., 3, :]
+    if np.any(np.abs(bottom[..., :3]) > tol) or np.any(np.abs(bottom[..., 3] - 1.0) > tol):
         raise NotARotationError(f"{name} is not a homogeneous transform: bottom row is not [0, 0, 0, 1]")
     check_rotation(T[..., :3, :3], name, tol)
     return T

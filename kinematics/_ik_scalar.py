@@ -34,9 +34,38 @@ def _split(first, second, kappa, singular, o_first, o_second):
     return first, second
 
 
-def _second(a, b, c):
-    """The other sign of a spherical joint: (a + pi, -b, c + pi) wrapped."""
-    return (a - math.pi if a > 0 else a + math.pi), -b, (c - math.pi if c > 0 else c + math.pi)
+def _robot_pair(t, j0, singular, maps):
+    """Both sign solutions of a spherical joint in robot values, from the positive chain triple t.
+
+    ``t = (theta_j0, theta_j0+1, theta_j0+2)`` with j0 = 0 (shoulder) or 4 (wrist). The other
+    sign, (theta_a + pi, -theta_b, theta_c + pi) in the chain, is (q_a +- pi, k_b - q_b,
+    q_c +- pi) in robot values, with ``k_b = -2 sign_b offset_b`` (see ``SRSArm``). Returns two
+    tuples (q_a, q_b, q_c, within_limits); the same one twice where ``singular``.
+    """
+    sign, off, lo, hi, k = maps
+    j1, j2 = j0 + 1, j0 + 2
+    a = sign[j0] * (t[0] - off[j0])
+    if not -math.pi < a <= math.pi:
+        a = _wrap(a)
+    b = sign[j1] * (t[1] - off[j1])
+    if not -math.pi < b <= math.pi:
+        b = _wrap(b)
+    c = sign[j2] * (t[2] - off[j2])
+    if not -math.pi < c <= math.pi:
+        c = _wrap(c)
+    first = (a, b, c, lo[j0] <= a <= hi[j0] and lo[j1] <= b <= hi[j1] and lo[j2] <= c <= hi[j2])
+    if singular:
+        return first, first
+    a = a - math.pi if a > 0 else a + math.pi
+    if a <= -math.pi:  # a tiny positive a
+        a = math.pi
+    b = k[j1] - b
+    if not -math.pi < b <= math.pi:
+        b = _wrap(b)
+    c = c - math.pi if c > 0 else c + math.pi
+    if c <= -math.pi:
+        c = math.pi
+    return first, (a, b, c, lo[j0] <= a <= hi[j0] and lo[j1] <= b <= hi[j1] and lo[j2] <= c <= hi[j2])
 
 
 def _copysign1(x):
@@ -44,7 +73,7 @@ def _copysign1(x):
 
 
 def _shoulder(sgn, s2abs, ox, oy, oz, n3x, n3y, n3z, a3x, a3y, a3z, singular, off):
-    """theta1..3 from the columns n3, o3, a3 of 0R3 (Eq. 16; see inverse._shoulder_angles)."""
+    """theta1..3 from the columns n3, o3, a3 of 0R3 (Eq. 16; see inverse._chain_parts)."""
     s2 = sgn * s2abs
     t2 = math.atan2(s2, oz)
     if singular:
@@ -63,7 +92,7 @@ def _shoulder(sgn, s2abs, ox, oy, oz, n3x, n3y, n3z, a3x, a3y, a3z, singular, of
 
 
 def _wrist(sgn, s6abs, m00, m01, m02, m10, m11, m12, m20, m21, m22, singular, off):
-    """theta5..7 from 4R7 (see inverse._wrist_angles)."""
+    """theta5..7 from 4R7 (see inverse._chain_parts)."""
     s6 = sgn * s6abs
     t6 = math.atan2(s6, m22)
     if singular:
@@ -82,22 +111,23 @@ def _wrist(sgn, s6abs, m00, m01, m02, m10, m11, m12, m20, m21, m22, singular, of
 
 
 def solve_single(arm, T, psi, reference):
-    """Chain angles as 8 lists of 7 floats, or raise; T is a validated base <- flange 4x4 list of lists.
+    """Robot joint values of the 8 solutions for a validated base <- flange pose T (4x4 list of lists).
 
-    Returns (rows, status, use_x).
+    Returns (flat, within, status, use_x): ``flat`` holds the 8 rows of 7 robot joint values
+    (wrapped to (-pi, pi]) one after the other, ``within`` says per row whether every joint is
+    inside the limits; both are None unless ``status`` is OK.
     """
     r00, r01, r02, px = T[0]
     r10, r11, r12, py = T[1]
     r20, r21, r22, pz = T[2]
     d1, d3, d4, d5, d7 = arm.d1, arm.d3, arm.d4, arm.d5, arm.d7
-    off = arm.joint_offset.tolist()
     wx, wy, wz = px - d7 * r02, py - d7 * r12, pz - d1 - d7 * r22
     wn = math.sqrt(wx * wx + wy * wy + wz * wz)
     if wn < WRIST_AT_SHOULDER:
-        return None, Status.WRIST_AT_SHOULDER, False
+        return None, None, Status.WRIST_AT_SHOULDER, False
     cb = (d3 * d3 + d5 * d5 + d4 * d4 - wn * wn) / (2.0 * d3 * d5)
     if abs(cb) > 1.0 + REACH_TOLERANCE:
-        return None, Status.UNREACHABLE, False
+        return None, None, Status.UNREACHABLE, False
     cb = min(1.0, max(-1.0, cb))
     beta = math.acos(cb)
     sb = math.sin(beta)
@@ -117,7 +147,7 @@ def solve_single(arm, T, psi, reference):
         nx, ny, nz = ux * uz, uy * uz, uz * uz - 1.0
     k = math.sqrt(nx * nx + ny * ny + nz * nz)
     if k < SINGULAR_THRESHOLD:
-        return None, Status.SINGULAR_REFERENCE, use_x
+        return None, None, Status.SINGULAR_REFERENCE, use_x
     nx, ny, nz = nx / k, ny / k, nz / k
     bx, by, bz = uy * nz - uz * ny, uz * nx - ux * nz, ux * ny - uy * nx
     sp, cp = math.sin(psi), math.cos(psi)
@@ -127,8 +157,16 @@ def solve_single(arm, T, psi, reference):
     # o3 = -(ca w + sa n(psi)); t = sa w - ca n(psi)
     ox, oy, oz = -(ca * ux + sa * npx), -(ca * uy + sa * npy), -(ca * uz + sa * npz)
     tx, ty, tz = sa * ux - ca * npx, sa * uy - ca * npy, sa * uz - ca * npz
-    rows = [None] * 8
-    for e, t4 in enumerate((beta - math.pi, math.pi - beta)):
+    maps = arm._scalar_maps
+    sign, off, lo, hi, _ = maps
+    flat, within = [], []
+    # elbow-independent parts: |sin theta2| and the o3 row of X = 0R3^T 0R7
+    s2abs = math.hypot(ox, oy)
+    sing2 = s2abs < _SINGULAR_JOINT
+    x10 = ox * r00 + oy * r10 + oz * r20
+    x11 = ox * r01 + oy * r11 + oz * r21
+    x12 = ox * r02 + oy * r12 + oz * r22
+    for t4 in (beta - math.pi, math.pi - beta):
         s4, c4 = math.sin(t4), math.cos(t4)
         gx, gy = d5 * s4, d4
         g = math.hypot(gx, gy)
@@ -140,17 +178,12 @@ def solve_single(arm, T, psi, reference):
         n3x, n3y, n3z = cg * tx + sg * bpx, cg * ty + sg * bpy, cg * tz + sg * bpz
         a3x, a3y, a3z = sg * tx - cg * bpx, sg * ty - cg * bpy, sg * tz - cg * bpz
         # shoulder (Eq. 16): r01 = o3x, r11 = o3y, r21 = o3z
-        s2abs = math.hypot(ox, oy)
-        sing2 = s2abs < _SINGULAR_JOINT
         first = _shoulder(1.0, s2abs, ox, oy, oz, n3x, n3y, n3z, a3x, a3y, a3z, sing2, off)
-        sh = [first, first if sing2 else _second(*first)]
+        qs = _robot_pair(first, 0, sing2, maps)
         # X = 0R3^T 0R7 (rows: n3, o3, a3 dotted with the columns of R7)
         x00 = n3x * r00 + n3y * r10 + n3z * r20
         x01 = n3x * r01 + n3y * r11 + n3z * r21
         x02 = n3x * r02 + n3y * r12 + n3z * r22
-        x10 = ox * r00 + oy * r10 + oz * r20
-        x11 = ox * r01 + oy * r11 + oz * r21
-        x12 = ox * r02 + oy * r12 + oz * r22
         x20 = a3x * r00 + a3y * r10 + a3z * r20
         x21 = a3x * r01 + a3y * r11 + a3z * r21
         x22 = a3x * r02 + a3y * r12 + a3z * r22
@@ -161,12 +194,18 @@ def solve_single(arm, T, psi, reference):
         s6abs = math.hypot(m02, m12)
         sing6 = s6abs < _SINGULAR_JOINT
         first = _wrist(1.0, s6abs, m00, m01, m02, m10, m11, m12, m20, m21, m22, sing6, off)
-        wr = [first, first if sing6 else _second(*first)]
+        qw = _robot_pair(first, 4, sing6, maps)
         t4w = math.pi if t4 <= -math.pi else t4
-        for i_s in range(2):
-            for i_w in range(2):
-                rows[4 * e + 2 * i_s + i_w] = [*sh[i_s], t4w, *wr[i_w]]
-    return rows, Status.OK, use_x
+        v4 = sign[3] * (t4w - off[3])
+        if not -math.pi < v4 <= math.pi:
+            v4 = _wrap(v4)
+        ok4 = lo[3] <= v4 <= hi[3]
+        (a0, a1, a2, a_ok), (b0, b1, b2, b_ok) = qs
+        (c0, c1, c2, c_ok), (e0, e1, e2, e_ok) = qw
+        flat += (a0, a1, a2, v4, c0, c1, c2, a0, a1, a2, v4, e0, e1, e2,
+                 b0, b1, b2, v4, c0, c1, c2, b0, b1, b2, v4, e0, e1, e2)
+        within += (ok4 and a_ok and c_ok, ok4 and a_ok and e_ok, ok4 and b_ok and c_ok, ok4 and b_ok and e_ok)
+    return flat, within, Status.OK, use_x
 
 
 def validate_pose_list(T, tol):
@@ -189,3 +228,4 @@ def validate_pose_list(T, tol):
     ):
         return "rotation"
     return None
+

@@ -72,57 +72,125 @@ def _split_coupled(first, second, kappa, singular, o_first, o_second):
     )
 
 
-def _second_solution(t_a, t_b, t_c, singular):
-    """The other sign of a spherical joint: (a + pi, -b, c + pi), or the same where singular."""
-    flip = lambda x: np.where(x > 0, x - np.pi, x + np.pi)  # noqa: E731  wrap(x + pi) for x in (-pi, pi]
-    return (
-        np.where(singular, t_a, flip(t_a)),
-        np.where(singular, t_b, -t_b),
-        np.where(singular, t_c, flip(t_c)),
-    )
+def _flip(x):
+    """wrap(x + pi) for x in (-pi, pi]."""
+    return np.where(x > 0, x - np.pi, x + np.pi)
 
 
-def _shoulder_angles(R3, offset):
-    """theta1..3, each (..., 2, 2) [elbow, shoulder sign +/-], from 0R3 (..., 2, 3, 3) (Eq. 16)."""
-    r00, r01, r02 = R3[..., 0, 0], R3[..., 0, 1], R3[..., 0, 2]
-    r10, r11, r12 = R3[..., 1, 0], R3[..., 1, 1], R3[..., 1, 2]
-    r20, r21, r22 = R3[..., 2, 0], R3[..., 2, 1], R3[..., 2, 2]
-    s2 = np.hypot(r01, r11)  # the positive shoulder solution
-    singular = s2 < _SINGULAR_JOINT
-    t2 = np.arctan2(s2, r21)
-    t1 = np.where(singular, 0.0, np.arctan2(-r11, -r01))
-    # 2R3 = Rz(t3) Rx(-90) = (0R1 1R2)^T 0R3, with 0R1 1R2 = [[c1c2, s1, c1s2], [s1c2, -c1, s1s2], [s2, 0, -c2]];
-    # cos/sin of t1 and t2 straight from the atan2 arguments (0R3 is orthonormal to rounding).
-    inv = 1.0 / np.where(singular, 1.0, s2)
-    c1, s1, c2 = np.where(singular, 1.0, -r01 * inv), np.where(singular, 0.0, -r11 * inv), r21
-    m00 = c1 * c2 * r00 + s1 * c2 * r10 + s2 * r20
-    m10 = s1 * r00 - c1 * r10
-    m02 = c1 * c2 * r02 + s1 * c2 * r12 + s2 * r22
-    m12 = s1 * r02 - c1 * r12
+def _both_signs(t_a, t_b, t_c, singular):
+    """The positive solution (a, b, c) and the other sign (a + pi, -b, c + pi) of a spherical
+    joint, or the same solution twice where ``singular``: three arrays (2[elbow], 2[sign], ...)
+    from (2[elbow], ...) arrays."""
+    if np.any(singular):
+        second = (np.where(singular, t_a, _flip(t_a)), np.where(singular, t_b, -t_b), np.where(singular, t_c, _flip(t_c)))
+    else:
+        second = (_flip(t_a), -t_b, _flip(t_c))
+    return tuple(np.stack([p, s], axis=1) for p, s in zip((t_a, t_b, t_c), second))
+
+
+def _chain_parts(geo, psi, offset):
+    """The distinct chain angles of each pose: 7 arrays (theta1 .. theta7).
+
+    theta1..3 have shape (2[elbow], 2[shoulder sign], ...), theta4 (2[elbow], ...) and
+    theta5..7 (2[elbow], 2[wrist sign], ...), for poses of shape ``...``. Written
+    component-wise (like :mod:`kinematics._ik_scalar`), with the elbow axis first so that
+    every operation runs on contiguous arrays: 0R3 = [n3, o3, a3] from Eq. (13) in the local
+    frame, Eq. (16) for the shoulder and 4R7 = 3R4^T 0R3^T 0R7 for the wrist. theta1/theta5
+    come from Eqs. (22)/(26); theta3/theta7 are read from the remaining rotation, so FK of
+    the result is exact to rounding.
+    """
+    F = np.moveaxis(geo.F, (-2, -1), (0, 1))
+    R7 = np.moveaxis(geo.R7, (-2, -1), (0, 1))
+    (ux, nx, bx), (uy, ny, by), (uz, nz, bz) = F
+    sp, cp = np.sin(psi), np.cos(psi)
+    ca, sa = geo.cos_alpha, geo.sin_alpha
+    # n(psi) = c n + s b, b(psi) = c b - s n; o3 = -(ca w + sa n(psi)), t = sa w - ca n(psi)
+    npx, npy, npz = cp * nx + sp * bx, cp * ny + sp * by, cp * nz + sp * bz
+    bpx, bpy, bpz = cp * bx - sp * nx, cp * by - sp * ny, cp * bz - sp * nz
+    ox, oy, oz = -(ca * ux + sa * npx), -(ca * uy + sa * npy), -(ca * uz + sa * npz)
+    tx, ty, tz = sa * ux - ca * npx, sa * uy - ca * npy, sa * uz - ca * npz
+    cg = np.ascontiguousarray(np.moveaxis(geo.cos_gamma, -1, 0))  # (2, ...)
+    sg = np.ascontiguousarray(np.moveaxis(geo.sin_gamma, -1, 0))
+    n3x, n3y, n3z = cg * tx + sg * bpx, cg * ty + sg * bpy, cg * tz + sg * bpz
+    a3x, a3y, a3z = sg * tx - cg * bpx, sg * ty - cg * bpy, sg * tz - cg * bpz
+
+    # shoulder, positive solution: theta2 = atan2(|s2|, o3z), theta1 = atan2(-o3y, -o3x)
+    s2 = np.hypot(ox, oy)
+    sing2 = s2 < _SINGULAR_JOINT
+    any2 = bool(np.any(sing2))
+    t2 = np.arctan2(s2, oz)
+    t1 = np.arctan2(-oy, -ox)
+    if any2:
+        inv2 = 1.0 / np.where(sing2, 1.0, s2)
+        t1 = np.where(sing2, 0.0, t1)
+        c1, s1 = np.where(sing2, 1.0, -ox * inv2), np.where(sing2, 0.0, -oy * inv2)
+    else:
+        c1, s1 = -ox / s2, -oy / s2
+    c1c2, s1c2 = c1 * oz, s1 * oz
+    # 2R3 = Rz(t3) Rx(-90) = (0R1 1R2)^T 0R3
+    m00 = c1c2 * n3x + s1c2 * n3y + s2 * n3z
+    m10 = s1 * n3x - c1 * n3y
+    m02 = c1c2 * a3x + s1c2 * a3y + s2 * a3z
+    m12 = s1 * a3x - c1 * a3y
     t3 = np.arctan2(m10 - m02, m00 + m12)
-    t1, t3 = _split_coupled(t1, t3, -np.sign(r21), singular, offset[0], offset[2])
-    return tuple(np.stack(p, axis=-1) for p in zip((t1, t2, t3), _second_solution(t1, t2, t3, singular)))
+    t1 = np.broadcast_to(t1, t3.shape)
+    if any2:
+        t1, t3 = _split_coupled(t1, t3, -np.sign(oz), sing2, offset[0], offset[2])
+    shoulder = _both_signs(t1, np.broadcast_to(t2, t3.shape), t3, sing2)
 
+    # X = 0R3^T 0R7 (rows n3, o3, a3 dotted with the columns of 0R7), then 4R7 = 3R4^T X
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R7
+    x00 = n3x * r00 + n3y * r10 + n3z * r20
+    x01 = n3x * r01 + n3y * r11 + n3z * r21
+    x02 = n3x * r02 + n3y * r12 + n3z * r22
+    x10 = ox * r00 + oy * r10 + oz * r20
+    x11 = ox * r01 + oy * r11 + oz * r21
+    x12 = ox * r02 + oy * r12 + oz * r22
+    w10 = a3x * r00 + a3y * r10 + a3z * r20
+    w11 = a3x * r01 + a3y * r11 + a3z * r21
+    w12 = a3x * r02 + a3y * r12 + a3z * r22
+    t4 = np.ascontiguousarray(np.moveaxis(geo.theta4, -1, 0))
+    s4, c4 = np.sin(t4), np.cos(t4)
+    w00, w01, w02 = c4 * x00 + s4 * x10, c4 * x01 + s4 * x11, c4 * x02 + s4 * x12
+    w20, w21, w22 = s4 * x00 - c4 * x10, s4 * x01 - c4 * x11, s4 * x02 - c4 * x12
 
-def _wrist_angles(R47, offset):
-    """theta5..7, each (..., 2, 2) [elbow, wrist sign +/-], from 4R7 (..., 2, 3, 3) (Eq. 25 as 4R7)."""
-    m00, m01, m02 = R47[..., 0, 0], R47[..., 0, 1], R47[..., 0, 2]
-    m10, m11, m12 = R47[..., 1, 0], R47[..., 1, 1], R47[..., 1, 2]
-    m20, m21, m22 = R47[..., 2, 0], R47[..., 2, 1], R47[..., 2, 2]
-    s6 = np.hypot(m02, m12)  # the positive wrist solution
-    singular = s6 < _SINGULAR_JOINT
-    t6 = np.arctan2(s6, m22)
-    t5 = np.where(singular, 0.0, np.arctan2(m12, m02))
-    # 6R7 = Rz(t7) = (4R5 5R6)^T 4R7, with 4R5 5R6 = [[c5c6, -s5, c5s6], [s5c6, c5, s5s6], [-s6, 0, c6]]
-    inv = 1.0 / np.where(singular, 1.0, s6)
-    c5, s5, c6 = np.where(singular, 1.0, m02 * inv), np.where(singular, 0.0, m12 * inv), m22
-    n00 = c5 * c6 * m00 + s5 * c6 * m10 - s6 * m20
-    n10 = -s5 * m00 + c5 * m10
-    n01 = c5 * c6 * m01 + s5 * c6 * m11 - s6 * m21
-    n11 = -s5 * m01 + c5 * m11
+    # wrist, positive solution: theta6 = atan2(|s6|, m22), theta5 = atan2(m12, m02)
+    s6 = np.hypot(w02, w12)
+    sing6 = s6 < _SINGULAR_JOINT
+    any6 = bool(np.any(sing6))
+    t6 = np.arctan2(s6, w22)
+    t5 = np.arctan2(w12, w02)
+    if any6:
+        inv6 = 1.0 / np.where(sing6, 1.0, s6)
+        t5 = np.where(sing6, 0.0, t5)
+        c5, s5 = np.where(sing6, 1.0, w02 * inv6), np.where(sing6, 0.0, w12 * inv6)
+    else:
+        c5, s5 = w02 / s6, w12 / s6
+    c5c6, s5c6 = c5 * w22, s5 * w22
+    # 6R7 = Rz(t7) = (4R5 5R6)^T 4R7
+    n00 = c5c6 * w00 + s5c6 * w10 - s6 * w20
+    n10 = -s5 * w00 + c5 * w10
+    n01 = c5c6 * w01 + s5c6 * w11 - s6 * w21
+    n11 = -s5 * w01 + c5 * w11
     t7 = np.arctan2(n10 - n01, n00 + n11)
-    t5, t7 = _split_coupled(t5, t7, np.sign(m22), singular, offset[4], offset[6])
-    return tuple(np.stack(p, axis=-1) for p in zip((t5, t6, t7), _second_solution(t5, t6, t7, singular)))
+    if any6:
+        t5, t7 = _split_coupled(t5, t7, np.sign(w22), sing6, offset[4], offset[6])
+    wrist = _both_signs(t5, t6, t7, sing6)
+    elbow = np.where(t4 <= -np.pi, np.pi, t4)  # beta - pi = -pi -> pi
+    return (*shoulder, elbow, *wrist)
+
+
+def _assemble(parts):
+    """(..., 8, 7) rows [elbow, shoulder, wrist] from the 7 arrays of :func:`_chain_parts`."""
+    lead = parts[3].shape[1:]
+    out = np.empty((7, 2, 2, 2) + lead)
+    for j in range(3):
+        out[j] = parts[j][:, :, None]
+    out[3] = parts[3][:, None, None]
+    for j in range(4, 7):
+        out[j] = parts[j][:, None, :]
+    out = out.reshape((7, 8) + lead)
+    return np.ascontiguousarray(np.moveaxis(out, (0, 1), (-1, -2)))
 
 
 def solve_chain(geo, psi, joint_offset):
@@ -132,19 +200,25 @@ def solve_chain(geo, psi, joint_offset):
     joints at a singular shoulder or wrist evenly in robot joint values).
 
     Row i = 4 * elbow + 2 * shoulder + wrist, 0 meaning theta4 < 0 / theta2 > 0 / theta6 > 0.
+    Angles are wrapped to (-pi, pi].
     """
-    R3 = geo.shoulder_rotation(psi)  # (..., 2, 3, 3)
-    R47 = geo.elbow_rotation_transposed() @ (np.swapaxes(R3, -1, -2) @ geo.R7[..., None, :, :])
-    shoulder = _shoulder_angles(R3, joint_offset)  # 3 x (..., 2, 2) [elbow, shoulder]
-    wrist = _wrist_angles(R47, joint_offset)  # 3 x (..., 2, 2) [elbow, wrist]
-    out = np.empty(geo.theta4.shape[:-1] + (2, 2, 2, 7))  # [elbow, shoulder, wrist, joint]
-    for j, t in enumerate(shoulder):
-        out[..., j] = t[..., :, :, None]
-    out[..., 3] = np.where(geo.theta4 <= -np.pi, np.pi, geo.theta4)[..., :, None, None]  # beta - pi = -pi -> pi
-    for j, t in enumerate(wrist):
-        out[..., 4 + j] = t[..., :, None, :]
-    # atan2 results, their halves and the pi-shifted second solutions are already in (-pi, pi]
-    return out.reshape(geo.theta4.shape[:-1] + (8, 7))
+    return wrap_angle(_assemble(_chain_parts(geo, np.asarray(psi, dtype=float), joint_offset)))
+
+
+def _solve_robot(arm, geo, psi):
+    """Robot joint values (..., 8, 7) and per-row limit flags (..., 8).
+
+    The chain-to-robot map and the limit test run on the 26 distinct angles of a pose (the
+    shoulder and wrist triples and the elbow) before they are combined into 8 rows of 7.
+    """
+    parts = _chain_parts(geo, np.asarray(psi, dtype=float), arm.joint_offset)
+    sign, off, lo, hi = arm.joint_sign.tolist(), arm.joint_offset.tolist(), arm.lower.tolist(), arm.upper.tolist()
+    q = [wrap_angle(sign[j] * (parts[j] - off[j])) for j in range(7)]
+    ok = [(q[j] >= lo[j]) & (q[j] <= hi[j]) for j in range(7)]
+    ok_s, ok_w = ok[0] & ok[1] & ok[2], ok[4] & ok[5] & ok[6]  # (2, 2, ...)
+    within = ok_s[:, :, None] & ok[3][:, None, None] & ok_w[:, None, :]
+    lead = parts[3].shape[1:]
+    return _assemble(q), np.moveaxis(within.reshape((8,) + lead), 0, -1)
 
 
 @dataclass(frozen=True)
@@ -214,15 +288,16 @@ def inverse_kinematics(arm, pose, psi, reference: str = "auto") -> IKResult:
     geo = self_motion_geometry(arm, arm.flange_pose(T), reference)
     if shape == ():
         raise_for_status(geo.status)
-    theta = solve_chain(geo, psi, arm.joint_offset)
-    q = arm.from_chain(theta)
+    q, within = _solve_robot(arm, geo, psi)
     ok = geo.status == Status.OK
-    q = np.where(ok[..., None, None], q, np.nan)
     valid = np.broadcast_to(ok[..., None], shape + (8,)).copy()
+    if not ok.all():
+        q[~ok] = np.nan
+        within &= valid
     return IKResult(
         q=q,
         valid=valid,
-        within_limits=valid & arm.within_limits(q),
+        within_limits=within,
         branches=BRANCHES,
         status=geo.status,
         reference=np.where(geo.use_x, "x", "z"),
@@ -234,6 +309,9 @@ _ALL_VALID = np.ones(8, dtype=bool)
 _ALL_VALID.setflags(write=False)
 _STATUS_OK = np.array(Status.OK)
 _STATUS_OK.setflags(write=False)
+_REF_X, _REF_Z = np.array("x"), np.array("z")
+_REF_X.setflags(write=False)
+_REF_Z.setflags(write=False)
 
 
 def _single_pose(arm, pose, psi, reference):
@@ -248,11 +326,12 @@ def _single_pose(arm, pose, psi, reference):
         return None  # the batch path raises the typed error
     if arm.base is not None or arm.tool is not None:
         T = arm.flange_pose(pose).tolist()
-    rows, status, use_x = _ik_scalar.solve_single(arm, T, psi_f, reference)
+    flat, within, status, use_x = _ik_scalar.solve_single(arm, T, psi_f, reference)
     if status != Status.OK:
         raise_for_status(np.array(status))
-    q = arm.from_chain(np.array(rows))
-    return IKResult(
-        q=q, valid=_ALL_VALID, within_limits=((q >= arm.lower) & (q <= arm.upper)).all(axis=1),
-        branches=BRANCHES, status=_STATUS_OK, reference=np.array("x" if use_x else "z"), psi=np.array(psi_f),
+    result = object.__new__(IKResult)  # the frozen dataclass's fields, set without its slower __init__
+    result.__dict__.update(
+        q=np.array(flat).reshape(8, 7), valid=_ALL_VALID, within_limits=np.array(within), branches=BRANCHES,
+        status=_STATUS_OK, reference=_REF_X if use_x else _REF_Z, psi=np.array(psi_f),
     )
+    return result

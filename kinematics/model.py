@@ -30,6 +30,7 @@ import numpy as np
 
 from . import _checks
 from .errors import ArmangleError, InvalidModelError
+from .inverse import inverse_kinematics
 from .rotations import wrap_angle
 
 __all__ = ["SRSArm", "CHAIN_ALPHA"]
@@ -130,6 +131,10 @@ class SRSArm:
         set_("tool", _rigid(self.tool, "tool"))
         set_("_base_inv", None if self.base is None else _frozen(np.linalg.inv(self.base)))
         set_("_tool_inv", None if self.tool is None else _frozen(np.linalg.inv(self.tool)))
+        # plain-float copies for the single-pose IK fast path
+        # k = -2 sign offset: the robot-value shift of a negated chain angle (-theta -> k - q)
+        set_("_scalar_maps", tuple(a.tolist() for a in (
+            self.joint_sign, self.joint_offset, self.lower, self.upper, -2.0 * self.joint_sign * self.joint_offset)))
 
     # ----- joint maps -------------------------------------------------------------
     @property
@@ -216,8 +221,6 @@ class SRSArm:
 
     def ik(self, pose, psi, reference: str = "auto"):
         """All 8 joint solutions for TCP pose(s) (..., 4, 4) and arm angle(s) psi (...); see :func:`kinematics.inverse.inverse_kinematics`."""
-        from .inverse import inverse_kinematics
-
         return inverse_kinematics(self, pose, psi, reference)
 
     def jacobian(self, q):

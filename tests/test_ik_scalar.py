@@ -51,3 +51,18 @@ def test_single_with_base_and_tool():
     arm = iiwa14(base=base, tool=tool)
     pose = arm.fk(np.array([0.2, -0.6, 0.4, 1.2, -0.3, 0.7, 0.5]))
     np.testing.assert_allclose(arm.ik(pose, 0.4).q, arm.ik(pose[None], [0.4]).q[0], atol=1e-12)
+
+
+@given(q=st.lists(st.floats(-3.0, 3.0), min_size=7, max_size=7), psi=st.floats(-np.pi, np.pi))
+def test_single_limit_flags_match_batch(q, psi):
+    """The fast path maps to robot values and tests limits per triple; it must agree row by row."""
+    arm = iiwa14()
+    pose = arm.fk(np.array(q))
+    batch = arm.ik(pose[None], np.array([psi]))
+    if not batch.valid[0].all():
+        return
+    single = arm.ik(pose, psi)
+    np.testing.assert_array_equal(single.within_limits, arm.within_limits(single.q))
+    np.testing.assert_array_equal(batch.within_limits[0], arm.within_limits(batch.q[0]))
+    # equal as angles (a value within rounding of +-pi may come out as pi in one path and -pi + eps in the other)
+    assert np.max(angle_diff(single.q, batch.q[0])) < 1e-9 or np.abs(np.sin(arm.to_chain(single.q)[:, [1, 5]])).min() < 1e-6
