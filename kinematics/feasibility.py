@@ -21,6 +21,14 @@ therefore end exactly where a joint equals its limit (or at a singular arm angle
 Degenerate poses where a joint does not depend on psi need no special case (the joint adds no
 critical angle, and the reference evaluation decides).
 
+Two faster implementations of the same sets decide the clean poses (almost all):
+:mod:`kinematics._feasibility_events` (batches) and :mod:`kinematics._feasibility_scalar`
+(one pose, plain floats). They treat each crossing as an event that enters or leaves the
+joint's range (the sign of d theta / d psi at the root) and share the shoulder and wrist
+crossings between the branches; a pose with a singular arm angle, coupled joints, a limit
+touched tangentially, near-coincident critical angles or one on the seam goes to the parity
+method above. Tests check that all three agree.
+
 Conventions: psi in radians, about the reference of :attr:`FeasibleArmAngles.reference`:
 ``reference="z"`` uses psi_z except where the z reference is (near-)singular, where, as in
 IK's ``"auto"``, psi_x is used; ``"x"`` always psi_x; ``"auto"`` as ``"z"``. Intervals are
@@ -36,7 +44,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _checks
+import math
+
+from . import _checks, _feasibility_events, _feasibility_scalar, _ik_scalar
 from .errors import ArmangleError
 from .joint_sinusoids import TANGENT_JOINTS, COSINE_JOINTS, joint_sinusoids, sinusoid, sinusoid_roots
 from .reference_attitude import Status, parse_reference, self_motion_geometry
@@ -270,6 +280,44 @@ def _chain_arcs(arm, margin):
     return start, length
 
 
+_REF = {True: np.array("x"), False: np.array("z")}
+_STATUS_OK = np.array(Status.OK)
+for _a in (*_REF.values(), _STATUS_OK):
+    _a.setflags(write=False)
+
+
+def _single_pose(arm, pose, reference, margin):
+    """The plain-float fast path (:mod:`kinematics._feasibility_scalar`) for one (4, 4) pose, or None."""
+    if not isinstance(pose, np.ndarray) or pose.shape != (4, 4):
+        return None
+    if isinstance(margin, (float, int)) and math.isfinite(margin) and margin >= 0:
+        m = [float(margin)] * 7
+    else:
+        try:
+            m = _checks.per_joint(margin, "margin")
+        except ArmangleError:
+            return None  # the batch path raises the typed error
+        if np.any(m < 0):
+            return None
+        m = m.tolist()
+    T = pose.tolist()
+    if _ik_scalar.validate_pose_list(T, _checks.ROTATION_TOLERANCE) is not None:
+        return None
+    if arm.base is not None or arm.tool is not None:
+        T = arm.flange_pose(pose).tolist()
+    points, feasible, status, use_x = _feasibility_scalar.solve_single(arm, T, reference, m)
+    if points is None:
+        return None  # not OK (the batch path raises) or not clean (the batch path decides)
+    count = [len(p) for p in points]
+    K = max(count)
+    P = np.full((8, K), np.nan)
+    F = np.zeros((8, K), dtype=bool)
+    for i in range(8):
+        P[i, : count[i]] = points[i]
+        F[i, : count[i]] = feasible[i]
+    return FeasibleArmAngles(P, np.zeros((8, K), dtype=bool), F, np.array(count), _REF[use_x], _STATUS_OK)
+
+
 def feasible_arm_angles(arm, pose, reference: str = "z", margin=0.0) -> FeasibleArmAngles:
     """Joint-limit-feasible arm angles of world <- TCP pose(s) (..., 4, 4), for all 8 branches.
 
@@ -280,13 +328,39 @@ def feasible_arm_angles(arm, pose, reference: str = "z", margin=0.0) -> Feasible
     from .inverse import raise_for_status
 
     reference = parse_reference(reference)
+    fast = _single_pose(arm, pose, reference, margin)
+    if fast is not None:
+        return fast
     T = _checks.as_pose(pose, "pose")
     m = _checks.per_joint(margin, "margin")
     if np.any(m < 0):
         raise ArmangleError(f"margin must be non-negative, got {m}")
-    geo = self_motion_geometry(arm, arm.flange_pose(T), "x" if reference == "x" else "auto")
+    shape = T.shape[:-2]
+    flange = arm.flange_pose(T).reshape(-1, 4, 4)
+    geo_ref = "x" if reference == "x" else "auto"
+    geo = self_motion_geometry(arm, flange, geo_ref)
     if T.ndim == 2:
-        raise_for_status(geo.status)
+        raise_for_status(geo.status.reshape(()))
+    P, ok, count, unclean = _feasibility_events.event_arcs(arm, geo, m)
+    ok &= (geo.status == Status.OK)[:, None, None]
+    S = np.zeros(P.shape, dtype=bool)
+    if np.any(unclean):  # the parity method decides these poses
+        idx = np.flatnonzero(unclean)
+        sub = _parity_arcs(arm, self_motion_geometry(arm, flange[idx], geo_ref), m)
+        K = max(P.shape[-1], sub.points.shape[-1])
+        pad = lambda a, fill: np.concatenate([a, np.full(a.shape[:-1] + (K - a.shape[-1],), fill, a.dtype)], -1)  # noqa: E731
+        P, ok, S = pad(P, np.nan), pad(ok, False), pad(S, False)
+        P[idx], ok[idx], S[idx] = pad(sub.points, np.nan), pad(sub.feasible, False), pad(sub.singular_point, False)
+        count[idx] = sub.count
+    K = P.shape[-1]
+    return FeasibleArmAngles(
+        P.reshape(shape + (8, K)), S.reshape(shape + (8, K)), ok.reshape(shape + (8, K)), count.reshape(shape + (8,)),
+        np.where(geo.use_x, "x", "z").reshape(shape), geo.status.reshape(shape),
+    )
+
+
+def _parity_arcs(arm, geo, m) -> FeasibleArmAngles:
+    """The parity method (see the module docstring) for a batch of poses' geometry."""
     js = joint_sinusoids(geo, arm.joint_offset)
     start, length = _chain_arcs(arm, m)
     bounds = np.stack([start, start + length], axis=-1)  # (7, 2) chain angles

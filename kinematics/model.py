@@ -132,6 +132,7 @@ class SRSArm:
         set_("_base_inv", None if self.base is None else _frozen(np.linalg.inv(self.base)))
         set_("_tool_inv", None if self.tool is None else _frozen(np.linalg.inv(self.tool)))
         # plain-float copies for the single-pose IK fast path
+        set_("_feasibility_cache", {})  # per margin: chain-limit constants of the feasibility fast path
         # k = -2 sign offset: the robot-value shift of a negated chain angle (-theta -> k - q)
         set_("_scalar_maps", tuple(a.tolist() for a in (
             self.joint_sign, self.joint_offset, self.lower, self.upper, -2.0 * self.joint_sign * self.joint_offset)))
