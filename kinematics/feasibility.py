@@ -205,20 +205,17 @@ class FeasibleArmAngles:
         """
         lo_a, hi_a, valid = self._arc_bounds()
         K = lo_a.shape[-1]
-        n = np.maximum(self.count, 1)
+        n = np.maximum(self.count, 1)[..., None]
         feas = self.feasible & valid
         k_idx = np.arange(K)
-        prev = (k_idx[None, :] - 1) % n[..., None]  # (..., 8, K)
+        prev = (k_idx - 1) % n  # (..., 8, K)
         prev_feas = np.take_along_axis(feas, prev, -1)
         starts = feas & (~prev_feas | self.singular_point)
         full = np.all(feas | ~valid, axis=-1) & ~np.any(self.singular_point & valid, axis=-1) & (self.count > 0)
-        end = hi_a.copy()
-        going = starts.copy()
-        for step in range(1, K):
-            j = (k_idx[None, :] + step) % n[..., None]
-            ok = np.take_along_axis(feas, j, -1) & ~np.take_along_axis(self.singular_point, j, -1) & (step < n[..., None])
-            going &= ok
-            end = np.where(going, end + np.take_along_axis(hi_a - lo_a, j, -1), end)
+        if not np.any(starts != feas):  # no two feasible arcs in a row: every feasible arc is a run
+            end = hi_a
+        else:
+            end = self._run_ends(feas, hi_a, n, K)
         lo_r = np.where(starts, lo_a, np.nan)
         hi_r = np.where(starts, end, np.nan)
         order = np.argsort(lo_r, axis=-1)[..., :max_runs]
@@ -230,6 +227,20 @@ class FeasibleArmAngles:
         lo_r = np.where(full[..., None], np.where(np.arange(max_runs) == 0, -np.inf, np.nan), lo_r)
         hi_r = np.where(full[..., None], np.where(np.arange(max_runs) == 0, np.inf, np.nan), hi_r)
         return lo_r, hi_r
+
+    def _run_ends(self, feas, hi_a, n, K):
+        """End (unwrapped) of the run starting at each arc, (..., 8, K)."""
+        k_idx = np.arange(K)
+        # a run from arc k continues over arcs k+1, k+2, ... (cyclically) up to the next arc that
+        # is infeasible or starts at a singular arm angle: find it on the doubled circle
+        pos = np.arange(2 * K)
+        arc = pos % n  # (..., 8, 2K)
+        brk = ~np.take_along_axis(feas & ~self.singular_point, arc, -1) | (pos >= 2 * n)
+        at = np.where(brk, pos, 2 * K)
+        next_brk = np.minimum.accumulate(at[..., ::-1], axis=-1)[..., ::-1]  # first break at or after pos
+        nb = np.take_along_axis(next_brk, np.broadcast_to(k_idx + 1, next_brk.shape[:-1] + (K,)), -1)
+        last = np.minimum(nb - 1, k_idx + n - 1)  # doubled position of the run's last arc
+        return np.take_along_axis(hi_a, last % n, -1) + _TWO_PI * (last // n)
 
     def intervals(self, index=(), branch: int = 0) -> ArmAngleIntervals:
         """The merged intervals of pose ``index`` (a tuple into the batch) and branch row ``branch``."""

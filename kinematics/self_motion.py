@@ -15,7 +15,7 @@ from . import _checks
 from .joint_sinusoids import joint_sinusoids
 from .reference_attitude import Status, parse_reference, self_motion_geometry
 
-__all__ = ["self_motion_derivatives"]
+__all__ = ["self_motion_derivatives", "self_motion_rates"]
 
 
 def self_motion_derivatives(arm, pose, psi, reference: str = "auto", order: int = 1):
@@ -41,3 +41,36 @@ def self_motion_derivatives(arm, pose, psi, reference: str = "auto", order: int 
         return d1
     d2 = np.where(bad, np.nan, js.derivatives(p, 2)[..., 0, :] * arm.joint_sign)
     return d1, d2
+
+
+def _solve3(a, b, c, v):
+    """x (..., 3) with x0 a + x1 b + x2 c = v (Cramer's rule); inf/NaN where a, b, c are dependent."""
+    bc, ca, ab = np.cross(b, c), np.cross(c, a), np.cross(a, b)
+    det = np.sum(a * bc, axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.stack([np.sum(v * bc, -1), np.sum(v * ca, -1), np.sum(v * ab, -1)], axis=-1) / det[..., None]
+
+
+def self_motion_rates(arm, q):
+    """dq/dpsi (..., 7) at robot joint values ``q`` (..., 7), from the arm's own joint axes.
+
+    The self-motion turns the upper arm about the unit vector w_hat = (W - S)/|W - S| at unit
+    rate while the flange stays still: the shoulder joints give angular velocity w_hat
+    (``sum_{j=1..3} dtheta_j z_{j-1} = w_hat``), the elbow keeps its angle and the wrist joints
+    cancel it (``sum_{j=5..7} dtheta_j z_{j-1} = -w_hat``); chain rates times the joint signs
+    are the robot rates. The same values as :func:`self_motion_derivatives` for the branch and
+    arm angle of q (psi right-handed about w_hat, for either reference: psi_x - psi_z depends on
+    the pose only). Inf or NaN where the shoulder or wrist is singular.
+    """
+    from .forward import chain_frames
+
+    q = _checks.as_joints(q, "q")
+    F = chain_frames(arm, arm.to_chain(q))
+    z = F[..., :, :3, 2]  # (..., 7, 3): z axis of frames 1..7
+    w = F[..., 4, :3, 3] - np.array([0.0, 0.0, arm.d1])
+    w_hat = w / np.linalg.norm(w, axis=-1, keepdims=True)
+    z0 = np.broadcast_to(np.array([0.0, 0.0, 1.0]), w.shape)
+    shoulder = _solve3(z0, z[..., 0, :], z[..., 1, :], w_hat)
+    wrist = _solve3(z[..., 3, :], z[..., 4, :], z[..., 5, :], -w_hat)
+    chain = np.concatenate([shoulder, np.zeros(w.shape[:-1] + (1,)), wrist], axis=-1)
+    return chain * arm.joint_sign

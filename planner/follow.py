@@ -25,6 +25,7 @@ import numpy as np
 
 from kinematics import BRANCHES, branch_index, wrap_angle
 from kinematics.reference_attitude import Status, self_motion_geometry
+from kinematics.self_motion import self_motion_rates
 from kinematics.arm_angle import offset_from_frames
 from kinematics.reference_attitude import local_frame
 
@@ -55,15 +56,6 @@ def _ik_rows(arm, poses, psi, use_x, row):
             res = arm.ik(poses[m], psi[m], ref)
             q[m] = res.q[:, row]
     return continue_through_singular(arm, q)
-
-
-def _derivatives(arm, poses, psi, use_x, row):
-    d = np.empty((len(psi), 7))
-    for flag, ref in ((False, "z"), (True, "x")):
-        m = use_x == flag
-        if np.any(m):
-            d[m] = arm.self_motion_derivatives(poses[m], psi[m], ref)[:, row]
-    return d
 
 
 def _blocking_joints(arm, pose, use_x, c, window, row, margin):
@@ -255,7 +247,7 @@ def _optimise_and_verify(arm, poses, use_x, c, row, chi_bar, lo, hi, target, sta
     for _ in range(max(1, relinearize)):
         psi = wrap_angle(chi - c)
         q_bar = _ik_rows(arm, poses, psi, use_x, row)
-        J = _derivatives(arm, poses, psi, use_x, row)
+        J = self_motion_rates(arm, q_bar)  # dq/dpsi at the current guess
         J = np.where(np.isfinite(J), J, 0.0)
         new = solve_arm_angle_qp(chi, q_bar, J, qlo, qhi, target, max_psi_step, weights)
         done = np.max(np.abs(new - chi)) < 1e-10

@@ -27,23 +27,26 @@ def choose_references(kz, switch_to_x=SWITCH_TO_X, switch_to_z=SWITCH_TO_Z):
     if not 0 < switch_to_x < switch_to_z < 1:
         raise ValueError(f"need 0 < switch_to_x < switch_to_z < 1, got {switch_to_x}, {switch_to_z}")
     use_x = np.zeros(len(kz), dtype=bool)
+    kz = np.asarray(kz, dtype=float)
     state = bool(kz[0] < switch_to_x) if len(kz) else False
-    for k, v in enumerate(kz):
+    flags = [False] * len(kz)
+    for k, v in enumerate(kz.tolist()):
         if state and v >= switch_to_z:
             state = False
         elif not state and v < switch_to_x:
             state = True
-        use_x[k] = state
+        flags[k] = state
+    use_x[:] = flags
     return use_x
 
 
 def chi_offsets(use_x, phi):
     """(N,) offsets c with chi = psi + c continuous: at a switch into x at sample k,
     ``c -= phi_k``; into z, ``c += phi_k`` (psi_x = psi_z + phi)."""
+    use_x = np.asarray(use_x, dtype=bool)
+    phi = np.asarray(phi, dtype=float)
     c = np.zeros(len(use_x))
-    cur = 0.0
-    for k in range(1, len(use_x)):
-        if use_x[k] != use_x[k - 1]:
-            cur += -phi[k] if use_x[k] else phi[k]
-        c[k] = cur
+    if len(use_x) > 1:
+        switch = use_x[1:] != use_x[:-1]
+        c[1:] = np.cumsum(np.where(switch, np.where(use_x[1:], -phi[1:], phi[1:]), 0.0))
     return c

@@ -1,0 +1,43 @@
+"""The banded QP construction equals the QP of the module docstring, built densely."""
+
+import numpy as np
+import qpsolvers
+import scipy.sparse as sp
+
+from planner.arm_angle_qp import QPWeights, solve_arm_angle_qp
+
+
+def _dense_reference(chi_bar, q_bar, J, lo, hi, target, max_step, w):
+    N = len(chi_bar)
+    A = np.zeros((7 * (N - 1), N))
+    for k in range(N - 1):
+        A[7 * k: 7 * k + 7, k] = -J[k]
+        A[7 * k: 7 * k + 7, k + 1] = J[k + 1]
+    dq = np.diff(q_bar, axis=0).reshape(-1)
+    D1 = np.diff(np.eye(N), axis=0)
+    D2 = np.diff(np.eye(N), 2, axis=0)
+    P = 2 * (A.T @ A + w.smooth * D2.T @ D2 + w.pull * np.eye(N))
+    q = 2 * (A.T @ dq + w.smooth * D2.T @ (D2 @ chi_bar) + w.pull * (chi_bar - target))
+    G = np.vstack([D1, -D1])
+    h = np.concatenate([max_step - D1 @ chi_bar, max_step + D1 @ chi_bar])
+    x = qpsolvers.solve_qp(sp.csc_matrix(P), q, G=sp.csc_matrix(G), h=h, lb=lo - chi_bar, ub=hi - chi_bar,
+                           solver="osqp", eps_abs=1e-10, eps_rel=1e-10, max_iter=200000)
+    return chi_bar + x, P, q
+
+
+def test_banded_qp_matches_dense_construction():
+    rng = np.random.default_rng(3)
+    N = 40
+    chi_bar = np.cumsum(rng.uniform(-0.03, 0.03, N))
+    q_bar = np.cumsum(rng.normal(0, 0.02, (N, 7)), axis=0)
+    J = rng.normal(0, 0.5, (N, 7))
+    lo, hi = chi_bar - rng.uniform(0.05, 0.5, N), chi_bar + rng.uniform(0.05, 0.5, N)
+    target = chi_bar + 0.3
+    w = QPWeights()
+    chi = solve_arm_angle_qp(chi_bar, q_bar, J, lo, hi, target, 0.05, w)
+    ref, P, q = _dense_reference(chi_bar, q_bar, J, lo, hi, target, 0.05, w)
+    obj = lambda c: 0.5 * (c - chi_bar) @ P @ (c - chi_bar) + q @ (c - chi_bar)  # noqa: E731
+    assert np.all(chi >= lo - 1e-9) and np.all(chi <= hi + 1e-9)
+    assert np.max(np.abs(np.diff(chi))) <= 0.05 + 1e-6
+    assert abs(obj(chi) - obj(ref)) <= 1e-6 * max(1.0, abs(obj(ref)))
+    np.testing.assert_allclose(chi, ref, atol=1e-4)
