@@ -24,13 +24,8 @@ from __future__ import annotations
 
 import math
 
-from .reference_attitude import (
-    AUTO_SWITCH_THRESHOLD,
-    REACH_TOLERANCE,
-    SINGULAR_THRESHOLD,
-    WRIST_AT_SHOULDER,
-    Status,
-)
+from ._ik_scalar import elbow_gamma, pose_frame
+from .reference_attitude import Status
 
 _PI = math.pi
 _TWO_PI = 2.0 * math.pi
@@ -122,17 +117,7 @@ def _tangent_events(N, D, j, consts, maps):
                 if abs(der) < 1e-12:
                     raise _Unclean
                 ev[0 if Nr * sb + Dr * cb > 0 else 1].append((r, 1 if (der > 0) == is_start else -1))
-    init = []
-    for k, sigma in ((0, 1.0), (1, -1.0)):
-        e = ev[k]
-        if e:
-            e.sort()
-            init.append(_alternating(e))
-        elif lo_hi[3]:
-            init.append(1)
-        else:
-            init.append(1 if _inside(math.atan2(sigma * (nb + nc), sigma * (db + dc)), j, consts, maps) else 0)
-    return ev, (init[0], init[1])
+    return ev, _initial_states(ev, j, consts, maps, True, nb + nc, db + dc)
 
 
 def _cosine_events(f, j, consts, maps):
@@ -160,17 +145,30 @@ def _cosine_events(f, j, consts, maps):
                 if abs(d1) < 1e-12:
                     raise _Unclean
                 ev[k].append((r, 1 if (-sigma * d1 > 0) == is_start else -1))
-    init = []
-    for k, sigma in ((0, 1.0), (1, -1.0)):
+    return ev, _initial_states(ev, j, consts, maps, False, fb + fc)
+
+
+def _initial_states(ev, j, consts, maps, tangent, a, b=0.0):
+    """Inside-states (0/1) at -pi of joint j for sigma = +1 and -1; sorts the event lists.
+
+    From the first event where there are events; otherwise the joint is inside everywhere
+    (full range) or nowhere, decided by its value at psi = 0: ``atan2(sigma a, sigma b)``
+    (``tangent``) or ``sigma acos(a)``.
+    """
+    full = consts[j][3]
+    init = [0, 0]
+    for k in (0, 1):
         e = ev[k]
         if e:
             e.sort()
-            init.append(_alternating(e))
-        elif lo_hi[3]:
-            init.append(1)
+            init[k] = _alternating(e)
+        elif full:
+            init[k] = 1
         else:
-            init.append(1 if _inside(sigma * math.acos(min(1.0, max(-1.0, fb + fc))), j, consts, maps) else 0)
-    return ev, (init[0], init[1])
+            sigma = 1.0 - 2.0 * k
+            theta = math.atan2(sigma * a, sigma * b) if tangent else sigma * math.acos(min(1.0, max(-1.0, a)))
+            init[k] = 1 if _inside(theta, j, consts, maps) else 0
+    return init[0], init[1]
 
 
 def _alternating(events):
@@ -212,38 +210,15 @@ def solve_single(arm, T, reference, margin):
     Returns (points, feasible, status, use_x): lists of 8 lists (rows = IK branches); None
     for both if the batch path must decide (see the module docstring) or the status is not OK.
     """
-    r00, r01, r02, px = T[0]
-    r10, r11, r12, py = T[1]
-    r20, r21, r22, pz = T[2]
-    d1, d3, d4, d5, d7 = arm.d1, arm.d3, arm.d4, arm.d5, arm.d7
-    wx, wy, wz = px - d7 * r02, py - d7 * r12, pz - d1 - d7 * r22
-    wn = math.sqrt(wx * wx + wy * wy + wz * wz)
-    if wn < WRIST_AT_SHOULDER:
-        return None, None, Status.WRIST_AT_SHOULDER, False
-    cbeta = (d3 * d3 + d5 * d5 + d4 * d4 - wn * wn) / (2.0 * d3 * d5)
-    if abs(cbeta) > 1.0 + REACH_TOLERANCE:
-        return None, None, Status.UNREACHABLE, False
-    cbeta = min(1.0, max(-1.0, cbeta))
-    beta = math.acos(cbeta)
-    ca, sa = d3 - d5 * cbeta, math.hypot(d4, d5 * math.sin(beta))
-    r = math.hypot(ca, sa)
-    ca, sa = ca / r, sa / r
-    ux, uy, uz = wx / wn, wy / wn, wz / wn
-    use_x = reference == "x" or math.hypot(ux, uy) < AUTO_SWITCH_THRESHOLD
-    if use_x:
-        nx, ny, nz = ux * ux - 1.0, uy * ux, uz * ux
-    else:
-        nx, ny, nz = ux * uz, uy * uz, uz * uz - 1.0
-    k = math.sqrt(nx * nx + ny * ny + nz * nz)
-    if k < SINGULAR_THRESHOLD:
-        return None, None, Status.SINGULAR_REFERENCE, use_x
-    nx, ny, nz = nx / k, ny / k, nz / k
-    bx, by, bz = uy * nz - uz * ny, uz * nx - ux * nz, ux * ny - uy * nx
+    status, use_x, frame = pose_frame(arm, T, "x" if reference == "x" else "auto")
+    if status != Status.OK:
+        return None, None, status, use_x
+    beta, ca, sa, u, n, b = frame
     maps = arm._scalar_maps
     consts = _arm_constants(arm, margin)
     try:
-        return _branches(arm, maps, consts, beta, ca, sa, (ux, uy, uz), (nx, ny, nz), (bx, by, bz),
-                         ((r00, r10, r20), (r01, r11, r21), (r02, r12, r22)), use_x)
+        cols = tuple(zip(*(row[:3] for row in T[:3])))  # the columns of 0R7
+        return _branches(arm, maps, consts, beta, ca, sa, u, n, b, cols, use_x)
     except _Unclean:
         return None, None, Status.OK, use_x
 
@@ -265,13 +240,7 @@ def _branches(arm, maps, consts, beta, ca, sa, u, n, b, cols, use_x):
     points, feasible = [None] * 8, [None] * 8
     for e, t4 in enumerate((beta - _PI, _PI - beta)):
         s4, c4 = math.sin(t4), math.cos(t4)
-        gx = arm.d5 * s4
-        gy = arm.d4
-        g = math.hypot(gx, gy)
-        if g < 1e-12 * arm.d5:
-            cg, sg = (1.0 if t4 >= 0 else -1.0), 0.0
-        else:
-            cg, sg = gx / g, gy / g
+        cg, sg = elbow_gamma(arm.d4, arm.d5, t4, s4)
         cgca, sgca, cgsa, sgsa = cg * ca, sg * ca, cg * sa, sg * sa
         # theta3 = atan2(-a3z, n3z); n3 = [-cg ca b - sg n, -cg ca n + sg b, cg sa w], a3 = [-sg ca b + cg n, -sg ca n - cg b, sg sa w]
         ev3, in3 = _tangent_events(

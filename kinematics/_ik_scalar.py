@@ -110,28 +110,28 @@ def _wrist(sgn, s6abs, m00, m01, m02, m10, m11, m12, m20, m21, m22, singular, of
     return t5, t6, t7
 
 
-def solve_single(arm, T, psi, reference):
-    """Robot joint values of the 8 solutions for a validated base <- flange pose T (4x4 list of lists).
+def pose_frame(arm, T, reference):
+    """The pose-level geometry of a validated base <- flange pose T (4x4 list of lists).
 
-    Returns (flat, within, status, use_x): ``flat`` holds the 8 rows of 7 robot joint values
-    (wrapped to (-pi, pi]) one after the other, ``within`` says per row whether every joint is
-    inside the limits; both are None unless ``status`` is OK.
+    Returns (status, use_x, frame) with ``frame = (beta, cos alpha, sin alpha, w_hat, n_hat,
+    b_hat)`` (the local frame F = [w_hat, n_hat, b_hat] of the reference used; see
+    :mod:`kinematics.reference_attitude`), or None unless ``status`` is OK. ``reference`` is
+    "z", "x" or "auto" (the x reference within ``AUTO_SWITCH_THRESHOLD`` of the z0 axis).
     """
-    r00, r01, r02, px = T[0]
-    r10, r11, r12, py = T[1]
-    r20, r21, r22, pz = T[2]
+    r02, px = T[0][2], T[0][3]
+    r12, py = T[1][2], T[1][3]
+    r22, pz = T[2][2], T[2][3]
     d1, d3, d4, d5, d7 = arm.d1, arm.d3, arm.d4, arm.d5, arm.d7
     wx, wy, wz = px - d7 * r02, py - d7 * r12, pz - d1 - d7 * r22
     wn = math.sqrt(wx * wx + wy * wy + wz * wz)
     if wn < WRIST_AT_SHOULDER:
-        return None, None, Status.WRIST_AT_SHOULDER, False
+        return Status.WRIST_AT_SHOULDER, False, None
     cb = (d3 * d3 + d5 * d5 + d4 * d4 - wn * wn) / (2.0 * d3 * d5)
     if abs(cb) > 1.0 + REACH_TOLERANCE:
-        return None, None, Status.UNREACHABLE, False
+        return Status.UNREACHABLE, False, None
     cb = min(1.0, max(-1.0, cb))
     beta = math.acos(cb)
-    sb = math.sin(beta)
-    ca, sa = d3 - d5 * cb, math.hypot(d4, d5 * sb)
+    ca, sa = d3 - d5 * cb, math.hypot(d4, d5 * math.sin(beta))
     r = math.hypot(ca, sa)
     ca, sa = ca / r, sa / r
     ux, uy, uz = wx / wn, wy / wn, wz / wn
@@ -147,9 +147,35 @@ def solve_single(arm, T, psi, reference):
         nx, ny, nz = ux * uz, uy * uz, uz * uz - 1.0
     k = math.sqrt(nx * nx + ny * ny + nz * nz)
     if k < SINGULAR_THRESHOLD:
-        return None, None, Status.SINGULAR_REFERENCE, use_x
+        return Status.SINGULAR_REFERENCE, use_x, None
     nx, ny, nz = nx / k, ny / k, nz / k
     bx, by, bz = uy * nz - uz * ny, uz * nx - ux * nz, ux * ny - uy * nx
+    return Status.OK, use_x, (beta, ca, sa, (ux, uy, uz), (nx, ny, nz), (bx, by, bz))
+
+
+def elbow_gamma(d4, d5, t4, s4):
+    """(cos gamma, sin gamma) of chain elbow angle t4 with sin t4 = s4 (see reference_attitude.elbow_gamma)."""
+    g = math.hypot(d5 * s4, d4)
+    if g < 1e-12 * d5:
+        return (1.0 if t4 >= 0 else -1.0), 0.0
+    return d5 * s4 / g, d4 / g
+
+
+def solve_single(arm, T, psi, reference):
+    """Robot joint values of the 8 solutions for a validated base <- flange pose T (4x4 list of lists).
+
+    Returns (flat, within, status, use_x): ``flat`` holds the 8 rows of 7 robot joint values
+    (wrapped to (-pi, pi]) one after the other, ``within`` says per row whether every joint is
+    inside the limits; both are None unless ``status`` is OK.
+    """
+    r00, r01, r02, _ = T[0]
+    r10, r11, r12, _ = T[1]
+    r20, r21, r22, _ = T[2]
+    status, use_x, frame = pose_frame(arm, T, reference)
+    if status != Status.OK:
+        return None, None, status, use_x
+    beta, ca, sa, (ux, uy, uz), (nx, ny, nz), (bx, by, bz) = frame
+    d4, d5 = arm.d4, arm.d5
     sp, cp = math.sin(psi), math.cos(psi)
     # rotated in-plane axes: n(psi) = c n + s b, b(psi) = c b - s n
     npx, npy, npz = cp * nx + sp * bx, cp * ny + sp * by, cp * nz + sp * bz
@@ -168,12 +194,7 @@ def solve_single(arm, T, psi, reference):
     x12 = ox * r02 + oy * r12 + oz * r22
     for t4 in (beta - math.pi, math.pi - beta):
         s4, c4 = math.sin(t4), math.cos(t4)
-        gx, gy = d5 * s4, d4
-        g = math.hypot(gx, gy)
-        if g < 1e-12 * d5:
-            cg, sg = (1.0 if t4 >= 0 else -1.0), 0.0
-        else:
-            cg, sg = gx / g, gy / g
+        cg, sg = elbow_gamma(d4, d5, t4, s4)
         # 0R3 columns n3, o3, a3
         n3x, n3y, n3z = cg * tx + sg * bpx, cg * ty + sg * bpy, cg * tz + sg * bpz
         a3x, a3y, a3z = sg * tx - cg * bpx, sg * ty - cg * bpy, sg * tz - cg * bpz
