@@ -1,4 +1,5 @@
-"""Timing quality and speed: the Ruckig-based timing vs the time-optimal duration of the same
+"""Timing quality and speed: armangle's jerk-limited timing (time-optimal speed profile, FIR
+jerk filter, local repairs, Ruckig fallback; see planner/timing.py) vs the time-optimal duration of the same
 joint path under the same velocity and acceleration limits, computed with TOPP-RA (``toppra``,
 a bench-only dependency: ``pip install -e ".[bench]"``) in the same run.
 
@@ -57,7 +58,7 @@ def main(argv=None):
     ap.parse_args(argv)
     arm = iiwa14()
     cases = {"demo loop": demo_waypoints(), "line over the base": line_over_base(), "demo, first 3": demo_waypoints()[:3]}
-    print("timing: Ruckig-based (jerk-limited) vs TOPP-RA (velocity + acceleration only), iiwa14")
+    print("timing: armangle (jerk-limited) vs TOPP-RA (velocity + acceleration only), iiwa14")
     worst_dev = (0.0, 0.0)
     for name, W in cases.items():
         jp = follow_path(arm, CartesianPath.from_poses(W))
@@ -74,10 +75,14 @@ def main(argv=None):
         print(f"  {name:<20}: {tr.duration:7.3f} s vs TOPP-RA {t_opt:7.3f} s  ratio {tr.duration / t_opt:5.2f} (target <= 1.25)")
     print(f"  largest TCP deviation from the path: {worst_dev[0] * 1e3:.2e} mm, {worst_dev[1]:.2e} deg (limits 0.1 mm, 0.05 deg)")
     long = follow_path(arm, CartesianPath.from_poses(demo_waypoints(), translation_step=0.0025))
-    t = time.perf_counter()
-    tr = time_parameterize(arm, long)
-    el = time.perf_counter() - t
-    print(f"  timing a {long.n_samples}-sample path: {1e3 * el:.0f} ms for {len(tr.t)} samples at 1 kHz (target <= 50 ms)")
+    runs = []
+    for _ in range(5):
+        t = time.perf_counter()
+        tr = time_parameterize(arm, long)
+        runs.append(time.perf_counter() - t)
+    el = float(np.median(runs))
+    print(f"  timing a {long.n_samples}-sample path: {1e3 * el:.0f} ms (median of 5, best {1e3 * min(runs):.0f}) "
+          f"for {len(tr.t)} samples at 1 kHz (target <= 50 ms)")
 
 
 if __name__ == "__main__":

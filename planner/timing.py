@@ -1,30 +1,46 @@
-"""Jerk-limited timing of a joint path with Ruckig, staying exactly on the Cartesian path.
+"""Jerk-limited timing of a joint path, staying exactly on the Cartesian path.
 
-Method:
+Method (one time law s(t) of the path parameter; the joints follow from IK):
 
-1. The path parameter s (waypoint index + fraction) is the only timed quantity. Between
-   waypoints the joints are ``q(s) = IK(pose(s), psi(s))`` on the path's branch, with the arm
-   angle a cubic spline of the planned chi over s (:meth:`JointPath.configuration_at`); the
-   TCP is therefore *exactly* on the commanded Cartesian path at every instant, and the timing
-   only decides how fast s advances.
-2. The motion comes to rest at every waypoint: straight segments meet at corners, where a TCP
-   that keeps moving would have to leave the path.
-3. Per segment, on a grid of ``subdivisions`` points per path sample, finite differences give
-   dq/ds, d2q/ds2; they bound the path speed ``s_dot`` (joint velocity; the centripetal part
-   ``d2q/ds2 s_dot^2`` of the joint acceleration to 80% of its limit; the Cartesian speed
-   limit), and ``A = min_j amax_j / |dq_j/ds|``, ``J = min_j jmax_j / |dq_j/ds|`` bound the path
-   acceleration and jerk (the cross terms they neglect are caught by step 6).
-4. A forward-backward pass over the grid gives the speed profile V(s) under the path
-   acceleration bound (a share of it, leaving room for the jerk-limited ramps) and to rest at
-   the neighbouring grid points (Ruckig brings s to rest at the segment ends itself).
-5. Ruckig (1 DOF, online ``update`` at the sample period; never ``intermediate_positions``)
-   moves s from rest to rest along the segment, its velocity limit updated every cycle to the
-   smallest V over the distance it would need to brake (so it slows down in time), its
-   acceleration and jerk limits to the local bounds.
-6. The samples' joints come from IK; joint velocity, acceleration and jerk are finite
-   differences of the samples. They are verified against the limits (and the position limits
-   at every sample); where a ratio exceeds 1 the time law is recomputed with the limits of s
-   scaled down (velocity / alpha, acceleration / alpha^2, jerk / alpha^3) and verified again.
+1. **Exact path.** Between samples the joints are ``q(s) = IK(pose(s), psi(s))`` on the path's
+   branch, the arm angle a cubic spline of the planned chi over s
+   (:meth:`JointPath.configuration_at`). Every 1 ms sample is computed this way, so the TCP is
+   on the commanded Cartesian path at the sample's own path parameter (to rounding).
+2. **Rest at every waypoint.** Straight segments meet at corners; a TCP that kept moving
+   there would leave the path. Each segment is timed from rest to rest.
+3. **Grid.** On ``subdivisions`` grid points per path sample, finite differences of q(s) give
+   q1 = dq/ds, q2 = d2q/ds2, q3 = d3q/ds3.
+4. **Speed profile** (:mod:`planner.speed_profile`): the time-optimal profile of s_dot under
+   the joint velocity (``VELOCITY_SHARE`` of it) and acceleration limits (vectorised
+   forward-backward pass in the phase plane), below caps for the Cartesian speed and for the
+   ``q3 s_dot^3`` share of the jerk (``JERK_CAP_SHARE``).
+5. **Jerk limit by an FIR filter.** The profile's time law s0(t) (piecewise constant path
+   acceleration) is sampled every dt and smoothed by a moving average. A moving average keeps
+   the end points and the rest at both ends, adds its length to the segment's duration, never
+   raises |s_ddot| above its largest value in the window, and turns each step of a joint's
+   acceleration into a ramp of ``step / length`` (Biagiotti & Melchiorri's FIR trajectory
+   filters). The length per segment is at least ``max_k amax_k / jmax_k`` and grown until the
+   change of every joint's unfiltered acceleration over one length is within
+   ``JERK_FILTER_SHARE`` of its jerk limit times the length. Both rest samples are kept at a
+   waypoint (one sample of dwell).
+6. **Check and repair.** The joint velocity, acceleration and jerk of the filtered time law
+   are predicted from the grid (chain rule) at every sample; where one exceeds
+   ``TARGET_RATIO`` of its limit the speed cap (and for acceleration and jerk the usable
+   acceleration) is lowered locally by a raised-cosine dip, and steps 4-5 repeat.
+7. **Verification on the real samples.** Joints by IK at every sample (step 1); velocity,
+   acceleration and jerk by finite differences of the samples, each must be within its limit,
+   and every joint within its position limits. A violation is repaired as in step 6.
+8. **Fallback: Ruckig.** A segment that still fails is timed rest-to-rest with Ruckig (1 DOF
+   on s; offline ``calculate``, never ``intermediate_positions``) under constant path limits
+   that hold over the whole segment (the lowest speed cap, the acceleration and jerk that
+   every grid point allows at that speed), lowered until its samples verify.
+9. **Refusal.** A path that slowing down cannot bring within the limits (a singular start, a
+   kink in q(s)) raises :class:`TimingError` naming the joint, the rate, s and the segment:
+   when the uniform slowdown the worst ratio asks for exceeds ``MAX_SLOWDOWN``, when a
+   segment would take longer than ``MAX_SEGMENT_DURATION``, or when the fallback stops
+   improving.
+
+Units: seconds, radians; s is dimensionless (waypoint index + fraction), so s_dot is 1/s.
 """
 
 from __future__ import annotations
@@ -32,97 +48,381 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from ruckig import InputParameter, OutputParameter, Result, Ruckig
+from ruckig import InputParameter, Result, Ruckig
+from ruckig import Trajectory as RuckigTrajectory
 
 from kinematics.errors import ArmangleError
 
 from .joint_path import JointPath
+from .speed_profile import PhasePlane, acceleration_cap, forward_backward
 from .trajectory import Trajectory
 
-__all__ = ["time_parameterize", "TimingError"]
+__all__ = ["TimingError", "time_parameterize"]
 
-
-#: Share of the path acceleration bound used by the forward-backward speed profile.
-ACCELERATION_SHARE = 0.9
+#: The repairs aim every predicted ratio (rate / limit) at or below this.
+TARGET_RATIO = 0.99
+#: A repair lowers a little more than the ratio asks (fewer rounds).
+REPAIR_OVERSHOOT = 0.985
+#: Share of the velocity limit the speed profile may reach (room for the filter's rounding).
+VELOCITY_SHARE = 0.985
+#: Share of the jerk limit left for the ``q3 s_dot^3`` term by the speed cap.
+JERK_CAP_SHARE = 0.4
+#: Share of the acceleration cap (no u left at all) that the profile may reach.
+ACCELERATION_CAP_SHARE = 0.95
+#: Share of the jerk limit that the filter gives to the ramps of the acceleration.
+JERK_FILTER_SHARE = 1.0
+#: A segment whose time law would take longer than this (seconds) is refused.
+MAX_SEGMENT_DURATION = 600.0
+#: Fewest grid intervals per segment (the derivatives of q(s) need some resolution).
+MIN_GRID_INTERVALS = 64
+#: A motion that would have to be slowed down more than this is refused (a kink in q(s)).
+MAX_SLOWDOWN = 20.0
 
 
 class TimingError(ArmangleError):
     """The joint path cannot be timed within the limits (e.g. a joint limit is left between samples)."""
 
 
-def _speed_profile(sg, v_lim, A_g, share):
-    """Forward-backward pass on the grid: V (G,) <= v_lim with |dV^2/ds| <= 2 share A (Ruckig's
-    position target brings the motion to rest at the segment's end by itself)."""
-    V = np.minimum(v_lim, 1e12).astype(float).copy()
-    ds = np.diff(sg)
-    for i in range(len(V) - 1):
-        V[i + 1] = min(V[i + 1], math.sqrt(V[i] ** 2 + 2 * share * A_g[i] * ds[i]))
-    for i in range(len(V) - 1, 0, -1):
-        V[i - 1] = min(V[i - 1], math.sqrt(V[i] ** 2 + 2 * share * A_g[i - 1] * ds[i - 1]))
-    return V
+class _Grid:
+    """Grid points of all segments (P,), the two copies of a waypoint kept apart.
+
+    ``s`` (P,), ``q1 q2 q3`` (P, 7) derivatives of q(s); ``start[w]``, ``count[w]`` the points
+    of segment w (s from w to w + 1, uniform); ``h`` (P-1,) steps (0 across a waypoint)."""
+
+    def __init__(self, arm, joint_path, subdivisions):
+        path = joint_path.cartesian
+        n_seg = len(path.waypoints) - 1
+        parts, counts = [], []
+        for w in range(n_seg):
+            n_knots = int(np.sum((joint_path.s >= w - 1e-12) & (joint_path.s <= w + 1 + 1e-12)))
+            n = max((n_knots - 1) * subdivisions, MIN_GRID_INTERVALS) + 1
+            parts.append(np.linspace(w, w + 1, n))
+            counts.append(n)
+        self.s = np.concatenate(parts)
+        self.count = np.array(counts)
+        self.start = np.concatenate(([0], np.cumsum(self.count)[:-1]))
+        self.seg = np.repeat(np.arange(n_seg), self.count)
+        q = joint_path.configuration_at(arm, self.s)
+        self.q1, self.q2, self.q3 = (np.empty_like(q) for _ in range(3))
+        for w in range(n_seg):
+            sl = slice(self.start[w], self.start[w] + self.count[w])
+            step = 1.0 / (self.count[w] - 1)
+            self.q1[sl] = np.gradient(q[sl], step, axis=0, edge_order=2)
+            self.q2[sl] = np.gradient(self.q1[sl], step, axis=0, edge_order=2)
+            self.q3[sl] = np.gradient(self.q2[sl], step, axis=0, edge_order=2)
+        self.d = np.stack((self.q1, self.q2, self.q3), axis=1)  # (P, 3, 7)
+        self.h = np.diff(self.s)
+        self.h[self.start[1:] - 1] = 0.0
+        self.step = 1.0 / (self.count - 1)
+
+    def locate(self, s, seg):
+        """Point index i (...,) and fraction f of s in segment seg (linear interpolation)."""
+        pos = (s - seg) / self.step[seg]
+        i = np.clip(np.floor(pos).astype(np.int64), 0, self.count[seg] - 2)
+        return self.start[seg] + i, np.clip(pos - i, 0.0, 1.0)
+
+    def at(self, s, seg):
+        """(n, 3, 7) q1, q2, q3 at path parameters s (n,) of segments seg (n,)."""
+        i, f = self.locate(s, seg)
+        f = f[:, None, None]
+        return self.d[i] * (1 - f) + self.d[i + 1] * f
 
 
-class _RangeMin:
-    """Minimum of a[i:j] in O(1) (a sparse table of minima over power-of-two windows)."""
+class _Limits:
+    """Joint velocity, acceleration and jerk limits (7,) after the speed scale."""
 
-    def __init__(self, a):
-        a = np.asarray(a, dtype=float)
-        levels = [a]
-        w = 1
-        while 2 * w <= len(a):
-            prev = levels[-1]
-            levels.append(np.minimum(prev[:-w], prev[w:]))
-            w *= 2
-        self._levels = [lv.tolist() for lv in levels]
-
-    def __call__(self, i, j):
-        k = (j - i).bit_length() - 1
-        lv = self._levels[k]
-        return min(lv[i], lv[j - (1 << k)])
+    def __init__(self, vmax, amax, jmax):
+        self.v, self.a, self.j = vmax, amax, jmax
 
 
-def _run_segment(sg, V, A_g, J_g, dt, s_out):
-    """Online Ruckig from rest at sg[0] to rest at sg[-1]; appends the s samples (excluding the start)."""
-    otg = Ruckig(1, dt)
+def _base_caps(grid, lim, cartesian_speed, segment_lengths):
+    """(P,) caps of x = s_dot^2 that do not depend on the repairs."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cap = np.min((VELOCITY_SHARE * lim.v / np.abs(grid.q1)) ** 2, axis=1)
+        cap = np.minimum(cap, np.min((JERK_CAP_SHARE * lim.j / np.abs(grid.q3)) ** (2.0 / 3.0), axis=1))
+    if cartesian_speed is not None:
+        L = segment_lengths[grid.seg]
+        with np.errstate(divide="ignore"):
+            cap = np.minimum(cap, np.where(L > 0, (cartesian_speed / L) ** 2, np.inf))
+    cap = np.minimum(cap, 1e12)
+    cap[grid.start] = 0.0
+    cap[grid.start + grid.count - 1] = 0.0
+    return cap
+
+
+def _filter_length(grid, w, s0, v0, u0, dt, lim, n_min):
+    """Moving-average length (samples) for segment w: the filtered jerk of joint k is about the
+    change of its unfiltered acceleration ``q2 v^2 + q1 u`` over one filter length divided by
+    that length, so the length is grown until those changes stay within ``JERK_FILTER_SHARE``
+    of the jerk limit (a few fixed-point rounds; the changes grow with the length)."""
+    d = grid.at(s0, np.full(len(s0), w))
+    acc = d[:, 1] * (v0 * v0)[:, None] + d[:, 0] * u0[:, None]
+    n = n_min
+    budget = JERK_FILTER_SHARE * lim.j * dt
+    for _ in range(4):
+        pad = np.zeros((n, acc.shape[1]))
+        ext = np.concatenate((pad, acc, pad))
+        need = math.ceil(float(np.max(np.abs(ext[n:] - ext[:-n]) / budget)))
+        if need <= n:
+            break
+        n = min(need, 4 * n_min if n_min > 1 else need)
+    return max(n, n_min)
+
+
+def _time_law(grid, x, dt, n_filter, lim):
+    """Filtered s samples of every segment: list of (n_w,) arrays from w to w + 1 at rest, and
+    the moving-average length used for each segment (at least ``n_filter[w]``)."""
+    v = np.sqrt(x)
+    out, lengths = [], []
+    for w in range(len(grid.count)):
+        sl = slice(grid.start[w], grid.start[w] + grid.count[w])
+        sv, vv, xv = grid.s[sl] - w, v[sl], x[sl]
+        hv = np.diff(sv)
+        with np.errstate(divide="ignore"):
+            dts = 2 * hv / (vv[:-1] + vv[1:])
+        if not np.all(np.isfinite(dts)):
+            k = int(np.flatnonzero(~np.isfinite(dts))[0])
+            raise TimingError(f"the path speed drops to zero inside segment {w} (s = {w + sv[k]:.4f})")
+        t = np.concatenate(([0.0], np.cumsum(dts)))
+        if t[-1] > MAX_SEGMENT_DURATION:
+            k = int(np.argmax(dts))
+            raise TimingError(
+                f"the joint path cannot be timed within the rate limits: segment {w} would take "
+                f"{t[-1]:.3g} s (longer than {MAX_SEGMENT_DURATION:.0f} s); the path speed nearly stops "
+                f"near s = {w + sv[k]:.4f} (a singularity or a kink in the joint path)"
+            )
+        n0 = max(math.ceil(t[-1] / dt - 1e-9), 1)
+        tau = np.arange(n0 + 1) * (t[-1] / n0)  # the profile's own time, stretched to whole samples
+        i = np.clip(np.searchsorted(t, tau, side="right") - 1, 0, len(sv) - 2)
+        d = tau - t[i]
+        u = (xv[i + 1] - xv[i]) / (2 * hv[i])
+        s0 = np.minimum(sv[i] + vv[i] * d + 0.5 * u * d * d, sv[i + 1])
+        s0[-1] = 1.0
+        v0 = np.maximum(vv[i] + u * d, 0.0)
+        n = _filter_length(grid, w, w + s0, v0, u, dt, lim, int(n_filter[w]))
+        lengths.append(n)
+        if n > 1:
+            padded = np.concatenate((np.zeros(n - 1), s0, np.ones(n - 1)))
+            c = np.concatenate(([0.0], np.cumsum(padded)))
+            s0 = (c[n:] - c[:-n]) / n
+            s0[0], s0[-1] = 0.0, 1.0
+        out.append(w + s0)
+    return out, lengths
+
+
+def _join(pieces):
+    """One series from the per-segment samples, and the segment of each sample. Both rest
+    samples at a waypoint are kept (one sample of dwell): without it a third difference
+    across the waypoint would add the stop's last jerk to the start's first."""
+    seg = np.concatenate([np.full(len(p), w) for w, p in enumerate(pieces)])
+    return np.concatenate(pieces), seg
+
+
+def _predicted_ratios(grid, s, seg, dt, lim):
+    """Predicted rate / limit of the samples s (T,) (max over the joints), per kind: velocity
+    (T-1,), acceleration (T-2,), jerk (T-3,), index k for the difference starting at sample k.
+
+    Chain rule on the grid derivatives (``q1 v``, ``q2 v^2 + q1 a``,
+    ``q3 v^3 + 3 q2 v a + q1 j``) with v, a, j the differences of s. A difference across a
+    waypoint (where q1 changes) is taken from the joint steps ``q1 ds`` of its intervals,
+    exact enough there since the motion is at rest."""
+    v = np.diff(s) / dt
+    a = np.diff(v) / dt
+    j = np.diff(a) / dt
+    g = seg[1:]  # the segment of each interval
+    d = grid.at(s, seg)  # (T, 3, 7) at the samples; between samples their mean
+    dm = 0.5 * (d[:-1] + d[1:])
+    qd = dm[:, 0] * v[:, None]
+    rv = np.max(np.abs(qd) / lim.v, axis=1)
+    vc = 0.5 * (v[:-1] + v[1:])
+    qdd = d[1:-1, 1] * (vc * vc)[:, None] + d[1:-1, 0] * a[:, None]
+    cross = np.flatnonzero(g[1:] != g[:-1])
+    qdd[cross] = (qd[cross + 1] - qd[cross]) / dt
+    ra = np.max(np.abs(qdd) / lim.a, axis=1)
+    dj = dm[1:-1]
+    vj, aj = v[1:-1], 0.5 * (a[:-1] + a[1:])
+    jerk = dj[:, 2] * (vj**3)[:, None] + 3 * dj[:, 1] * (vj * aj)[:, None] + dj[:, 0] * j[:, None]
+    cross = np.flatnonzero((g[2:] != g[1:-1]) | (g[1:-1] != g[:-2]))
+    jerk[cross] = (qd[cross + 2] - 2 * qd[cross + 1] + qd[cross]) / dt**2
+    rj = np.max(np.abs(jerk) / lim.j, axis=1)
+    return rv, ra, rj
+
+
+def _sample_ratios(q, dt, lim):
+    """Finite-difference rate / limit of the samples q (T, 7): (per sample, per joint) arrays."""
+    v = np.diff(q, axis=0) / dt
+    a = np.diff(v, axis=0) / dt
+    j = np.diff(a, axis=0) / dt
+    return np.abs(v) / lim.v, np.abs(a) / lim.a, np.abs(j) / lim.j
+
+
+def _lower(factor, i0, i1, first, last, f):
+    """factor[i] = min(factor[i], dip[i]) with dip = f on points i0..i1 and rising back to 1
+    over as many points again on each side (a raised cosine: the lowered caps keep a
+    continuous slope, so they add no steps to the path acceleration), within first..last."""
+    width = max(i1 - i0, 4)
+    lo, hi = max(i0 - width, first), min(i1 + width, last)
+    idx = np.arange(lo, hi + 1)
+    dist = np.maximum(np.maximum(i0 - idx, idx - i1), 0) / width
+    dip = 1.0 - (1.0 - f) * 0.5 * (1.0 + np.cos(np.pi * np.minimum(dist, 1.0)))
+    factor[lo : hi + 1] = np.minimum(factor[lo : hi + 1], dip)
+
+
+def _repair(grid, s, seg, ratios, n_filter, cap_mult, acc_scale, target):
+    """Lower the caps and the usable acceleration around every run of samples whose ratio is
+    above ``target``. ratios: (rv, ra, rj), sample k of kind d covers samples k .. k + d.
+    Returns True if anything was above target."""
+    f_cap = np.ones(len(grid.s))
+    f_acc = np.ones(len(grid.s))
+    hit = False
+    for d, r in enumerate(ratios, start=1):
+        over = np.flatnonzero(r > target)
+        if not len(over):
+            continue
+        hit = True
+        breaks = np.flatnonzero(np.diff(over) > 1)
+        starts = over[np.r_[0, breaks + 1]]
+        ends = over[np.r_[breaks, len(over) - 1]]
+        for k0, k1 in zip(starts.tolist(), ends.tolist()):
+            f = REPAIR_OVERSHOOT * target / float(r[k0 : k1 + 1].max())
+            a0 = max(k0 - n_filter // 2, 0)
+            a1 = min(k1 + d + n_filter // 2, len(s) - 1)
+            for w in np.unique(seg[a0 : a1 + 1]).tolist():
+                lo_s = max(float(s[a0]), w) if seg[a0] == w else float(w)
+                hi_s = min(float(s[a1]), w + 1) if seg[a1] == w else float(w + 1)
+                i = grid.locate(np.array([lo_s, hi_s]), np.array([w, w]))[0]
+                span = (int(i[0]), int(i[1]) + 1, int(grid.start[w]), int(grid.start[w] + grid.count[w] - 1))
+                if d == 1:  # velocity: x scales with the square
+                    _lower(f_cap, *span, f * f)
+                elif d == 2:  # acceleration: both terms scale with x and u
+                    _lower(f_cap, *span, f)
+                    _lower(f_acc, *span, f)
+                else:  # jerk: q3 x^1.5 and the ramps of the acceleration
+                    _lower(f_cap, *span, f ** (2.0 / 3.0))
+                    _lower(f_acc, *span, f)
+    cap_mult *= f_cap
+    acc_scale *= f_acc
+    return hit
+
+
+def _profile(grid, base_cap, lim, cap_mult, acc_scale, guess=None):
+    amax = lim.a * acc_scale[:, None]
+    plane = PhasePlane(grid.q1, grid.q2, lim.a, acc_scale)
+    cap = np.minimum(base_cap, ACCELERATION_CAP_SHARE * acceleration_cap(grid.q1, grid.q2, amax)) * cap_mult
+    return forward_backward(grid.h, cap, plane, guess)
+
+
+def _filtered_time_law(arm, joint_path, grid, base_cap, lim, dt, n_min, max_repairs):
+    """Steps 4-7 of the module doc: profile, filter, predicted check and local repairs until
+    the samples verify (or ``max_repairs`` rounds, or a slowdown beyond ``MAX_SLOWDOWN``).
+    Returns the per-segment s samples of the last round, their joints (or None if the last
+    round was not computed in joints) and the samples per segment of the first round."""
+    cap_mult = np.ones(len(grid.s))
+    acc_scale = np.ones(len(grid.s))
+    n_filter = np.full(len(grid.count), n_min)
+    first_duration = None
+    x = q = None
+    for _ in range(max_repairs + 1):
+        q = None
+        x = _profile(grid, base_cap, lim, cap_mult, acc_scale, x)
+        pieces, lengths = _time_law(grid, x, dt, n_filter, lim)
+        n_filter = np.maximum(n_filter, lengths)  # a repaired segment keeps its filter
+        s, seg = _join(pieces)
+        duration = (len(s) - 1) * dt
+        if first_duration is None:
+            first_duration, first_lengths = duration, [len(p) for p in pieces]
+        elif duration > MAX_SLOWDOWN * first_duration:
+            break
+        ratios = _predicted_ratios(grid, s, seg, dt, lim)
+        if _repair(grid, s, seg, ratios, max(lengths), cap_mult, acc_scale, TARGET_RATIO):
+            continue
+        q = joint_path.configuration_at(arm, s)
+        worst = [r.max(axis=1) for r in _sample_ratios(q, dt, lim)]
+        if _slowdown_needed(worst) > MAX_SLOWDOWN:
+            raise _rate_error(s, seg, q, dt, lim)
+        if not _repair(grid, s, seg, worst, max(lengths), cap_mult, acc_scale, 1.0):
+            break
+    return pieces, q, first_lengths
+
+
+def _slowdown_needed(ratios):
+    """The uniform slowdown that would bring (velocity, acceleration, jerk) ratios to 1."""
+    rv, ra, rj = (float(r.max()) if r.size else 0.0 for r in ratios)
+    return max(rv, math.sqrt(ra), rj ** (1.0 / 3.0))
+
+
+def _segments_over(q, seg, dt, lim):
+    """Segments (sorted list) with a sample whose finite-difference rate exceeds its limit."""
+    bad = set()
+    for d, r in enumerate(_sample_ratios(q, dt, lim), start=1):
+        k = np.flatnonzero(r.max(axis=1) > 1.0)
+        if len(k):  # the segment of the stencil's last sample (a waypoint's rest belongs to both)
+            bad.update(seg[k + d].tolist())
+    return sorted(bad)
+
+
+def _ruckig_positions(traj, times):
+    """Positions of a 1-DOF Ruckig trajectory from rest at ``times`` (n,), from its 7-phase
+    profile (jerk j_k from p_k, v_k, a_k during phase k), vectorised."""
+    prof = traj.profiles[0][0]
+    if prof.brake.duration > 0 or prof.accel.duration > 0:  # not from rest: ask Ruckig per sample
+        return np.array([traj.at_time(float(t))[0][0] for t in times])
+    ends = np.cumsum(prof.t)
+    k = np.clip(np.searchsorted(ends, times, side="right"), 0, 6)
+    d = times - np.concatenate(([0.0], ends))[k]
+    p, v, a, j = (np.asarray(arr, float)[k] for arr in (prof.p, prof.v, prof.a, prof.j))
+    return p + d * (v + d * (a / 2 + d * j / 6))
+
+
+def _ruckig_segment(arm, joint_path, grid, base_cap, lim, dt, w, n_filtered):
+    """Fallback time law of segment w: Ruckig, rest to rest on s (1 DOF, offline ``calculate``)
+    under constant limits that hold at every grid point of the segment:
+    speed ``V = sqrt(min cap)``; acceleration ``a`` that every point allows at all states up
+    to V^2; jerk ``j`` with ``|q1| j + 3 |q2| V a + |q3| V^3 <= jmax``. Lowered until the
+    samples verify; refused once it would take ``MAX_SLOWDOWN`` times the first filtered law
+    (``n_filtered`` samples) or when slowing down stops helping."""
+    sl = slice(grid.start[w] + 1, grid.start[w] + grid.count[w] - 1)
+    q1, q2, q3 = np.abs(grid.q1[sl]), np.abs(grid.q2[sl]), np.abs(grid.q3[sl])
+    plane = PhasePlane(grid.q1[sl], grid.q2[sl], lim.a)
+    cap = np.minimum(base_cap[sl], ACCELERATION_CAP_SHARE * acceleration_cap(grid.q1[sl], grid.q2[sl], lim.a))
+    x_top = float(cap.min())
+    scale = 1.0
+    otg = Ruckig(1)
     inp = InputParameter(1)
-    out = OutputParameter(1)
-    inp.current_position, inp.current_velocity, inp.current_acceleration = [float(sg[0])], [0.0], [0.0]
-    inp.target_position, inp.target_velocity, inp.target_acceleration = [float(sg[-1])], [0.0], [0.0]
-    s0 = float(sg[0])
-    h = float(sg[1] - sg[0])
-    G = len(sg)
-    vfloor = 1e-3 * max(float(V.max()), 1e-9)
-    v_min, a_min, j_min = _RangeMin(V), _RangeMin(A_g), _RangeMin(J_g)
-    A_list, J_list = A_g.tolist(), J_g.tolist()
-    append = s_out.append
-    working, finished = Result.Working, Result.Finished
-    s_end = float(sg[-1])
-    frozen = False
-    for _ in range(50_000_000):
-        pos, vel = inp.current_position[0], inp.current_velocity[0]
-        i = min(max(int((pos - s0) / h), 0), G - 1)
-        if not frozen:
-            # braking distance with the local limits, then again with the limits over that window
-            a_loc, j_loc = A_list[i], J_list[i]
-            brake = vel * vel / (2 * a_loc) + 2 * vel * a_loc / j_loc + 2 * h
-            i_end = min(G, i + 2 + int(brake / h))
-            a_w, j_w = a_min(i, i_end), j_min(i, i_end)
-            brake = 1.5 * (vel * vel / (2 * a_w) + 2 * vel * a_w / j_w) + 2 * h
-            i_end = min(G, i + 2 + int(brake / h))
-            inp.max_velocity = [max(v_min(i, i_end), vfloor)]
-            inp.max_acceleration = [a_min(i, i_end)]
-            inp.max_jerk = [j_min(i, i_end)]
-            # once the final stop has begun, keep the limits: changing them then could make
-            # Ruckig brake past the end of the segment and come back
-            frozen = s_end - pos <= brake
-        res = otg.update(inp, out)
-        if res != working and res != finished:
-            raise TimingError(f"Ruckig failed at s = {pos:.4f} ({res})")
-        append(min(out.new_position[0], s_end))
-        out.pass_to_input(inp)
-        if res == finished:
-            return
-    raise TimingError("the timing did not finish")
+    inp.current_position, inp.current_velocity, inp.current_acceleration = [0.0], [0.0], [0.0]
+    inp.target_position, inp.target_velocity, inp.target_acceleration = [1.0], [0.0], [0.0]
+    previous = math.inf
+    piece = None
+    for _ in range(12):
+        xv = np.full(len(cap), x_top * scale)
+        acc = min(float(np.min(np.minimum(plane.upper(xv), plane.upper(0 * xv)))),
+                  float(-np.max(np.maximum(plane.lower(xv), plane.lower(0 * xv)))))
+        V = math.sqrt(x_top * scale)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            jerk = float(np.min((lim.j - 3 * q2 * V * acc - q3 * V**3) / q1))
+        if not (acc > 0 and jerk > 0):
+            scale *= 0.5
+            continue
+        inp.max_velocity, inp.max_acceleration, inp.max_jerk = [V], [acc], [jerk]
+        traj = RuckigTrajectory(1)
+        if otg.calculate(inp, traj) not in (Result.Working, Result.Finished):
+            raise TimingError(f"Ruckig could not time segment {w} (limits {V:.3g}, {acc:.3g}, {jerk:.3g})")
+        n = max(math.ceil(traj.duration / dt - 1e-9), 1)
+        if n > MAX_SLOWDOWN * n_filtered:
+            break
+        piece = w + np.clip(_ruckig_positions(traj, np.arange(n + 1) * (traj.duration / n)), 0.0, 1.0)
+        piece[0], piece[-1] = w, w + 1
+        q = joint_path.configuration_at(arm, piece)
+        need = _slowdown_needed(_sample_ratios(q, dt, lim))
+        if need <= 1.0:
+            return piece
+        if need > 0.9 * previous:  # slowing down does not help: a kink or a singularity
+            break
+        previous = need
+        scale /= (1.05 * need) ** 2
+    if piece is None:
+        raise TimingError(f"the joint path cannot be timed within the rate limits on segment {w}")
+    raise _rate_error(piece, np.full(len(piece), w), joint_path.configuration_at(arm, piece), dt, lim)
 
 
 def time_parameterize(
@@ -131,8 +431,8 @@ def time_parameterize(
     dt: float = 0.001,
     speed_scale: float = 1.0,
     cartesian_speed: float | None = None,
-    subdivisions: int = 4,
-    max_stretch_iterations: int = 8,
+    subdivisions: int = 1,
+    max_repairs: int = 12,
 ) -> Trajectory:
     """Time ``joint_path`` under the arm's velocity, acceleration and jerk limits (see module doc).
 
@@ -144,6 +444,15 @@ def time_parameterize(
         Fraction of the velocity, acceleration and jerk limits used.
     cartesian_speed : float or None
         Largest TCP translation speed, m/s.
+    subdivisions : int
+        Grid intervals per path sample for the derivatives of q(s) (at least
+        ``MIN_GRID_INTERVALS`` per segment).
+    max_repairs : int
+        Rounds of local slow-down allowed (predicted and verified together).
+
+    Returns a :class:`Trajectory` sampled every ``dt``, at rest at both ends and at every
+    waypoint. Raises :class:`TimingError` if the limits cannot be met (naming the path
+    parameter, the joint and the limit).
     """
     if not (0 < speed_scale <= 1):
         raise ArmangleError(f"speed_scale must be in (0, 1], got {speed_scale}")
@@ -151,63 +460,50 @@ def time_parameterize(
         raise ArmangleError(f"dt must be positive, got {dt}")
     if cartesian_speed is not None and not cartesian_speed > 0:
         raise ArmangleError(f"cartesian_speed must be positive, got {cartesian_speed}")
-    path = joint_path.cartesian
-    vmax = arm.max_velocity * speed_scale
-    amax = arm.max_acceleration * speed_scale
-    jmax = arm.max_jerk * speed_scale
-    seg_lengths = path.segment_lengths
-    segments = []
-    for w in range(len(path.waypoints) - 1):
-        n_knots = int(np.sum((joint_path.s >= w - 1e-12) & (joint_path.s <= w + 1 + 1e-12)))
-        sg = np.linspace(w, w + 1, (n_knots - 1) * subdivisions + 1)
-        h = sg[1] - sg[0]
-        qg = joint_path.configuration_at(arm, sg)
-        d1 = np.gradient(qg, h, axis=0)
-        d2 = np.gradient(d1, h, axis=0)
-        with np.errstate(divide="ignore"):
-            v_lim = np.min(vmax / np.abs(d1), axis=1)
-            v_lim = np.minimum(v_lim, np.min(np.sqrt(0.8 * amax / np.abs(d2)), axis=1))
-            A_g = np.minimum(np.min(amax / np.abs(d1), axis=1), 1e6)
-            J_g = np.minimum(np.min(jmax / np.abs(d1), axis=1), 1e7)
-        if cartesian_speed is not None and seg_lengths[w] > 0:
-            v_lim = np.minimum(v_lim, cartesian_speed / seg_lengths[w])
-        segments.append((sg, v_lim, A_g, J_g))
-
-    alpha = 1.0
-    for _ in range(max_stretch_iterations):
-        s_list = [0.0]
-        for sg, v_lim, A_g, J_g in segments:
-            A_s, J_s = A_g / alpha**2, J_g / alpha**3
-            V = _speed_profile(sg, v_lim / alpha, A_s, ACCELERATION_SHARE)
-            _run_segment(sg, V, A_s, J_s, dt, s_list)
-        s = np.array(s_list)
-        s[-1] = joint_path.s[-1]
-        t = np.arange(len(s)) * dt
+    lim = _Limits(arm.max_velocity * speed_scale, arm.max_acceleration * speed_scale, arm.max_jerk * speed_scale)
+    tau = float(np.max(lim.a / lim.j))
+    n_filter = max(1, math.ceil(tau / (dt * TARGET_RATIO * 0.99)))
+    grid = _Grid(arm, joint_path, subdivisions)
+    base_cap = _base_caps(grid, lim, cartesian_speed, joint_path.cartesian.segment_lengths)
+    pieces, q, first_lengths = _filtered_time_law(arm, joint_path, grid, base_cap, lim, dt, n_filter, max_repairs)
+    s, seg = _join(pieces)
+    if q is None:
         q = joint_path.configuration_at(arm, s)
-        qd = np.zeros_like(q)
-        qdd = np.zeros_like(q)
-        jerk = np.zeros_like(q)
-        qd[1:-1] = (q[2:] - q[:-2]) / (2 * dt)
-        qdd[1:-1] = (q[2:] - 2 * q[1:-1] + q[:-2]) / dt**2
-        jerk[1:-2] = (q[3:] - 3 * q[2:-1] + 3 * q[1:-2] - q[:-3]) / dt**3
-        # the same checks as a user would make: forward differences of the samples
-        v_fd = np.diff(q, 1, axis=0) / dt
-        a_fd = np.diff(q, 2, axis=0) / dt**2
-        j_fd = np.diff(q, 3, axis=0) / dt**3
-        rv = np.max(np.abs(v_fd) / vmax) if len(v_fd) else 0.0
-        ra = np.max(np.abs(a_fd) / amax) if len(a_fd) else 0.0
-        rj = np.max(np.abs(j_fd) / jmax) if len(j_fd) else 0.0
-        if max(rv, ra, rj) <= 1.0:
-            break
-        alpha *= max(rv, math.sqrt(ra), rj ** (1.0 / 3.0)) * 1.02
-        if alpha > 20.0:  # a rate that time scaling cannot tame: a kink in q(s), not a speed problem
-            raise TimingError(
-                f"the joint path cannot be timed within the rate limits (ratios {rv:.3f}, {ra:.3f}, {rj:.3f} "
-                f"would need the motion slowed down by more than 20x)"
-            )
-    else:
-        raise TimingError(f"could not meet the rate limits after {max_stretch_iterations} rescalings (ratios {rv:.3f}, {ra:.3f}, {rj:.3f})")
-    if not np.all(arm.within_limits(q)):
-        k = int(np.flatnonzero(~arm.within_limits(q))[0])
-        raise TimingError(f"the timed motion leaves the joint limits at t = {t[k]:.3f} s (s = {s[k]:.4f})")
+    bad = _segments_over(q, seg, dt, lim)
+    done = set()
+    while bad:  # the fallback for the segments the filtered time law could not bring within the limits
+        if done.issuperset(bad):
+            raise _rate_error(s, seg, q, dt, lim)
+        for w in sorted(set(bad) - done):
+            pieces[w] = _ruckig_segment(arm, joint_path, grid, base_cap, lim, dt, w, first_lengths[w])
+            done.add(w)
+        s, seg = _join(pieces)
+        q = joint_path.configuration_at(arm, s)
+        bad = _segments_over(q, seg, dt, lim)
+    t = np.arange(len(s)) * dt
+    inside = arm.within_limits(q)
+    if not np.all(inside):
+        k = int(np.flatnonzero(~inside)[0])
+        j = int(np.flatnonzero((q[k] < arm.lower) | (q[k] > arm.upper))[0])
+        raise TimingError(f"the timed motion leaves the limits of joint {j + 1} at t = {t[k]:.3f} s (s = {s[k]:.4f})")
+    qd = np.zeros_like(q)
+    qdd = np.zeros_like(q)
+    jerk = np.zeros_like(q)
+    qd[1:-1] = (q[2:] - q[:-2]) / (2 * dt)
+    qdd[1:-1] = (q[2:] - 2 * q[1:-1] + q[:-2]) / dt**2
+    jerk[1:-2] = (q[3:] - 3 * q[2:-1] + 3 * q[1:-2] - q[:-3]) / dt**3
     return Trajectory(t=t, q=q, qd=qd, qdd=qdd, jerk=jerk, s=s)
+
+
+def _rate_error(s, seg, q, dt, lim):
+    """TimingError naming the worst joint, rate, path parameter and segment of samples q."""
+    names = ("velocity", "acceleration", "jerk")
+    ratios = _sample_ratios(q, dt, lim)
+    best = max(range(3), key=lambda d: ratios[d].max() if ratios[d].size else 0.0)
+    r = ratios[best]
+    k, j = np.unravel_index(int(np.argmax(r)), r.shape)
+    return TimingError(
+        f"the joint path cannot be timed within the rate limits: joint {j + 1} {names[best]} reaches "
+        f"{r[k, j]:.2f}x its limit near s = {s[k]:.4f} (segment from waypoint {int(seg[k])}) and slowing "
+        f"down (up to {MAX_SLOWDOWN:.0f}x) does not bring it within (a kink or a singularity in the joint path)"
+    )

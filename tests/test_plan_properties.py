@@ -12,7 +12,8 @@ from planner import InfeasiblePathError, TimingError, plan
 ARM = iiwa14()
 
 
-@settings(max_examples=12, deadline=None)
+# PLAN_EXAMPLES=300 python -m pytest tests/test_plan_properties.py runs a longer search
+@settings(max_examples=int(__import__("os").environ.get("PLAN_EXAMPLES", "12")), deadline=None)
 @given(
     q=st.lists(st.floats(-0.85, 0.85), min_size=7, max_size=7),
     d=st.lists(st.floats(-1, 1), min_size=3, max_size=3),
@@ -46,5 +47,7 @@ def test_random_short_paths(q, d, length, axis, angle):
     fk = ARM.fk(tr.q)
     assert np.abs(fk[:, :3, 3] - p.cartesian.pose_at(tr.s)[:, :3, 3]).max() < 1e-4
     np.testing.assert_allclose(fk[[0, -1]], p.cartesian.poses[[0, -1]], atol=1e-9)
-    assert np.all(ARM.branch(p.path.q) == p.path.branch)
+    # one branch along the path; at an exactly singular sample (theta = 0) its sign is undefined
+    defined = np.abs(np.sin(ARM.to_chain(p.path.q)[:, [1, 3, 5]])) > 1e-9
+    assert np.all((ARM.branch(p.path.q) == p.path.branch) | ~defined)
     assert np.abs(wrap_angle(np.diff(p.path.q, axis=0))).max() <= 0.2

@@ -114,3 +114,44 @@ def test_bad_timing_options():
     with pytest.raises(ValueError, match="dt"):
         time_parameterize(ARM, jp, dt=-1)
     assert issubclass(TimingError, ValueError)
+
+
+def test_ruckig_fallback_for_a_segment_that_does_not_verify(monkeypatch):
+    """If the filtered time law of a segment cannot be brought within the limits, that segment
+    is timed by Ruckig under constant limits valid along it; the result keeps every promise."""
+    import planner.timing as timing
+
+    real = timing._filtered_time_law
+
+    def too_fast(*args):
+        pieces, _, lengths = real(*args)
+        w = 1  # segment 1 runs twice as fast: its jerk is 8x over the limit
+        fast = pieces[w][::2].copy()
+        fast[-1] = pieces[w][-1]
+        return pieces[:w] + [fast] + pieces[w + 1 :], None, lengths
+
+    called = []
+    ruckig = timing._ruckig_segment
+
+    def spy(*args):
+        called.append(args[6])
+        return ruckig(*args)
+
+    monkeypatch.setattr(timing, "_filtered_time_law", too_fast)
+    monkeypatch.setattr(timing, "_ruckig_segment", spy)
+    p = plan(ARM, demo_waypoints()[:3])
+    assert called == [1]
+    _check(ARM, p)
+
+
+def test_a_path_leaving_a_singular_start_is_refused_with_the_joint_named():
+    from kinematics.rotations import rotation_about
+
+    q = np.array([-0.85, 0.34, 0.0, 0.7457522283903731, -0.029791153793979674, 0.0, 0.0]) * ARM.upper
+    T0 = ARM.fk(q)  # q3 = q6 = 0 and q7 = 0 on a nearly stretched wrist: the wrist must spin
+    T1 = T0.copy()
+    T1[:3, 3] += [0.0, -0.25, 0.0]
+    T1[:3, :3] = rotation_about(np.array([-0.3559, 0.3554, 0.9331]) / np.linalg.norm([-0.3559, 0.3554, 0.9331]), 0.136) @ T0[:3, :3]
+    jp = follow_path(ARM, CartesianPath.from_poses(np.stack([T0, T1]), 0.01, np.deg2rad(1)))
+    with pytest.raises(TimingError, match=r"rate limits: joint \d (velocity|acceleration|jerk)"):
+        time_parameterize(ARM, jp)

@@ -1,0 +1,94 @@
+"""The phase-plane speed profile: the vectorised forward-backward pass against a plain
+sequential one, the acceleration cap, and a case with a closed-form answer."""
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from planner.speed_profile import PhasePlane, acceleration_cap, forward_backward
+
+
+def _sequential(h, cap, plane, substeps=20):
+    """Reference: explicit forward then backward integration with the exact state-dependent
+    bounds (each interval in many small steps), the textbook way."""
+    P = len(cap)
+    x = cap.astype(float).copy()
+    for i in range(P - 1):
+        xi = x[i]
+        for _ in range(substeps):
+            u = min(plane.upper(np.array([xi]), slice(i, i + 1))[0], plane.upper(np.array([xi]), slice(i + 1, i + 2))[0])
+            xi = max(xi + 2 * h[i] / substeps * u, 0.0)
+        x[i + 1] = min(x[i + 1], xi)
+    for i in range(P - 1, 0, -1):
+        xi = x[i]
+        for _ in range(substeps):
+            low = max(plane.lower(np.array([xi]), slice(i - 1, i))[0], plane.lower(np.array([xi]), slice(i, i + 1))[0])
+            xi = max(xi - 2 * h[i - 1] / substeps * low, 0.0)
+        x[i - 1] = min(x[i - 1], xi)
+    return x
+
+
+def _random_plane(rng, P):
+    s = np.linspace(0, 1, P)
+    freq = rng.uniform(0.5, 3, (1, 7))
+    phase = rng.uniform(0, 6, (1, 7))
+    amp = rng.uniform(0.2, 1.5, (1, 7))
+    q1 = amp * np.sin(2 * np.pi * freq * s[:, None] + phase)
+    q2 = amp * 2 * np.pi * freq * np.cos(2 * np.pi * freq * s[:, None] + phase)
+    return s, q1, q2
+
+
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 10_000))
+def test_forward_backward_matches_the_sequential_passes(seed):
+    rng = np.random.default_rng(seed)
+    P = 300  # fine enough that constant u per interval is exact to rounding here
+    s, q1, q2 = _random_plane(rng, P)
+    amax = np.full(7, 6.0)
+    plane = PhasePlane(q1, q2, amax)
+    with np.errstate(divide="ignore"):
+        cap = np.minimum(np.min((1.5 / np.abs(q1)) ** 2, axis=1), 0.95 * acceleration_cap(q1, q2, amax))
+    cap[[0, -1]] = 0.0
+    h = np.diff(s)
+    x = forward_backward(h, cap, plane)
+    assert np.all(x <= cap + 1e-12) and np.all(x >= 0) and x[0] == 0 and x[-1] == 0
+    # every joint acceleration q2 x + q1 u within the limit at both ends of every interval
+    u = np.diff(x) / (2 * h)
+    for ends in ((slice(None, -1), x[:-1]), (slice(1, None), x[1:])):
+        rows, xs = ends
+        acc = q2[rows] * xs[:, None] + q1[rows] * u[:, None]
+        assert np.max(np.abs(acc) / amax) < 1.0 + 1e-9
+    # and as fast as the textbook passes (to the discretisation)
+    ref = _sequential(h, cap, plane)
+    t = np.sum(2 * h / (np.sqrt(x[:-1]) + np.sqrt(x[1:])))
+    t_ref = np.sum(2 * h / (np.sqrt(ref[:-1]) + np.sqrt(ref[1:])))
+    assert abs(t - t_ref) <= 0.02 * t_ref
+
+
+def test_single_joint_moving_uniformly_gives_the_trapezoid():
+    P = 401
+    s = np.linspace(0, 1, P)
+    q1 = np.zeros((P, 7))
+    q1[:, 0] = 2.0  # joint 1 turns 2 rad over the segment
+    q2 = np.zeros((P, 7))
+    vmax, amax = 1.5, 6.0
+    plane = PhasePlane(q1, q2, np.full(7, amax))
+    cap = np.full(P, (vmax / 2.0) ** 2)
+    cap[[0, -1]] = 0
+    x = forward_backward(np.diff(s), cap, plane)
+    A = amax / 2.0  # path acceleration
+    expected = np.minimum.reduce([cap, 2 * A * s, 2 * A * (1 - s)])
+    np.testing.assert_allclose(x, expected, atol=1e-9)
+
+
+def test_acceleration_cap_is_where_no_acceleration_is_left():
+    rng = np.random.default_rng(3)
+    _, q1, q2 = _random_plane(rng, 50)
+    amax = np.full(7, 6.0)
+    plane = PhasePlane(q1, q2, amax)
+    cap = acceleration_cap(q1, q2, amax)
+    assert np.all(cap > 0)
+    below = plane.upper(cap * 0.999) - plane.lower(cap * 0.999)
+    above = plane.upper(cap * 1.001) - plane.lower(cap * 1.001)
+    finite = np.isfinite(cap)
+    assert np.all(below[finite] >= 0) and np.all(above[finite] < 0)
