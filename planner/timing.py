@@ -103,14 +103,14 @@ class _Grid:
         self.start = np.concatenate(([0], np.cumsum(self.count)[:-1]))
         self.seg = np.repeat(np.arange(n_seg), self.count)
         q = joint_path.configuration_at(arm, self.s)
-        self.q1, self.q2, self.q3 = (np.empty_like(q) for _ in range(3))
+        self.d = np.empty((len(q), 3, 7))  # q1, q2, q3 per point
+        self.q1, self.q2, self.q3 = self.d[:, 0], self.d[:, 1], self.d[:, 2]
         for w in range(n_seg):
             sl = slice(self.start[w], self.start[w] + self.count[w])
             step = 1.0 / (self.count[w] - 1)
             self.q1[sl] = np.gradient(q[sl], step, axis=0, edge_order=2)
             self.q2[sl] = np.gradient(self.q1[sl], step, axis=0, edge_order=2)
             self.q3[sl] = np.gradient(self.q2[sl], step, axis=0, edge_order=2)
-        self.d = np.stack((self.q1, self.q2, self.q3), axis=1)  # (P, 3, 7)
         self.h = np.diff(self.s)
         self.h[self.start[1:] - 1] = 0.0
         self.step = 1.0 / (self.count - 1)
@@ -182,7 +182,10 @@ def _time_law(grid, x, dt, n_filter, lim):
             dts = 2 * hv / (vv[:-1] + vv[1:])
         if not np.all(np.isfinite(dts)):
             k = int(np.flatnonzero(~np.isfinite(dts))[0])
-            raise TimingError(f"the path speed drops to zero inside segment {w} (s = {w + sv[k]:.4f})")
+            raise TimingError(
+                f"the joint path cannot be timed within the rate limits: the path speed drops to zero "
+                f"inside segment {w} (s = {w + sv[k]:.4f})"
+            )
         t = np.concatenate(([0.0], np.cumsum(dts)))
         if t[-1] > MAX_SEGMENT_DURATION:
             k = int(np.argmax(dts))
@@ -316,7 +319,8 @@ def _filtered_time_law(arm, joint_path, grid, base_cap, lim, dt, n_min, max_repa
     """Steps 4-7 of the module doc: profile, filter, predicted check and local repairs until
     the samples verify (or ``max_repairs`` rounds, or a slowdown beyond ``MAX_SLOWDOWN``).
     Returns the per-segment s samples of the last round, their joints (or None if the last
-    round was not computed in joints) and the samples per segment of the first round."""
+    round was not computed in joints), whether those joints verified, and the samples per
+    segment of the first round."""
     cap_mult = np.ones(len(grid.s))
     acc_scale = np.ones(len(grid.s))
     n_filter = np.full(len(grid.count), n_min)
@@ -341,8 +345,8 @@ def _filtered_time_law(arm, joint_path, grid, base_cap, lim, dt, n_min, max_repa
         if _slowdown_needed(worst) > MAX_SLOWDOWN:
             raise _rate_error(s, seg, q, dt, lim)
         if not _repair(grid, s, seg, worst, max(lengths), cap_mult, acc_scale, 1.0):
-            break
-    return pieces, q, first_lengths
+            return pieces, q, True, first_lengths
+    return pieces, q, False, first_lengths
 
 
 def _slowdown_needed(ratios):
@@ -392,7 +396,7 @@ def _ruckig_segment(arm, joint_path, grid, base_cap, lim, dt, w, n_filtered):
     inp.current_position, inp.current_velocity, inp.current_acceleration = [0.0], [0.0], [0.0]
     inp.target_position, inp.target_velocity, inp.target_acceleration = [1.0], [0.0], [0.0]
     previous = math.inf
-    piece = None
+    piece = q = None
     for _ in range(12):
         xv = np.full(len(cap), x_top * scale)
         acc = min(float(np.min(np.minimum(plane.upper(xv), plane.upper(0 * xv)))),
@@ -422,7 +426,7 @@ def _ruckig_segment(arm, joint_path, grid, base_cap, lim, dt, w, n_filtered):
         scale /= (1.05 * need) ** 2
     if piece is None:
         raise TimingError(f"the joint path cannot be timed within the rate limits on segment {w}")
-    raise _rate_error(piece, np.full(len(piece), w), joint_path.configuration_at(arm, piece), dt, lim)
+    raise _rate_error(piece, np.full(len(piece), w), q, dt, lim)
 
 
 def time_parameterize(
@@ -465,11 +469,13 @@ def time_parameterize(
     n_filter = max(1, math.ceil(tau / (dt * TARGET_RATIO * 0.99)))
     grid = _Grid(arm, joint_path, subdivisions)
     base_cap = _base_caps(grid, lim, cartesian_speed, joint_path.cartesian.segment_lengths)
-    pieces, q, first_lengths = _filtered_time_law(arm, joint_path, grid, base_cap, lim, dt, n_filter, max_repairs)
+    pieces, q, verified, first_lengths = _filtered_time_law(
+        arm, joint_path, grid, base_cap, lim, dt, n_filter, max_repairs
+    )
     s, seg = _join(pieces)
     if q is None:
         q = joint_path.configuration_at(arm, s)
-    bad = _segments_over(q, seg, dt, lim)
+    bad = [] if verified else _segments_over(q, seg, dt, lim)
     done = set()
     while bad:  # the fallback for the segments the filtered time law could not bring within the limits
         if done.issuperset(bad):

@@ -1,6 +1,8 @@
 """Property test of the one-call plan on random short paths: either a typed error, or a
 trajectory that keeps every promise (limits, rates, path, rest)."""
 
+import os
+
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -13,7 +15,7 @@ ARM = iiwa14()
 
 
 # PLAN_EXAMPLES=300 python -m pytest tests/test_plan_properties.py runs a longer search
-@settings(max_examples=int(__import__("os").environ.get("PLAN_EXAMPLES", "12")), deadline=None)
+@settings(max_examples=int(os.environ.get("PLAN_EXAMPLES", "12")), deadline=None)
 @given(
     q=st.lists(st.floats(-0.85, 0.85), min_size=7, max_size=7),
     d=st.lists(st.floats(-1, 1), min_size=3, max_size=3),

@@ -124,11 +124,11 @@ def test_ruckig_fallback_for_a_segment_that_does_not_verify(monkeypatch):
     real = timing._filtered_time_law
 
     def too_fast(*args):
-        pieces, _, lengths = real(*args)
+        pieces, _, _, lengths = real(*args)
         w = 1  # segment 1 runs twice as fast: its jerk is 8x over the limit
         fast = pieces[w][::2].copy()
         fast[-1] = pieces[w][-1]
-        return pieces[:w] + [fast] + pieces[w + 1 :], None, lengths
+        return pieces[:w] + [fast] + pieces[w + 1 :], None, False, lengths
 
     called = []
     ruckig = timing._ruckig_segment
