@@ -1,5 +1,6 @@
-"""Timing quality and speed: armangle's jerk-limited timing (time-optimal speed profile, FIR
-jerk filter, local repairs, Ruckig fallback; see planner/timing.py) vs the time-optimal duration of the same
+"""Timing quality and speed: armangle's jerk-limited timing (time-optimal speed profile with
+plateaus, piecewise moving-average jerk filter, local repairs, Ruckig fallback; see
+planner/timing.py) vs the time-optimal duration of the same
 joint path under the same velocity and acceleration limits, computed with TOPP-RA (``toppra``,
 a bench-only dependency: ``pip install -e ".[bench]"``) in the same run.
 

@@ -33,7 +33,7 @@ from .errors import SingularReferenceError, UnreachablePoseError
 from .reference_attitude import Status, parse_reference, self_motion_geometry
 from .rotations import wrap_angle
 
-__all__ = ["BRANCHES", "IKResult", "inverse_kinematics", "solve_chain", "raise_for_status"]
+__all__ = ["BRANCHES", "IKResult", "inverse_kinematics", "inverse_kinematics_branch", "solve_chain", "raise_for_status"]
 
 #: (8, 3) sign triples (shoulder = sign theta2, elbow = sign theta4, wrist = sign theta6) of the rows.
 BRANCHES = np.array(
@@ -88,7 +88,19 @@ def _both_signs(t_a, t_b, t_c, singular):
     return tuple(np.stack([p, s], axis=1) for p, s in zip((t_a, t_b, t_c), second))
 
 
-def _chain_parts(geo, psi, offset):
+def _one_sign(t_a, t_b, t_c, singular, negative):
+    """One sign of a spherical joint's solution, shaped like :func:`_both_signs` with a sign
+    axis of length 1: the positive (a, b, c), or (a + pi, -b, c + pi) (the same where
+    ``singular``)."""
+    if negative:
+        if np.any(singular):
+            t_a, t_b, t_c = np.where(singular, t_a, _flip(t_a)), np.where(singular, t_b, -t_b), np.where(singular, t_c, _flip(t_c))
+        else:
+            t_a, t_b, t_c = _flip(t_a), -t_b, _flip(t_c)
+    return tuple(t[:, None] for t in (t_a, t_b, t_c))
+
+
+def _chain_parts(geo, psi, offset, elbow=None, negative=None):
     """The distinct chain angles of each pose: 7 arrays (theta1 .. theta7).
 
     theta1..3 have shape (2[elbow], 2[shoulder sign], ...), theta4 (2[elbow], ...) and
@@ -97,7 +109,9 @@ def _chain_parts(geo, psi, offset):
     every operation runs on contiguous arrays: 0R3 = [n3, o3, a3] from Eq. (13) in the local
     frame, Eq. (16) for the shoulder and 4R7 = 3R4^T 0R3^T 0R7 for the wrist. theta1/theta5
     come from Eqs. (22)/(26); theta3/theta7 are read from the remaining rotation, so FK of
-    the result is exact to rounding.
+    the result is exact to rounding. ``elbow`` (0: theta4 < 0, 1: theta4 > 0) keeps only
+    that elbow (the elbow axis then has length 1); ``negative`` = (shoulder, wrist) bools
+    keeps only those signs (the sign axes then have length 1).
     """
     F = np.moveaxis(geo.F, (-2, -1), (0, 1))
     R7 = np.moveaxis(geo.R7, (-2, -1), (0, 1))
@@ -109,8 +123,9 @@ def _chain_parts(geo, psi, offset):
     bpx, bpy, bpz = cp * bx - sp * nx, cp * by - sp * ny, cp * bz - sp * nz
     ox, oy, oz = -(ca * ux + sa * npx), -(ca * uy + sa * npy), -(ca * uz + sa * npz)
     tx, ty, tz = sa * ux - ca * npx, sa * uy - ca * npy, sa * uz - ca * npz
-    cg = np.ascontiguousarray(np.moveaxis(geo.cos_gamma, -1, 0))  # (2, ...)
-    sg = np.ascontiguousarray(np.moveaxis(geo.sin_gamma, -1, 0))
+    pick = slice(None) if elbow is None else slice(elbow, elbow + 1)
+    cg = np.ascontiguousarray(np.moveaxis(geo.cos_gamma, -1, 0)[pick])  # (2 or 1, ...)
+    sg = np.ascontiguousarray(np.moveaxis(geo.sin_gamma, -1, 0)[pick])
     n3x, n3y, n3z = cg * tx + sg * bpx, cg * ty + sg * bpy, cg * tz + sg * bpz
     a3x, a3y, a3z = sg * tx - cg * bpx, sg * ty - cg * bpy, sg * tz - cg * bpz
 
@@ -121,9 +136,9 @@ def _chain_parts(geo, psi, offset):
     t2 = np.arctan2(s2, oz)
     t1 = np.arctan2(-oy, -ox)
     if any2:
-        inv2 = 1.0 / np.where(sing2, 1.0, s2)
+        safe2 = np.where(sing2, 1.0, s2)  # divide (not multiply by 1 / s2): the same bits as the regular case
         t1 = np.where(sing2, 0.0, t1)
-        c1, s1 = np.where(sing2, 1.0, -ox * inv2), np.where(sing2, 0.0, -oy * inv2)
+        c1, s1 = np.where(sing2, 1.0, -ox / safe2), np.where(sing2, 0.0, -oy / safe2)
     else:
         c1, s1 = -ox / s2, -oy / s2
     c1c2, s1c2 = c1 * oz, s1 * oz
@@ -136,7 +151,8 @@ def _chain_parts(geo, psi, offset):
     t1 = np.broadcast_to(t1, t3.shape)
     if any2:
         t1, t3 = _split_coupled(t1, t3, -np.sign(oz), sing2, offset[0], offset[2])
-    shoulder = _both_signs(t1, np.broadcast_to(t2, t3.shape), t3, sing2)
+    t2 = np.broadcast_to(t2, t3.shape)
+    shoulder = _both_signs(t1, t2, t3, sing2) if negative is None else _one_sign(t1, t2, t3, sing2, negative[0])
 
     # X = 0R3^T 0R7 (rows n3, o3, a3 dotted with the columns of 0R7), then 4R7 = 3R4^T X
     (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R7
@@ -149,7 +165,7 @@ def _chain_parts(geo, psi, offset):
     w10 = a3x * r00 + a3y * r10 + a3z * r20
     w11 = a3x * r01 + a3y * r11 + a3z * r21
     w12 = a3x * r02 + a3y * r12 + a3z * r22
-    t4 = np.ascontiguousarray(np.moveaxis(geo.theta4, -1, 0))
+    t4 = np.ascontiguousarray(np.moveaxis(geo.theta4, -1, 0)[pick])
     s4, c4 = np.sin(t4), np.cos(t4)
     w00, w01, w02 = c4 * x00 + s4 * x10, c4 * x01 + s4 * x11, c4 * x02 + s4 * x12
     w20, w21, w22 = s4 * x00 - c4 * x10, s4 * x01 - c4 * x11, s4 * x02 - c4 * x12
@@ -161,9 +177,9 @@ def _chain_parts(geo, psi, offset):
     t6 = np.arctan2(s6, w22)
     t5 = np.arctan2(w12, w02)
     if any6:
-        inv6 = 1.0 / np.where(sing6, 1.0, s6)
+        safe6 = np.where(sing6, 1.0, s6)
         t5 = np.where(sing6, 0.0, t5)
-        c5, s5 = np.where(sing6, 1.0, w02 * inv6), np.where(sing6, 0.0, w12 * inv6)
+        c5, s5 = np.where(sing6, 1.0, w02 / safe6), np.where(sing6, 0.0, w12 / safe6)
     else:
         c5, s5 = w02 / s6, w12 / s6
     c5c6, s5c6 = c5 * w22, s5 * w22
@@ -175,7 +191,7 @@ def _chain_parts(geo, psi, offset):
     t7 = np.arctan2(n10 - n01, n00 + n11)
     if any6:
         t5, t7 = _split_coupled(t5, t7, np.sign(w22), sing6, offset[4], offset[6])
-    wrist = _both_signs(t5, t6, t7, sing6)
+    wrist = _both_signs(t5, t6, t7, sing6) if negative is None else _one_sign(t5, t6, t7, sing6, negative[1])
     elbow = np.where(t4 <= -np.pi, np.pi, t4)  # beta - pi = -pi -> pi
     return (*shoulder, elbow, *wrist)
 
@@ -219,6 +235,35 @@ def _solve_robot(arm, geo, psi):
     within = ok_s[:, :, None] & ok[3][:, None, None] & ok_w[:, None, :]
     lead = parts[3].shape[1:]
     return _assemble(q), np.moveaxis(within.reshape((8,) + lead), 0, -1)
+
+
+def inverse_kinematics_branch(arm, pose, psi, branch, reference: str = "auto"):
+    """The IK solution of one branch: robot joint values (..., 7), radians, wrapped to
+    (-pi, pi], for world <- TCP pose(s) (..., 4, 4) and arm angle(s) psi (...) (broadcast).
+
+    ``branch``: a (shoulder, elbow, wrist) sign triple (a row of :data:`BRANCHES`). Equal to
+    ``inverse_kinematics(arm, pose, psi, reference).solution(branch)`` (the same arithmetic,
+    on one elbow only: about half the work). Unsolvable poses give NaN rows for a batch and
+    raise the typed error for a single pose. Returns ``(q, status)`` (status (...) as in
+    :class:`IKResult`)."""
+    row = branch_index(branch)
+    shoulder, elbow, wrist = BRANCHES[row].tolist()
+    reference = parse_reference(reference)
+    T, psi, shape = _checks.poses_and_angles(pose, psi)
+    geo = self_motion_geometry(arm, arm.flange_pose(T), reference)
+    if shape == ():
+        raise_for_status(geo.status)
+    parts = _chain_parts(
+        geo, np.asarray(psi, dtype=float), arm.joint_offset, elbow=0 if elbow < 0 else 1,
+        negative=(shoulder < 0, wrist < 0),
+    )
+    chain = [p[0, 0] for p in parts[:3]] + [parts[3][0]] + [p[0, 0] for p in parts[4:]]
+    sign, off = arm.joint_sign.tolist(), arm.joint_offset.tolist()
+    q = np.stack([wrap_angle(sign[j] * (chain[j] - off[j])) for j in range(7)], axis=-1)
+    ok = geo.status == Status.OK
+    if not ok.all():
+        q[~ok] = np.nan
+    return q, geo.status
 
 
 @dataclass(frozen=True)

@@ -30,7 +30,7 @@ import numpy as np
 
 from . import _checks
 from .errors import ArmangleError, InvalidModelError
-from .inverse import inverse_kinematics
+from .inverse import inverse_kinematics, inverse_kinematics_branch
 from .rotations import wrap_angle
 
 __all__ = ["SRSArm", "CHAIN_ALPHA"]
@@ -223,6 +223,12 @@ class SRSArm:
     def ik(self, pose, psi, reference: str = "auto"):
         """All 8 joint solutions for TCP pose(s) (..., 4, 4) and arm angle(s) psi (...); see :func:`kinematics.inverse.inverse_kinematics`."""
         return inverse_kinematics(self, pose, psi, reference)
+
+    def ik_branch(self, pose, psi, branch, reference: str = "auto"):
+        """Joint values (..., 7) of one branch (a (shoulder, elbow, wrist) sign triple) for TCP
+        pose(s) (..., 4, 4) and arm angle(s) psi (...), NaN where unsolvable; see
+        :func:`kinematics.inverse.inverse_kinematics_branch`."""
+        return inverse_kinematics_branch(self, pose, psi, branch, reference)[0]
 
     def jacobian(self, q):
         """Geometric Jacobian (..., 6, 7) of the TCP in the world frame, rows [linear; angular]."""

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from kinematics import branch_index
 
 __all__ = ["JointPath", "continue_through_singular"]
 
@@ -85,21 +85,26 @@ class JointPath:
         """(N,) c with chi = psi + c (constant along each run of equal references)."""
         return self.chi - self.psi
 
+    @cached_property
+    def _chi_spline(self):
+        return CubicSpline(self.s, self.chi)
+
     def configuration_at(self, arm, s) -> np.ndarray:
         """Joint values (..., 7) at path parameters s (...): IK of the Cartesian path's pose at s
         with the arm angle interpolated smoothly (a cubic spline of chi over s) on this path's
         branch, so the TCP is exactly on the path between samples too."""
 
         s = np.clip(np.asarray(s, dtype=float), self.s[0], self.s[-1])
-        spline = CubicSpline(self.s, self.chi)
+        spline = self._chi_spline
         k = np.clip(np.searchsorted(self.s, s, side="right") - 1, 0, self.n_samples - 1)
         psi = spline(s) - self.chi_offset[k]
         use_x = self.reference[k] == "x"
         poses = self.cartesian.pose_at(s)
-        row = branch_index(self.branch)
         q = np.empty(s.shape + (7,))
         for flag, ref in ((False, "z"), (True, "x")):
             m = use_x == flag
-            if np.any(m):
-                q[m] = arm.ik(poses[m], psi[m], ref).q[..., row, :]
+            if np.all(m):
+                q = arm.ik_branch(poses, psi, self.branch, ref)
+            elif np.any(m):
+                q[m] = arm.ik_branch(poses[m], psi[m], self.branch, ref)
         return continue_through_singular(arm, q) if q.ndim == 2 else q

@@ -42,15 +42,29 @@ class PhasePlane:
     amax : (7,) joint acceleration limits, rad/s^2.
     scale : (P,) or None
         Share of ``amax`` usable at each point (1 by default; lowered by the timing's repairs).
+    u_line : ((P,), (P,)) or None
+        A bound ``|u| <= c + m x`` of its own at each point (c > 0, 1/s^2; m <= 0, e.g. the
+        tangent of a bound falling with the speed). It adds two columns to ``a`` and ``b``,
+        one giving the upper line and one the lower (each one's other line is looser).
     """
 
-    def __init__(self, q1, q2, amax, scale=None):
+    def __init__(self, q1, q2, amax, scale=None, u_line=None):
         mag = np.maximum(np.abs(q1), _TINY)
         A = np.asarray(amax, float) * (1.0 if scale is None else np.asarray(scale, float)[:, None])
         self.a = A / mag  # (P, 7) half width of u's band of each joint
         self.b = -np.sign(q1) * q2 / mag  # (P, 7) slope of both lines in x
         self.b[np.abs(q1) < _TINY] = 0.0
         self.a[np.abs(q1) < _TINY] = np.inf
+        if u_line is not None:
+            c, m = (np.asarray(v, float)[:, None] for v in u_line)
+            self.a = np.concatenate((self.a, c, c), axis=1)
+            self.b = np.concatenate((self.b, m, -m), axis=1)
+
+    def rows(self, index):
+        """The plane of the grid points ``index`` only."""
+        part = object.__new__(PhasePlane)
+        part.a, part.b = self.a[index], self.b[index]
+        return part
 
     def upper(self, x, rows=slice(None)):
         """The largest u at states x of the grid points ``rows``."""
@@ -128,8 +142,9 @@ def _active_line(coef_a, coef_b, xl, xr, pick):
     at_l = coef_a + coef_b * xl[:, None]
     at_r = coef_a + coef_b * xr[:, None]
     vals = np.minimum(at_l, at_r) if pick is np.argmin else np.maximum(at_l, at_r)
-    k = pick(vals, axis=1)[:, None]
-    return np.take_along_axis(coef_b, k, 1)[:, 0], np.take_along_axis(coef_a, k, 1)[:, 0]
+    k = pick(vals, axis=1)
+    rows = np.arange(len(k))
+    return coef_b[rows, k], coef_a[rows, k]
 
 
 def forward_backward(h, cap, plane, guess=None, rounds=12, tol=1e-7):

@@ -74,3 +74,18 @@ def test_within_limits_flags(iiwa):
     res = iiwa.ik(iiwa.fk(q), iiwa.arm_angle(q))
     assert res.within_limits[branch_index(iiwa.branch(q))]
     np.testing.assert_array_equal(res.within_limits, iiwa.within_limits(res.q))
+
+
+@pytest.mark.parametrize("reference", ["z", "x"])
+@given(arm=arms(), theta=chain_angles())
+def test_one_branch_is_the_same_row_of_all_eight(reference, arm, theta):
+    """``ik_branch`` computes one elbow and one sign of shoulder and wrist only, with the same
+    arithmetic: equal to the row of the 8-solution IK bit for bit (singular states included)."""
+    from kinematics import BRANCHES
+
+    q = arm.from_chain(theta)
+    poses = np.stack([arm.fk(q)] * 3)
+    psi = np.array([0.0, 1.0, -2.5])
+    res = arm.ik(poses, psi, reference)
+    for row, branch in enumerate(BRANCHES):
+        assert np.array_equal(arm.ik_branch(poses, psi, branch, reference), res.q[:, row], equal_nan=True)

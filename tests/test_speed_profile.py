@@ -92,3 +92,38 @@ def test_acceleration_cap_is_where_no_acceleration_is_left():
     above = plane.upper(cap * 1.001) - plane.lower(cap * 1.001)
     finite = np.isfinite(cap)
     assert np.all(below[finite] >= 0) and np.all(above[finite] < 0)
+
+
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 10_000), c=st.floats(0.5, 5.0), slope=st.floats(-2.0, 0.0))
+def test_a_line_of_its_own_bounds_u_at_both_states(seed, c, slope):
+    """``u_line`` (|u| <= c + m x, as the timing's jerk share uses) holds on every interval at
+    both of its states, next to the joint limits; the profile is no faster than without it."""
+    rng = np.random.default_rng(seed)
+    P = 200
+    s, q1, q2 = _random_plane(rng, P)
+    amax = np.full(7, 6.0)
+    with np.errstate(divide="ignore"):
+        cap = np.minimum(np.min((1.5 / np.abs(q1)) ** 2, axis=1), 0.95 * acceleration_cap(q1, q2, amax))
+    cap[[0, -1]] = 0.0
+    h = np.diff(s)
+    line = (np.full(P, c), np.full(P, slope))
+    x = forward_backward(h, cap, PhasePlane(q1, q2, amax, u_line=line))
+    free = forward_backward(h, cap, PhasePlane(q1, q2, amax))
+    u = np.diff(x) / (2 * h)
+    for xs in (x[:-1], x[1:]):
+        assert np.all(np.abs(u) <= c + slope * xs + 1e-9)
+    assert np.all(x <= free + 1e-9)
+    t = lambda y: np.sum(2 * h / (np.sqrt(y[:-1]) + np.sqrt(y[1:])))  # noqa: E731
+    assert t(x) >= t(free) - 1e-12
+
+
+def test_rows_of_a_plane_are_its_own_points():
+    rng = np.random.default_rng(1)
+    s, q1, q2 = _random_plane(rng, 50)
+    plane = PhasePlane(q1, q2, np.full(7, 6.0), u_line=(np.full(50, 2.0), np.full(50, -0.5)))
+    idx = np.r_[3:9, 20:30]
+    part = plane.rows(idx)
+    x = rng.uniform(0, 1, len(idx))
+    assert np.array_equal(part.upper(x), plane.upper(x, idx))
+    assert np.array_equal(part.lower(x), plane.lower(x, idx))

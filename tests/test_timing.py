@@ -155,3 +155,40 @@ def test_a_path_leaving_a_singular_start_is_refused_with_the_joint_named():
     jp = follow_path(ARM, CartesianPath.from_poses(np.stack([T0, T1]), 0.01, np.deg2rad(1)))
     with pytest.raises(TimingError, match=r"rate limits: joint \d (velocity|acceleration|jerk)"):
         time_parameterize(ARM, jp)
+
+
+def test_a_round_redoes_only_what_changed():
+    """The predicted rates of a series of some segments equal those of the whole series there
+    (segments are timed from rest to rest and do not interact), and the IK of the samples is
+    redone only for segments whose samples changed."""
+    import planner.timing as timing
+    from planner.path_grid import PathGrid
+
+    jp = follow_path(ARM, CartesianPath.from_poses(demo_waypoints()[:4]))
+    grid = PathGrid(ARM, jp)
+    tr = time_parameterize(ARM, jp)
+    lim = timing._Limits(ARM.max_velocity, ARM.max_acceleration, ARM.max_jerk)
+    ends = np.flatnonzero((np.diff(tr.s) == 0) & (np.abs(tr.s[1:] - np.round(tr.s[1:])) < 1e-12))
+    pieces = np.split(tr.s, ends + 1)
+    assert len(pieces) == 3
+    full = timing._predicted_ratios(grid, *timing._join(pieces), 0.001, lim)
+    part = timing._predicted_ratios(grid, *timing._join([pieces[0], pieces[2]], [0, 2]), 0.001, lim)
+    n0, n2 = len(pieces[0]), len(pieces[2])
+    for d, (f, p) in enumerate(zip(full, part), start=1):
+        assert np.allclose(p[: n0 - d], f[: n0 - d], rtol=0, atol=1e-12)
+        assert np.allclose(p[-(n2 - d) :], f[-(n2 - d) :], rtol=0, atol=1e-12)
+        assert np.max(p) <= 1.0  # no phantom step across the skipped segment
+    calls = []
+
+    class Counting:
+        def configuration_at(self, arm, s):
+            calls.append(len(s))
+            return jp.configuration_at(arm, s)
+
+    joints = timing._SampleJoints(ARM, Counting())
+    q = joints(pieces)
+    assert np.array_equal(q, jp.configuration_at(ARM, tr.s)) and calls == [len(tr.s)]
+    changed = [pieces[0], pieces[1][::2].copy(), pieces[2]]
+    changed[1][-1] = pieces[1][-1]
+    joints(changed)
+    assert calls[-1] == len(changed[1])
