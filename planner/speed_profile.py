@@ -60,12 +60,6 @@ class PhasePlane:
             self.a = np.concatenate((self.a, c, c), axis=1)
             self.b = np.concatenate((self.b, m, -m), axis=1)
 
-    def rows(self, index):
-        """The plane of the grid points ``index`` only."""
-        part = object.__new__(PhasePlane)
-        part.a, part.b = self.a[index], self.b[index]
-        return part
-
     def upper(self, x, rows=slice(None)):
         """The largest u at states x of the grid points ``rows``."""
         return np.min(self.a[rows] + self.b[rows] * x[:, None], axis=1)

@@ -17,7 +17,7 @@ Method (one time law s(t) of the path parameter; the joints follow from IK):
    (vectorised forward-backward pass in the phase plane), below caps for the Cartesian speed
    and for the ``q3 s_dot^3`` share of the jerk (``JERK_CAP_SHARE``), and with
    ``3 |q2| s_dot |s_ddot| <= JERK_Q2_SHARE jmax`` as one more bound on the path acceleration
-   (its tangent at the profile without it, a line in the phase plane).
+   (its tangent at a coarse profile without it: a line in the phase plane, below the bound).
 5. **Plateaus.** At a peak of the profile the path acceleration swings from accelerating to
    braking; a joint's acceleration can swing from +amax to -amax there, which a filter can
    only smooth over 2 amax / jmax. Where a segment needs a filter longer than the shortest

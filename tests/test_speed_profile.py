@@ -116,14 +116,3 @@ def test_a_line_of_its_own_bounds_u_at_both_states(seed, c, slope):
     assert np.all(x <= free + 1e-9)
     t = lambda y: np.sum(2 * h / (np.sqrt(y[:-1]) + np.sqrt(y[1:])))  # noqa: E731
     assert t(x) >= t(free) - 1e-12
-
-
-def test_rows_of_a_plane_are_its_own_points():
-    rng = np.random.default_rng(1)
-    s, q1, q2 = _random_plane(rng, 50)
-    plane = PhasePlane(q1, q2, np.full(7, 6.0), u_line=(np.full(50, 2.0), np.full(50, -0.5)))
-    idx = np.r_[3:9, 20:30]
-    part = plane.rows(idx)
-    x = rng.uniform(0, 1, len(idx))
-    assert np.array_equal(part.upper(x), plane.upper(x, idx))
-    assert np.array_equal(part.lower(x), plane.lower(x, idx))
