@@ -192,3 +192,28 @@ def test_a_round_redoes_only_what_changed():
     changed[1][-1] = pieces[1][-1]
     joints(changed)
     assert calls[-1] == len(changed[1])
+
+
+@pytest.mark.parametrize("waypoints", [line_over_base(), demo_waypoints()[:3]], ids=["line", "demo first 3"])
+def test_the_jerk_limit_costs_at_most_a_quarter_over_the_time_optimal_profile(waypoints):
+    """The jerk-limited duration against the time-optimal one under the velocity and
+    acceleration limits only (the same phase-plane pass, no jerk, on a fine grid; it equals
+    TOPP-RA's to 0.5%, see benchmarks/timing.py): the plateaus and the per-piece filter widths
+    keep the price of the jerk limit below 25% on these paths (one filter width per segment
+    cost 26-33%)."""
+    from planner.path_grid import PathGrid
+    from planner.speed_profile import PhasePlane, acceleration_cap, forward_backward
+
+    jp = follow_path(ARM, CartesianPath.from_poses(waypoints))
+    tr = time_parameterize(ARM, jp)
+    grid = PathGrid(ARM, jp, subdivisions=4)
+    with np.errstate(divide="ignore"):
+        cap = np.min((ARM.max_velocity / np.abs(grid.q1)) ** 2, axis=1)
+    cap = np.minimum(np.minimum(cap, acceleration_cap(grid.q1, grid.q2, ARM.max_acceleration)), 1e12)
+    cap[grid.start] = cap[grid.start + grid.count - 1] = 0.0
+    x = forward_backward(grid.h, cap, PhasePlane(grid.q1, grid.q2, ARM.max_acceleration))
+    v = np.sqrt(x)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        steps = np.where(grid.h > 0, 2 * grid.h / (v[:-1] + v[1:]), 0.0)
+    optimal = float(np.sum(steps))
+    assert optimal < tr.duration <= 1.25 * optimal
