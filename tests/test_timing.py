@@ -113,6 +113,9 @@ def test_bad_timing_options():
         time_parameterize(ARM, jp, speed_scale=0)
     with pytest.raises(ValueError, match="dt"):
         time_parameterize(ARM, jp, dt=-1)
+    for bad in (0, 1.5, True):
+        with pytest.raises(ValueError, match="subdivisions"):
+            time_parameterize(ARM, jp, subdivisions=bad)
     assert issubclass(TimingError, ValueError)
 
 
