@@ -32,7 +32,7 @@ from kinematics.reference_attitude import local_frame
 from .arm_angle_qp import QPWeights, solve_arm_angle_qp
 from .corridor import backtrack, bounds_around, propagate
 from .errors import InfeasiblePathError
-from .joint_path import JointPath, continue_through_singular
+from .joint_path import JointPath, branch_joints
 from .path import CartesianPath
 from .references import SWITCH_TO_X, SWITCH_TO_Z, chi_offsets, choose_references
 
@@ -45,17 +45,6 @@ def _branch_name(row):
     s, e, w = BRANCHES[row]
     f = lambda v: "+" if v > 0 else "-"  # noqa: E731
     return f"(shoulder {f(s)}, elbow {f(e)}, wrist {f(w)})"
-
-
-def _ik_rows(arm, poses, psi, use_x, row):
-    """Joint values (N, 7) of branch ``row`` at per-sample psi and references."""
-    q = np.empty((len(psi), 7))
-    for flag, ref in ((False, "z"), (True, "x")):
-        m = use_x == flag
-        if np.any(m):
-            res = arm.ik(poses[m], psi[m], ref)
-            q[m] = res.q[:, row]
-    return continue_through_singular(arm, q)
 
 
 def _blocking_joints(arm, pose, use_x, c, window, row, margin):
@@ -246,7 +235,7 @@ def _optimise_and_verify(arm, poses, use_x, c, row, chi_bar, lo, hi, target, sta
     chi = chi_bar.copy()
     for _ in range(max(1, relinearize)):
         psi = wrap_angle(chi - c)
-        q_bar = _ik_rows(arm, poses, psi, use_x, row)
+        q_bar = branch_joints(arm, poses, psi, use_x, BRANCHES[row])
         J = self_motion_rates(arm, q_bar)  # dq/dpsi at the current guess
         J = np.where(np.isfinite(J), J, 0.0)
         new = solve_arm_angle_qp(chi, q_bar, J, qlo, qhi, target, max_psi_step, weights)
@@ -255,7 +244,7 @@ def _optimise_and_verify(arm, poses, use_x, c, row, chi_bar, lo, hi, target, sta
         if done:
             break
     psi = wrap_angle(chi - c)
-    q = _ik_rows(arm, poses, psi, use_x, row)
+    q = branch_joints(arm, poses, psi, use_x, BRANCHES[row])
     if start is not None:
         q[0] = q0
     inside = arm.within_limits(q)

@@ -9,7 +9,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 
-__all__ = ["JointPath", "continue_through_singular"]
+__all__ = ["JointPath", "branch_joints", "continue_through_singular"]
 
 #: A shoulder (wrist) counts as singular where |sin theta2| (|sin theta6|) is below this.
 _SINGULAR_SINE = 1e-9
@@ -44,6 +44,21 @@ def continue_through_singular(arm, q):
             q[k, b] = q[k, b] - kappa[k] * sign[b] * t
             q[k, [a, b]] = np.pi - np.mod(np.pi - q[k, [a, b]], 2 * np.pi)
     return q
+
+
+def branch_joints(arm, poses, psi, use_x, branch):
+    """Joint values (N, 7) of one branch along a path: IK of poses (N, 4, 4) at arm angles
+    psi (N,), about x0 where ``use_x`` (N,) else z0, made continuous through exactly singular
+    samples (:func:`continue_through_singular`). ``branch``: a (shoulder, elbow, wrist) sign
+    triple."""
+    q = np.empty((len(psi), 7))
+    for flag, ref in ((False, "z"), (True, "x")):
+        m = use_x == flag
+        if np.all(m):
+            q = arm.ik_branch(poses, psi, branch, ref)
+        elif np.any(m):
+            q[m] = arm.ik_branch(poses[m], psi[m], branch, ref)
+    return continue_through_singular(arm, q)
 
 
 @dataclass(frozen=True)
@@ -100,11 +115,7 @@ class JointPath:
         psi = spline(s) - self.chi_offset[k]
         use_x = self.reference[k] == "x"
         poses = self.cartesian.pose_at(s)
-        q = np.empty(s.shape + (7,))
-        for flag, ref in ((False, "z"), (True, "x")):
-            m = use_x == flag
-            if np.all(m):
-                q = arm.ik_branch(poses, psi, self.branch, ref)
-            elif np.any(m):
-                q[m] = arm.ik_branch(poses[m], psi[m], self.branch, ref)
-        return continue_through_singular(arm, q) if q.ndim == 2 else q
+        if s.ndim == 1:
+            return branch_joints(arm, poses, psi, use_x, self.branch)
+        flat = branch_joints(arm, poses.reshape(-1, 4, 4), psi.ravel(), use_x.ravel(), self.branch)
+        return flat.reshape(s.shape + (7,))
