@@ -95,6 +95,8 @@ MIN_GRID_INTERVALS = 64
 #: Rounds of plateaus cut into the first profile (the later ones lengthen cruises too short
 #: to join the filter's pieces).
 PLATEAU_ROUNDS = 3
+#: A plateau is cut no lower than this share of the speed (squared) at its peak.
+PLATEAU_LOWEST = 0.5
 #: A motion that would have to be slowed down more than this is refused (a kink in q(s)).
 MAX_SLOWDOWN = 20.0
 
@@ -326,8 +328,10 @@ def _add_plateaus(grid, x, wanted, plateau_cap):
             continue
         xs, ss = x[lo : hi + 1], grid.s[lo : hi + 1]
         c = int(np.clip(np.searchsorted(ss, s), 0, len(xs) - 1))
-        level = float(xs[c])
-        for _ in range(200):  # lower the level until the part above it lasts long enough
+        top = level = float(xs[c])
+        if not top > 0:
+            continue
+        while level >= PLATEAU_LOWEST * top:  # lower the level until the part above it lasts long enough
             above = xs >= level
             a = c - int(np.argmin(above[c::-1])) + 1 if not above[: c + 1].all() else 0
             b = c + int(np.argmin(above[c:])) - 1 if not above[c:].all() else len(xs) - 1
@@ -335,6 +339,8 @@ def _add_plateaus(grid, x, wanted, plateau_cap):
             if ss[b] - ss[a] >= width:
                 break
             level *= 0.98
+        else:
+            continue  # a plateau that low would cost more than a longer filter: none
         # keep only the width needed, centred on s where the part above the level allows it
         a2 = max(a, int(np.searchsorted(ss, ss[c] - width / 2)) - 1)
         b2 = min(b, int(np.searchsorted(ss, ss[c] + width / 2)) + 1)
