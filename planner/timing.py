@@ -114,10 +114,7 @@ class _SampleJoints:
 
     def __call__(self, pieces):
         """(T, 7) joints of the joined samples (:func:`_join` order)."""
-        changed = [
-            w for w, p in enumerate(pieces)
-            if w not in self.cache or len(self.cache[w][0]) != len(p) or not np.array_equal(self.cache[w][0], p)
-        ]
+        changed = [w for w, p in enumerate(pieces) if w not in self.cache or not np.array_equal(self.cache[w][0], p)]
         if changed:
             q = self.joint_path.configuration_at(self.arm, np.concatenate([pieces[w] for w in changed]))
             for w, part in zip(changed, np.split(q, np.cumsum([len(pieces[w]) for w in changed])[:-1])):
@@ -279,12 +276,10 @@ def _repair(grid, s, seg, ratios, n_filter, cap_mult, acc_scale, target):
     target)."""
     f_cap = np.ones(len(grid.s))
     f_acc = np.ones(len(grid.s))
-    hit = False
     for d, r in enumerate(ratios, start=1):
         over = np.flatnonzero(r > target)
         if not len(over):
             continue
-        hit = True
         breaks = np.flatnonzero(np.diff(over) > 1)
         starts = over[np.r_[0, breaks + 1]]
         ends = over[np.r_[breaks, len(over) - 1]]
@@ -307,7 +302,7 @@ def _repair(grid, s, seg, ratios, n_filter, cap_mult, acc_scale, target):
                     _lower(f_acc, *span, f)
     cap_mult *= f_cap
     acc_scale *= f_acc
-    return np.unique(grid.seg[(f_cap < 1) | (f_acc < 1)]) if hit else np.zeros(0, dtype=np.int64)
+    return np.unique(grid.seg[(f_cap < 1) | (f_acc < 1)])  # a ratio above target lowers some point
 
 
 def _add_plateaus(grid, x, wanted, plateau_cap):
@@ -423,11 +418,9 @@ def _filtered_time_law(joints, grid, base_cap, lim, dt, n_min, max_repairs):
     floor = np.zeros(len(grid.s), dtype=np.int64)  # a repaired stretch keeps its filter width
     pieces, widest = [None] * n_seg, np.full(n_seg, n_min)
     x = np.full(len(grid.s), np.inf)
-    everything = np.arange(n_seg)
     x_first = _coarse_profile(grid, base_cap, acc_cap, lim)
-    todo = everything
+    todo = np.arange(n_seg)
     first_duration = None
-    q = None
     for _ in range(max_repairs + 1):
         q = None
         rows = _rows(grid, todo)
