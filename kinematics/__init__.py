@@ -1,33 +1,53 @@
-"""armangle.kinematics: exact analytical IK of 7-DOF S-R-S arms with the dual arm angle."""
+"""armangle.kinematics: exact analytical IK of 7-DOF S-R-S arms with the dual arm angle.
 
+The arm (:class:`SRSArm`, presets), the chain and its FK (:mod:`~kinematics.chain`), the
+pose geometry of the self-motion (:mod:`~kinematics.geometry`), the arm angle
+(:mod:`~kinematics.arm_angle`), the 8-solution IK (:mod:`~kinematics.ik`), the exact
+feasible arm angles (:mod:`~kinematics.feasibility`) and the self-motion derivatives
+(:mod:`~kinematics.self_motion`); shared pieces: angles, branches, rotations, validation,
+errors.
+"""
+
+from .angles import wrap_angle
+from .arm import SRSArm
+from .branches import BRANCHES, branch_index, branch_name
 from .errors import (
     ArmangleError,
+    InvalidArgumentError,
     InvalidModelError,
     NonFiniteError,
     NotARotationError,
     ShapeError,
     SingularReferenceError,
+    Status,
     UnreachablePoseError,
 )
-from .inverse import BRANCHES, IKResult, branch_index
-from .model import SRSArm
-from .presets import iiwa7, iiwa14, paper_arm
-from .reference_attitude import AUTO_SWITCH_THRESHOLD, Status
-from .rotations import nearest_pose, wrap_angle
+from .feasibility import ArmAngleIntervals, FeasibleArmAngles
+from .geometry import AUTO_SWITCH_THRESHOLD
+from .ik import IKResult
+from .presets import PRESETS, iiwa7, iiwa14, paper_arm, preset
+from .rotations import nearest_pose, rotation_about
 
 __all__ = [
     "SRSArm",
     "IKResult",
+    "FeasibleArmAngles",
+    "ArmAngleIntervals",
     "BRANCHES",
     "branch_index",
+    "branch_name",
     "Status",
     "AUTO_SWITCH_THRESHOLD",
     "paper_arm",
     "iiwa7",
     "iiwa14",
+    "PRESETS",
+    "preset",
     "nearest_pose",
+    "rotation_about",
     "wrap_angle",
     "ArmangleError",
+    "InvalidArgumentError",
     "ShapeError",
     "NonFiniteError",
     "NotARotationError",
@@ -35,7 +55,3 @@ __all__ = [
     "UnreachablePoseError",
     "SingularReferenceError",
 ]
-
-from .feasibility import ArmAngleIntervals, FeasibleArmAngles  # noqa: E402
-
-__all__ += ["ArmAngleIntervals", "FeasibleArmAngles"]

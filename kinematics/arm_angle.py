@@ -16,10 +16,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _checks
+from .chain import chain_frames
 from .errors import SingularReferenceError, UnreachablePoseError
-from .forward import chain_frames
-from .reference_attitude import (
+from .geometry import (
     SINGULAR_THRESHOLD,
     WRIST_AT_SHOULDER,
     choose_reference,
@@ -28,12 +27,14 @@ from .reference_attitude import (
     parse_reference,
     self_motion_geometry,
 )
+from .validation import as_joints, as_pose
 
-__all__ = ["arm_angle", "dual_arm_angle", "reference_offset", "branch"]
+__all__ = ["arm_angle", "dual_arm_angle", "reference_offset", "offset_from_frames", "branch"]
 
 
 def _chain_state(arm, q):
-    q = _checks.as_joints(q, "q")
+    """Chain angles, 0R3 (..., 3, 3) and w_hat (..., 3) of robot joint values q (..., 7)."""
+    q = as_joints(q, "q")
     theta = arm.to_chain(q)
     frames = chain_frames(arm, theta)
     w = frames[..., 4, :3, 3] - frames[..., 0, :3, 3]
@@ -44,6 +45,7 @@ def _chain_state(arm, q):
 
 
 def _angle_about(w_hat, use_x, R3, theta4, arm):
+    """psi (...) of the frame-3 attitude R3 about the reference chosen by use_x, and k = |w_hat x V|."""
     F, k = local_frame(w_hat, use_x)
     cg, sg = elbow_gamma(arm, theta4)
     b = sg[..., None] * R3[..., :, 0] - cg[..., None] * R3[..., :, 2]  # b(psi) in the base frame
@@ -51,11 +53,11 @@ def _angle_about(w_hat, use_x, R3, theta4, arm):
     return np.arctan2(-b_loc[..., 1], b_loc[..., 2]), k
 
 
-def arm_angle(arm, q, reference: str = "z"):
+def arm_angle(arm, q, reference: str = "auto"):
     """Arm angle (...) in radians, (-pi, pi], of robot joint values ``q`` (..., 7).
 
-    ``reference`` is ``"z"``, ``"x"`` or ``"auto"`` (psi_z, or psi_x within 1 mrad of the
-    z reference's singularity, matching :func:`kinematics.inverse.inverse_kinematics`).
+    ``reference`` is ``"auto"`` (psi_z, or psi_x within 1 mrad of the z reference's
+    singularity, matching :func:`kinematics.ik.inverse_kinematics`), ``"z"`` or ``"x"``.
     Raises :class:`SingularReferenceError` where the requested reference is singular.
     """
     reference = parse_reference(reference)
@@ -91,7 +93,7 @@ def reference_offset(arm, pose):
     phi = 0 where either reference is singular (the paper's convention). Raises
     :class:`UnreachablePoseError` if a pose's wrist centre coincides with the shoulder.
     """
-    T = _checks.as_pose(pose, "pose")
+    T = as_pose(pose, "pose")
     geo = self_motion_geometry(arm, arm.flange_pose(T), "z")
     if np.any(geo.w_norm < WRIST_AT_SHOULDER):
         raise UnreachablePoseError("the wrist centre coincides with the shoulder: phi is undefined")
@@ -107,5 +109,5 @@ def branch(arm, q):
 
     Zero counts as +1. These are signs of the *chain* angles (see ``SRSArm.to_chain``).
     """
-    theta = arm.to_chain(_checks.as_joints(q, "q"))
+    theta = arm.to_chain(as_joints(q, "q"))
     return np.where(theta[..., [1, 3, 5]] >= 0, 1, -1)

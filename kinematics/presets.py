@@ -29,9 +29,21 @@ from __future__ import annotations
 
 import numpy as np
 
-from .model import SRSArm
+from collections.abc import Callable
 
-__all__ = ["paper_arm", "iiwa7", "iiwa14", "IIWA_JOINT_OFFSET"]
+from .arm import SRSArm
+from .errors import InvalidArgumentError
+
+__all__ = [
+    "paper_arm", "iiwa7", "iiwa14", "PRESETS", "preset", "IIWA_JOINT_OFFSET",
+    "ACCELERATION_PER_VELOCITY", "JERK_PER_ACCELERATION",
+]
+
+#: Default acceleration limit of the iiwa presets, per unit of the maximum speed (1/s):
+#: full speed in 0.25 s.
+ACCELERATION_PER_VELOCITY = 4.0
+#: Default jerk limit of every preset, per unit of its acceleration limit (1/s).
+JERK_PER_ACCELERATION = 10.0
 
 #: theta (canonical chain) = q (iiwa) + IIWA_JOINT_OFFSET
 IIWA_JOINT_OFFSET = np.array([np.pi, -np.pi, np.pi, 0.0, -np.pi, 0.0, 0.0])
@@ -44,19 +56,21 @@ def paper_arm(**overrides) -> SRSArm:
     fields = dict(
         d1=0.3, d3=0.7, d4=-0.3, d5=0.7, d7=0.3,
         lower=np.full(7, -np.deg2rad(170.0)), upper=np.full(7, np.deg2rad(170.0)),
-        max_velocity=np.full(7, 1.5), max_acceleration=np.full(7, 6.0), max_jerk=np.full(7, 60.0),
-        name="paper-arm",
+        max_velocity=np.full(7, 1.5), max_acceleration=np.full(7, 6.0),
+        max_jerk=np.full(7, 6.0 * JERK_PER_ACCELERATION), name="paper-arm",
     )
     fields.update(overrides)
     return SRSArm(**fields)
 
 
 def _iiwa(d1, d3, vmax_deg, name, overrides) -> SRSArm:
+    """An iiwa of lengths d1, d3 (m) and speeds vmax_deg (deg/s) with ``overrides`` applied."""
     vmax = np.deg2rad(np.asarray(vmax_deg, dtype=float))
     fields = dict(
         d1=d1, d3=d3, d4=0.0, d5=0.400, d7=0.126,
         lower=-np.deg2rad(_IIWA_LIMITS_DEG), upper=np.deg2rad(_IIWA_LIMITS_DEG),
-        max_velocity=vmax, max_acceleration=4.0 * vmax, max_jerk=40.0 * vmax,
+        max_velocity=vmax, max_acceleration=ACCELERATION_PER_VELOCITY * vmax,
+        max_jerk=JERK_PER_ACCELERATION * ACCELERATION_PER_VELOCITY * vmax,
         joint_sign=np.ones(7), joint_offset=IIWA_JOINT_OFFSET, name=name,
     )
     fields.update(overrides)
@@ -71,3 +85,14 @@ def iiwa7(**overrides) -> SRSArm:
 def iiwa14(**overrides) -> SRSArm:
     """KUKA LBR iiwa 14 R820 in its own joint convention (see the module docstring)."""
     return _iiwa(0.360, 0.420, [85, 85, 100, 75, 130, 135, 135], "iiwa14", overrides)
+
+
+#: The built-in arms by name (the CLI's ``--robot`` and the path files' ``preset``).
+PRESETS: dict[str, Callable[..., SRSArm]] = {"iiwa14": iiwa14, "iiwa7": iiwa7, "paper": paper_arm}
+
+
+def preset(name: str, **overrides) -> SRSArm:
+    """The built-in arm ``name`` (a key of :data:`PRESETS`) with fields ``overrides`` replaced."""
+    if not isinstance(name, str) or name not in PRESETS:
+        raise InvalidArgumentError(f"unknown robot preset {name!r} (use {', '.join(PRESETS)})", argument="preset")
+    return PRESETS[name](**overrides)

@@ -1,46 +1,62 @@
 """Self-motion derivatives: how each joint moves when the arm angle moves, analytically.
 
-From the closed forms of :mod:`kinematics.joint_sinusoids`: for ``theta = atan2(N, D)``,
+From the closed forms of :mod:`kinematics.feasibility.sinusoids`: for ``theta = atan2(N, D)``,
 ``d theta / d psi = (N' D - N D') / (N^2 + D^2)``; for ``theta = s acos(f)``,
 ``d theta / d psi = -s f' / sqrt(1 - f^2)``; theta4 does not move. Second derivatives follow
 by differentiating once more. Values are in the robot's joint values (times the joint sign),
 radians per radian; they are infinite or NaN at a singular arm angle.
+
+:func:`self_motion_rates` computes dq/dpsi of a joint vector from its joint axes instead
+(no pose or arm angle needed); the planner's QP uses it.
 """
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
-from . import _checks
-from .joint_sinusoids import joint_sinusoids
-from .reference_attitude import Status, parse_reference, self_motion_geometry
+from .chain import chain_frames
+from .errors import InvalidArgumentError, Status, raise_for_status
+from .feasibility.sinusoids import joint_sinusoids
+from .geometry import parse_reference, self_motion_geometry
+from .validation import as_joints, poses_and_angles
 
-__all__ = ["self_motion_derivatives", "self_motion_rates"]
+__all__ = ["self_motion_derivative", "self_motion_derivatives", "self_motion_rates"]
 
 
-def self_motion_derivatives(arm, pose, psi, reference: str = "auto", order: int = 1):
-    """dq/dpsi (..., 8, 7) at world <- TCP pose(s) (..., 4, 4) and arm angle(s) psi (...).
+def self_motion_derivative(arm, pose, psi, reference: str = "auto", order: int = 1) -> np.ndarray:
+    """d^order q / d psi^order (..., 8, 7) at world <- TCP pose(s) (..., 4, 4) and arm angle(s) psi (...).
 
-    With ``order=2`` returns ``(dq/dpsi, d2q/dpsi2)``. ``reference`` as in IK. Rows are the IK
-    branches. Poses that IK cannot solve give NaN (a single such pose raises).
+    ``order`` is 1 or 2; ``reference`` as in IK. Rows are the IK branches; robot joint
+    values, radians per radian. Poses that IK cannot solve give NaN (a single such pose raises).
     """
-    from .inverse import raise_for_status
-
     reference = parse_reference(reference)
-    if order not in (1, 2):
-        raise ValueError(f"order must be 1 or 2, got {order!r}")
-    T, psi, shape = _checks.poses_and_angles(pose, psi)
+    if isinstance(order, bool) or order not in (1, 2):
+        raise InvalidArgumentError(f"order must be 1 or 2, got {order!r}", argument="order")
+    T, psi, shape = poses_and_angles(pose, psi)
     geo = self_motion_geometry(arm, arm.flange_pose(T), reference)
     if shape == ():
         raise_for_status(geo.status)
     js = joint_sinusoids(geo, arm.joint_offset)
     p = np.broadcast_to(psi[..., None, None], shape + (8, 1))
     bad = (geo.status != Status.OK)[..., None, None]
-    d1 = np.where(bad, np.nan, js.derivatives(p, 1)[..., 0, :] * arm.joint_sign)
+    return np.where(bad, np.nan, js.derivatives(p, order)[..., 0, :] * arm.joint_sign)
+
+
+def self_motion_derivatives(arm, pose, psi, reference: str = "auto", order: int = 1):
+    """Deprecated: dq/dpsi, or with ``order=2`` the tuple (dq/dpsi, d2q/dpsi2).
+
+    Use :func:`self_motion_derivative`, which returns one array for either order.
+    """
+    warnings.warn(
+        "self_motion_derivatives is deprecated: use self_motion_derivative(pose, psi, reference, order), "
+        "which returns one array for either order", DeprecationWarning, stacklevel=3,
+    )
+    first = self_motion_derivative(arm, pose, psi, reference, 1)
     if order == 1:
-        return d1
-    d2 = np.where(bad, np.nan, js.derivatives(p, 2)[..., 0, :] * arm.joint_sign)
-    return d1, d2
+        return first
+    return first, self_motion_derivative(arm, pose, psi, reference, order)
 
 
 def _solve3(a, b, c, v):
@@ -58,13 +74,11 @@ def self_motion_rates(arm, q):
     rate while the flange stays still: the shoulder joints give angular velocity w_hat
     (``sum_{j=1..3} dtheta_j z_{j-1} = w_hat``), the elbow keeps its angle and the wrist joints
     cancel it (``sum_{j=5..7} dtheta_j z_{j-1} = -w_hat``); chain rates times the joint signs
-    are the robot rates. The same values as :func:`self_motion_derivatives` for the branch and
+    are the robot rates. The same values as :func:`self_motion_derivative` for the branch and
     arm angle of q (psi right-handed about w_hat, for either reference: psi_x - psi_z depends on
     the pose only). Inf or NaN where the shoulder or wrist is singular.
     """
-    from .forward import chain_frames
-
-    q = _checks.as_joints(q, "q")
+    q = as_joints(q, "q")
     F = chain_frames(arm, arm.to_chain(q))
     z = F[..., :, :3, 2]  # (..., 7, 3): z axis of frames 1..7
     w = F[..., 4, :3, 3] - np.array([0.0, 0.0, arm.d1])

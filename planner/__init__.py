@@ -1,21 +1,21 @@
 """armangle.planner: joint-limit-aware Cartesian path following for S-R-S arms.
 
-Public API: :func:`plan` -> :class:`Plan` (the one call); the steps :class:`CartesianPath`,
-:func:`follow_path` -> :class:`JointPath`, :func:`time_parameterize` -> :class:`Trajectory`;
-:func:`read_trajectory`; errors :class:`PathError`, :class:`InfeasiblePathError`,
-:class:`TimingError`; :class:`QPWeights`.
+Public API: :func:`plan` -> :class:`Plan` (the one call); the stages :class:`CartesianPath`
+(:mod:`planner.path`), :func:`follow_path` -> :class:`JointPath` (:mod:`planner.follow`,
+options :class:`FollowOptions`, :class:`QPWeights`), :func:`time_parameterize` ->
+:class:`Trajectory` (:mod:`planner.timing`, options :class:`TimingConfig`);
+:func:`read_trajectory`; files in :mod:`planner.io`, previews and plots in
+:mod:`planner.viz`; every error in :mod:`planner.errors`.
 """
 
-from .arm_angle_qp import QPWeights
-from .errors import InfeasiblePathError, PathError
-from .follow import follow_path
-from .joint_path import JointPath
+from .errors import InfeasiblePathError, PathError, PathFileError, TimingError, TrajectoryFileError
+from .follow import FollowOptions, JointPath, QPWeights, follow_path
 from .path import CartesianPath
 from .plan import Plan, plan
-from .timing import TimingError, time_parameterize
-from .trajectory import Trajectory, read_trajectory
+from .timing import TimingConfig, Trajectory, read_trajectory, time_parameterize
 
 __all__ = [
-    "plan", "Plan", "CartesianPath", "follow_path", "JointPath", "time_parameterize", "Trajectory",
-    "read_trajectory", "InfeasiblePathError", "PathError", "TimingError", "QPWeights",
+    "plan", "Plan", "CartesianPath", "follow_path", "FollowOptions", "JointPath", "QPWeights", "time_parameterize",
+    "TimingConfig", "Trajectory", "read_trajectory", "InfeasiblePathError", "PathError", "TimingError",
+    "PathFileError", "TrajectoryFileError",
 ]

@@ -3,7 +3,7 @@
 * ``armangle demo [--out DIR]``: plan the built-in demo path on the iiwa14 and write the
   trajectory CSV, the HTML preview and the plots into DIR (default ``armangle-demo``).
 * ``armangle plan PATH_FILE -o traj.csv [--html preview.html] [--plots DIR]``: plan a path
-  file (see :mod:`planner.path_file`); the output format follows the extension (.csv, .npz, .json).
+  file (see :mod:`planner.io.path_file`); the output format follows the extension (.csv, .npz, .json).
 * ``armangle ik``: the 8 IK solutions of a pose (default: the paper's Eq. 48 at psi = 0).
 * ``armangle preview traj.csv [--robot iiwa14] [--html out.html | --live]``: preview a
   trajectory file.
@@ -19,21 +19,26 @@ from pathlib import Path
 import numpy as np
 
 import kinematics
+from kinematics import PRESETS, branch_name, preset
 from kinematics.paper import paper_case_pose
 
-ROBOTS = {"paper": kinematics.paper_arm, "iiwa7": kinematics.iiwa7, "iiwa14": kinematics.iiwa14}
+from .errors import InfeasiblePathError, PathFileError
+from .io import load_path_file
+from .path import demo_waypoints
+from .plan import plan
+from .timing import read_trajectory
+
+__all__ = ["main", "build_parser"]
 
 
 def _progress(msg: str) -> None:
+    """A progress line on stderr."""
     print(f"[armangle] {msg}", file=sys.stderr, flush=True)
 
 
-def _robot(name: str):
-    return ROBOTS[name]()
-
-
 def _cmd_ik(args) -> int:
-    arm = _robot(args.robot)
+    """``armangle ik``: the 8 solutions of a pose at an arm angle."""
+    arm = preset(args.robot)
     if args.pose is None:
         pose = paper_case_pose()
     else:
@@ -57,8 +62,8 @@ def _cmd_ik(args) -> int:
 
 
 def _write_outputs(p, traj_file, html=None, plots=None):
-    from .plots import save_plots
-    from .preview import save_preview
+    """Write the trajectory and, if asked, the preview and the plots."""
+    from .viz import save_plots, save_preview  # meshcat and matplotlib load on first use
 
     _progress(f"writing {traj_file}")
     p.trajectory.save(traj_file)
@@ -71,25 +76,23 @@ def _write_outputs(p, traj_file, html=None, plots=None):
 
 
 def _summary(p, t0):
+    """The one-line summary of a plan on stdout."""
     tr, jp = p.trajectory, p.path
-    sgn = lambda v: "+" if v > 0 else "-"  # noqa: E731
     print(
-        f"planned {jp.n_samples} samples on branch (shoulder {sgn(jp.branch[0])}, elbow {sgn(jp.branch[1])}, "
-        f"wrist {sgn(jp.branch[2])}); {int((jp.reference == 'x').sum())} samples on the x reference; "
+        f"planned {jp.n_samples} samples on branch {branch_name(jp.branch)}; "
+        f"{int((jp.reference == 'x').sum())} samples on the x reference; "
         f"trajectory {tr.duration:.3f} s at {1 / tr.dt:.0f} Hz ({len(tr.t)} samples); {time.perf_counter() - t0:.2f} s"
     )
 
 
 def _plan(arm, waypoints, kw):
-    from . import plan
-
+    """plan() with a progress line."""
     _progress(f"planning {len(waypoints)} waypoints on {arm.name}")
     return plan(arm, waypoints, **kw)
 
 
 def _cmd_demo(args) -> int:
-    from .demo_paths import demo_waypoints
-
+    """``armangle demo``: the built-in demo path on the iiwa14."""
     t0 = time.perf_counter()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -101,9 +104,7 @@ def _cmd_demo(args) -> int:
 
 
 def _cmd_plan(args) -> int:
-    from .errors import InfeasiblePathError
-    from .path_file import PathFileError, load_path_file
-
+    """``armangle plan``: plan a path file."""
     t0 = time.perf_counter()
     try:
         arm, W, kw = load_path_file(args.path_file)
@@ -124,15 +125,15 @@ def _cmd_plan(args) -> int:
 
 
 def _cmd_preview(args) -> int:
-    from .preview import preview, save_preview, stop_preview
-    from .trajectory import read_trajectory
+    """``armangle preview``: preview a trajectory file."""
+    from .viz import preview, save_preview, stop_preview  # meshcat loads on first use
 
     try:
         tr = read_trajectory(args.trajectory)
     except (kinematics.ArmangleError, OSError) as exc:
         print(f"armangle preview: {exc}", file=sys.stderr)
         return 2
-    arm = _robot(args.robot)
+    arm = preset(args.robot)
     if args.live:
         url = preview(tr, arm=arm)
         print(f"live preview at {url} (Ctrl-C to stop)", flush=True)
@@ -149,6 +150,7 @@ def _cmd_preview(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``armangle``."""
     p = argparse.ArgumentParser(prog="armangle", description="Dual-arm-angle IK and joint-limit-aware planning for S-R-S arms")
     sub = p.add_subparsers(dest="command", required=True)
     demo = sub.add_parser("demo", help="plan the built-in demo path on the iiwa14; write CSV, HTML preview and plots")
@@ -161,7 +163,7 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("--plots", help="also write PNG plots into this directory")
     pl.set_defaults(func=_cmd_plan)
     ik = sub.add_parser("ik", help="print the 8 IK solutions of a pose at an arm angle")
-    ik.add_argument("--robot", default="paper", choices=sorted(ROBOTS), help="built-in arm (default: paper)")
+    ik.add_argument("--robot", default="paper", choices=sorted(PRESETS), help="built-in arm (default: paper)")
     ik.add_argument("--pose", nargs=16, type=float, metavar="T", help="world <- TCP pose, 16 numbers row-major, metres (default: Eq. 48)")
     ik.add_argument("--project", action="store_true", help="project a rounded --pose onto SE(3) first")
     ik.add_argument("--psi", type=float, default=0.0, help="arm angle in degrees (default 0)")
@@ -169,7 +171,7 @@ def build_parser() -> argparse.ArgumentParser:
     ik.set_defaults(func=_cmd_ik)
     pv = sub.add_parser("preview", help="preview a trajectory file")
     pv.add_argument("trajectory")
-    pv.add_argument("--robot", default="iiwa14", choices=sorted(ROBOTS))
+    pv.add_argument("--robot", default="iiwa14", choices=sorted(PRESETS))
     pv.add_argument("--html", help="output HTML (default: the trajectory's name with .html)")
     pv.add_argument("--live", action="store_true", help="serve a live viewer instead of writing HTML")
     pv.set_defaults(func=_cmd_preview)
@@ -177,6 +179,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    """Run ``armangle`` with ``argv`` (default: the command line); returns the exit code."""
     args = build_parser().parse_args(argv)
     return args.func(args)
 

@@ -1,10 +1,25 @@
-"""Typed errors of the planner (all ``ValueError`` subclasses, via ArmangleError)."""
+"""Every error of the planner (all ``ValueError`` subclasses, via :class:`ArmangleError`).
+
+Each carries the fields a caller needs to act on it, besides its message:
+
+* :class:`PathError`: a malformed Cartesian path (too few waypoints, duplicates, bad steps).
+* :class:`InfeasiblePathError`: no branch and continuous arm angle follow the path inside the
+  joint limits; ``sample``, ``s``, ``waypoint``, ``blocking``, ``reason``.
+* :class:`TimingError`: the joint path cannot be timed within the rate limits; ``joint``,
+  ``kind``, ``ratio``, ``s``, ``segment``.
+* :class:`PathFileError`: a malformed path file; ``field``.
+* :class:`TrajectoryFileError`: a malformed trajectory file; ``path``.
+* :class:`InvalidArgumentError` (from :mod:`kinematics.errors`): a bad option value; ``argument``.
+"""
 
 from __future__ import annotations
 
-from kinematics.errors import ArmangleError
+from kinematics.errors import ArmangleError, InvalidArgumentError
 
-__all__ = ["PathError", "InfeasiblePathError"]
+__all__ = [
+    "ArmangleError", "InvalidArgumentError", "PathError", "InfeasiblePathError", "TimingError",
+    "PathFileError", "TrajectoryFileError",
+]
 
 
 class PathError(ArmangleError):
@@ -16,16 +31,16 @@ class InfeasiblePathError(ArmangleError):
 
     Attributes
     ----------
-    sample : int
+    sample : int or None
         First sample index beyond which no (requested) branch continues (or that is unreachable).
-    s : float
+    s : float or None
         Its path parameter (waypoint index + fraction along the segment).
-    waypoint : int
+    waypoint : int or None
         The waypoint the sample belongs to (the segment ``waypoint -> waypoint + 1``).
     blocking : dict
         Branch sign triple (shoulder, elbow, wrist) -> list of 1-based joint numbers that block it.
     reason : str
-        "unreachable", "joint limits" or "start configuration".
+        "unreachable", "joint limits", "start configuration" or "verification".
     """
 
     def __init__(self, message, *, sample=None, s=None, waypoint=None, blocking=None, reason=""):
@@ -35,3 +50,46 @@ class InfeasiblePathError(ArmangleError):
         self.waypoint = waypoint
         self.blocking = blocking or {}
         self.reason = reason
+
+
+class TimingError(ArmangleError):
+    """The joint path cannot be timed within the limits.
+
+    Attributes
+    ----------
+    joint : int or None
+        1-based joint whose rate (or position) is out of its limit, where one is known.
+    kind : str
+        "velocity", "acceleration", "jerk", "position", "speed" (the path speed drops to zero),
+        "duration" (a segment would take too long) or "solver" (Ruckig failed).
+    ratio : float or None
+        The rate divided by its limit, where known.
+    s : float or None
+        The path parameter where it happens.
+    segment : int or None
+        The segment (from waypoint ``segment``) where it happens.
+    """
+
+    def __init__(self, message, *, joint=None, kind="", ratio=None, s=None, segment=None):
+        super().__init__(message)
+        self.joint = joint
+        self.kind = kind
+        self.ratio = ratio
+        self.s = s
+        self.segment = segment
+
+
+class PathFileError(ArmangleError):
+    """A path file is malformed; the message (and ``field``, where known) names the field."""
+
+    def __init__(self, message, *, field=None):
+        super().__init__(message)
+        self.field = field
+
+
+class TrajectoryFileError(ArmangleError):
+    """A trajectory file cannot be read or written (``path``: the file)."""
+
+    def __init__(self, message, *, path=None):
+        super().__init__(message)
+        self.path = path

@@ -4,13 +4,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
-from .follow import follow_path
-from .joint_path import JointPath
+from .follow import FollowOptions, JointPath, follow_path
 from .path import DEFAULT_ROTATION_STEP, DEFAULT_TRANSLATION_STEP, CartesianPath
-from .timing import time_parameterize
-from .trajectory import Trajectory
+from .timing import TimingConfig, Trajectory, time_parameterize
 
 __all__ = ["Plan", "plan"]
 
@@ -35,16 +31,22 @@ def plan(
     dt: float = 0.001,
     speed_scale: float = 1.0,
     cartesian_speed: float | None = None,
+    options: FollowOptions | None = None,
+    timing: TimingConfig | None = None,
     **follow_options,
 ) -> Plan:
-    """Plan and time a path through world <- TCP ``waypoints`` (M, 4, 4).
+    """Plan and time a path through world <- TCP ``waypoints`` (M, 4, 4), metres.
 
-    ``follow_options`` go to :func:`planner.follow_path` (``branch``, ``q0``,
-    ``preferred_psi``, ``max_psi_step``, ``joint_margin``, ...). Raises
-    :class:`~planner.errors.PathError`, :class:`~planner.errors.InfeasiblePathError` or
-    :class:`~planner.timing.TimingError`.
+    ``translation_step`` (m) and ``rotation_step`` (rad) sample the path
+    (:meth:`CartesianPath.from_poses`); ``dt`` (s), ``speed_scale``, ``cartesian_speed``
+    (m/s) and ``timing`` go to :func:`planner.time_parameterize`; ``options`` and
+    ``follow_options`` (fields of :class:`FollowOptions` by name: ``branch``, ``q0``,
+    ``preferred_psi``, ``max_psi_step``, ``joint_margin``, ...) to :func:`planner.follow_path`.
+    Raises :class:`~planner.errors.PathError`, :class:`~planner.errors.InfeasiblePathError`,
+    :class:`~planner.errors.TimingError` or :class:`~kinematics.errors.InvalidArgumentError`.
     """
-    cart = CartesianPath.from_poses(np.asarray(waypoints, dtype=float), translation_step, rotation_step)
-    jp = follow_path(arm, cart, **follow_options)
-    traj = time_parameterize(arm, jp, dt=dt, speed_scale=speed_scale, cartesian_speed=cartesian_speed)
+    opts = FollowOptions.build(options, **follow_options)
+    cart = CartesianPath.from_poses(waypoints, translation_step, rotation_step)
+    jp = follow_path(arm, cart, opts)
+    traj = time_parameterize(arm, jp, dt=dt, speed_scale=speed_scale, cartesian_speed=cartesian_speed, config=timing)
     return Plan(path=jp, trajectory=traj, cartesian=cart, arm=arm)

@@ -4,7 +4,7 @@ import numpy as np
 import qpsolvers
 import scipy.sparse as sp
 
-from planner.arm_angle_qp import QPWeights, solve_arm_angle_qp
+from planner.follow.qp import QPWeights, solve_arm_angle_qp
 
 
 def _dense_reference(chi_bar, q_bar, J, lo, hi, target, max_step, w):

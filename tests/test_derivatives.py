@@ -20,7 +20,7 @@ def test_dq_dpsi_matches_finite_differences(arm, theta, psi):
     sines = np.abs(np.sin(arm.to_chain(res.q)[:, [1, 5]]))
     assume(sines.min() > 1e-2)
     h = 1e-6
-    d1, d2 = arm.self_motion_derivatives(pose, psi, order=2)
+    d1, d2 = (arm.self_motion_derivative(pose, psi, order=k) for k in (1, 2))
     fd = wrap_angle(arm.ik(pose, psi + h).q - arm.ik(pose, psi - h).q) / (2 * h)
     scale = 1 + np.abs(d1)
     assert np.all(np.abs(d1 - fd) / scale < 1e-5)
@@ -32,7 +32,7 @@ def test_dq_dpsi_matches_finite_differences(arm, theta, psi):
 def test_dq_dpsi_shapes():
     arm = iiwa14()
     q = np.random.default_rng(0).uniform(arm.lower, arm.upper, (5, 7))
-    d = arm.self_motion_derivatives(arm.fk(q), np.zeros(5))
+    d = arm.self_motion_derivative(arm.fk(q), np.zeros(5))
     assert d.shape == (5, 8, 7)
     assert np.all(d[..., 3] == 0)
 

@@ -1,6 +1,8 @@
 """Exact feasible arm-angle ranges against dense sampling of IK, on random poses, geometries,
 limit sets and margins; interval ends are limits or singular arm angles."""
 
+import zlib
+
 import numpy as np
 import pytest
 
@@ -38,7 +40,7 @@ def _random_poses(arm, n, seed):
 @pytest.mark.parametrize("margin", [0.0, 0.05])
 def test_intervals_match_dense_sampling(name, margin):
     arm = ARMS[name]
-    poses = _random_poses(arm, 12, seed=hash(name) % 1000)
+    poses = _random_poses(arm, 12, seed=zlib.crc32(name.encode()) % 1000)  # reproducible (hash() is salted)
     fa = arm.feasible_arm_angles(poses, margin=margin)
     psi = np.linspace(-np.pi, np.pi, N_SAMPLES, endpoint=False)
     res = arm.ik(poses[:, None], psi[None, :], "auto")
@@ -105,7 +107,7 @@ def test_interval_containing_and_helpers():
         if iv.contains(psi0):
             lo, hi = ic[b]
             assert lo <= psi0 + 1e-12 and psi0 <= hi + 1e-12 or not np.isfinite(lo)
-            assert iv.measure > 0
+            assert iv.measure() > 0
         else:
             assert np.all(np.isnan(ic[b]))
     assert fa.contains(psi0).shape == (8,)

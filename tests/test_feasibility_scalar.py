@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from kinematics import feasibility, iiwa14
+from kinematics import iiwa14
 
 from .strategies import arms, chain_angles
 from .test_feasibility import ARMS, _random_poses
@@ -30,8 +30,8 @@ def test_single_equals_batch(name, margin):
     lo_b, hi_b = arm.feasible_arm_angles(poses, margin=margin).runs()
     used_fast = 0
     for i, pose in enumerate(poses):
-        used_fast += feasibility._single_pose(arm, pose, "z", margin if np.ndim(margin) == 0 else np.asarray(margin)) is not None
         single = arm.feasible_arm_angles(pose, margin=margin)
+        used_fast += single.method == "scalar"
         assert single.points.shape[0] == 8 and single.status == 0
         _same_sets(single, (lo_b[i], hi_b[i]))
     assert used_fast >= 30  # random poses are clean: the fast path decides almost all
@@ -62,11 +62,11 @@ def test_single_against_dense_sampling():
         assert np.array_equal(claimed, sampled)
 
 
-def test_unclean_poses_fall_back_to_the_batch_path():
+def test_unclean_poses_fall_back_to_the_parity_method():
     arm = iiwa14()
     home = arm.fk(np.zeros(7))  # shoulder and wrist singular for every psi (coupled joints)
-    assert feasibility._single_pose(arm, home, "z", 0.0) is None
     single = arm.feasible_arm_angles(home)
+    assert single.method == "parity"
     lo_b, hi_b = arm.feasible_arm_angles(home[None]).runs()
     _same_sets(single, (lo_b[0], hi_b[0]))
 
@@ -75,13 +75,12 @@ def test_unclean_poses_fall_back_to_the_batch_path():
 @given(arm=arms(), seed=st.integers(0, 2**16), margin=st.floats(0.0, 0.3))
 def test_event_batch_equals_parity_method(arm, seed, margin):
     """The batch event path (most poses) and the parity path (the fallback) describe the same sets."""
-    from kinematics.reference_attitude import self_motion_geometry
-
     rng = np.random.default_rng(seed)
     lo = -rng.uniform(0.3, 3.0, 7)
     arm = arm.with_(lower=lo, upper=lo + rng.uniform(0.5, 5.0, 7))
     poses = arm.fk(rng.uniform(-np.pi, np.pi, (20, 7)))
-    events = arm.feasible_arm_angles(poses, margin=margin)
-    parity = feasibility._parity_arcs(arm, self_motion_geometry(arm, poses, "auto"), np.full(7, margin))
+    events = arm.feasible_arm_angles(poses, margin=margin, method="events")
+    parity = arm.feasible_arm_angles(poses, margin=margin, method="parity")
+    assert np.all(parity.method == "parity")
     for a, b in zip(events.runs(), parity.runs()):
         np.testing.assert_allclose(np.nan_to_num(a, nan=9.0), np.nan_to_num(b, nan=9.0), atol=1e-9)

@@ -4,7 +4,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from planner.jerk_filter import centred_average, cruises, filter_segment, piece_width
+from planner.timing.jerk_filter import centred_average, cruises, filter_segment, piece_width
 
 DT = 0.001
 

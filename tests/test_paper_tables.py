@@ -5,7 +5,7 @@ import pytest
 
 from kinematics import paper_arm
 from kinematics.paper import paper_tables
-from kinematics.reference_attitude import self_motion_geometry
+from kinematics.geometry import self_motion_geometry
 from kinematics.rotations import nearest_pose
 
 from .conftest import angle_diff

@@ -5,8 +5,8 @@ import pytest
 
 from kinematics import iiwa14
 from planner import CartesianPath, follow_path
-from planner.demo_paths import demo_waypoints
-from planner.path_grid import PathGrid
+from planner.path import demo_waypoints
+from planner.timing.grid import PathGrid
 
 ARM = iiwa14()
 

@@ -5,7 +5,7 @@ import pytest
 
 from kinematics import BRANCHES, iiwa14, wrap_angle
 from planner import CartesianPath, InfeasiblePathError, PathError, follow_path
-from planner.demo_paths import arc_around_base, demo_waypoints, line_over_base
+from planner.path import arc_around_base, demo_waypoints, line_over_base
 
 ARM = iiwa14()
 
@@ -139,14 +139,15 @@ def test_bad_paths(waypoints, match):
 
 
 def test_quaternion_path_matches_matrix_path():
-    from planner.path import matrix_to_quaternion
+    from scipy.spatial.transform import Rotation
 
     W = demo_waypoints()
+    quats = Rotation.from_matrix(W[:, :3, :3]).as_quat(scalar_first=True)
     p1 = CartesianPath.from_poses(W)
-    p2 = CartesianPath.from_positions_quaternions(W[:, :3, 3], matrix_to_quaternion(W[:, :3, :3]))
+    p2 = CartesianPath.from_positions_quaternions(W[:, :3, 3], quats)
     np.testing.assert_allclose(p1.poses, p2.poses, atol=1e-12)
     with pytest.raises(PathError, match="unit norm"):
-        CartesianPath.from_positions_quaternions(W[:, :3, 3], 2 * matrix_to_quaternion(W[:, :3, :3]))
+        CartesianPath.from_positions_quaternions(W[:, :3, 3], 2 * quats)
 
 
 def test_sampling_steps():

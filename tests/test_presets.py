@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from kinematics import iiwa7, iiwa14, paper_arm
-from kinematics.rotations import dh_transform
+from kinematics.chain import dh_transform
 
 
 def _iiwa_urdf_dh(q, d1, d3):

@@ -11,9 +11,8 @@ import pytest
 
 from kinematics import iiwa14
 from planner import plan
-from planner.demo_paths import demo_waypoints, line_over_base
-from planner.plots import save_plots
-from planner.preview import save_preview
+from planner.path import demo_waypoints, line_over_base
+from planner.viz import save_plots, save_preview
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 needs_browser = pytest.mark.skipif(
@@ -128,7 +127,7 @@ def test_plots_have_content(tmp_path):
 def test_live_preview_serves_on_localhost(small_plan):
     import urllib.request
 
-    from planner.preview import preview, stop_preview
+    from planner.viz import preview, stop_preview
 
     url = preview(small_plan)
     try:

@@ -13,7 +13,7 @@ def test_rates_match_sinusoid_derivatives(arm, reference):
     rng = np.random.default_rng(1)
     q = rng.uniform(np.maximum(arm.lower, -3), np.minimum(arm.upper, 3), (300, 7))
     poses = arm.fk(q)
-    d = arm.self_motion_derivatives(poses, arm.arm_angle(q, reference), reference)
+    d = arm.self_motion_derivative(poses, arm.arm_angle(q, reference), reference)
     rows = np.array([branch_index(b) for b in arm.branch(q)])
     expected = d[np.arange(len(q)), rows]
     got = self_motion_rates(arm, q)

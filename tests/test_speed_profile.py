@@ -5,7 +5,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from planner.speed_profile import PhasePlane, acceleration_cap, forward_backward
+from planner.timing.speed_profile import PhasePlane, acceleration_cap, forward_backward
 
 
 def _sequential(h, cap, plane, substeps=20):

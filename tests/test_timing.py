@@ -7,7 +7,7 @@ import pytest
 from kinematics import iiwa14
 from kinematics.rotations import rotation_angle_between
 from planner import CartesianPath, TimingError, follow_path, plan, read_trajectory, time_parameterize
-from planner.demo_paths import demo_waypoints, line_over_base
+from planner.path import demo_waypoints, line_over_base
 
 from .test_planner import MOVING_PSI_PATH
 
@@ -121,27 +121,32 @@ def test_bad_timing_options():
 
 def test_ruckig_fallback_for_a_segment_that_does_not_verify(monkeypatch):
     """If the filtered time law of a segment cannot be brought within the limits, that segment
-    is timed by Ruckig under constant limits valid along it; the result keeps every promise."""
-    import planner.timing as timing
+    is timed by Ruckig under constant limits valid along it; the result keeps every promise.
 
-    real = timing._filtered_time_law
+    Reaches two private names on purpose: it documents the internal contract between the
+    filtered time law and the per-segment fallback, which no public input triggers reliably
+    (a healthy path always verifies without the fallback)."""
+    import planner.timing.parameterize as parameterize
 
-    def too_fast(*args):
-        pieces, _, _, lengths = real(*args)
+    real = parameterize._filtered_time_law
+
+    def too_fast(joints, law, max_repairs):
+        _, _, lengths = real(joints, law, max_repairs)
         w = 1  # segment 1 runs twice as fast: its jerk is 8x over the limit
-        fast = pieces[w][::2].copy()
-        fast[-1] = pieces[w][-1]
-        return pieces[:w] + [fast] + pieces[w + 1 :], None, False, lengths
+        fast = law.pieces[w][::2].copy()
+        fast[-1] = law.pieces[w][-1]
+        law.pieces[w] = fast
+        return None, False, lengths
 
     called = []
-    ruckig = timing._ruckig_segment
+    ruckig = parameterize.ruckig_segment
 
     def spy(*args):
         called.append(args[6])
         return ruckig(*args)
 
-    monkeypatch.setattr(timing, "_filtered_time_law", too_fast)
-    monkeypatch.setattr(timing, "_ruckig_segment", spy)
+    monkeypatch.setattr(parameterize, "_filtered_time_law", too_fast)
+    monkeypatch.setattr(parameterize, "ruckig_segment", spy)
     p = plan(ARM, demo_waypoints()[:3])
     assert called == [1]
     _check(ARM, p)
@@ -163,19 +168,24 @@ def test_a_path_leaving_a_singular_start_is_refused_with_the_joint_named():
 def test_a_round_redoes_only_what_changed():
     """The predicted rates of a series of some segments equal those of the whole series there
     (segments are timed from rest to rest and do not interact), and the IK of the samples is
-    redone only for segments whose samples changed."""
-    import planner.timing as timing
-    from planner.path_grid import PathGrid
+    redone only for segments whose samples changed.
+
+    Reaches the private IK cache on purpose: it documents the contract that lets a repair
+    round redo only the segments it changed (the timing's speed depends on it)."""
+    from planner.timing import RateLimits
+    from planner.timing.grid import PathGrid
+    from planner.timing.parameterize import _SampleJoints
+    from planner.timing.rates import join, predicted_ratios
 
     jp = follow_path(ARM, CartesianPath.from_poses(demo_waypoints()[:4]))
     grid = PathGrid(ARM, jp)
     tr = time_parameterize(ARM, jp)
-    lim = timing._Limits(ARM.max_velocity, ARM.max_acceleration, ARM.max_jerk)
+    lim = RateLimits.of(ARM)
     ends = np.flatnonzero((np.diff(tr.s) == 0) & (np.abs(tr.s[1:] - np.round(tr.s[1:])) < 1e-12))
     pieces = np.split(tr.s, ends + 1)
     assert len(pieces) == 3
-    full = timing._predicted_ratios(grid, *timing._join(pieces), 0.001, lim)
-    part = timing._predicted_ratios(grid, *timing._join([pieces[0], pieces[2]], [0, 2]), 0.001, lim)
+    full = predicted_ratios(grid, *join(pieces), 0.001, lim)
+    part = predicted_ratios(grid, *join([pieces[0], pieces[2]], [0, 2]), 0.001, lim)
     n0, n2 = len(pieces[0]), len(pieces[2])
     for d, (f, p) in enumerate(zip(full, part), start=1):
         assert np.allclose(p[: n0 - d], f[: n0 - d], rtol=0, atol=1e-12)
@@ -188,7 +198,7 @@ def test_a_round_redoes_only_what_changed():
             calls.append(len(s))
             return jp.configuration_at(arm, s)
 
-    joints = timing._SampleJoints(ARM, Counting())
+    joints = _SampleJoints(ARM, Counting())
     q = joints(pieces)
     assert np.array_equal(q, jp.configuration_at(ARM, tr.s)) and calls == [len(tr.s)]
     changed = [pieces[0], pieces[1][::2].copy(), pieces[2]]
@@ -204,8 +214,8 @@ def test_the_jerk_limit_costs_at_most_a_quarter_over_the_time_optimal_profile(wa
     TOPP-RA's to 0.5%, see benchmarks/timing.py): the plateaus and the per-piece filter widths
     keep the price of the jerk limit below 25% on these paths (one filter width per segment
     cost 26-33%)."""
-    from planner.path_grid import PathGrid
-    from planner.speed_profile import PhasePlane, acceleration_cap, forward_backward
+    from planner.timing.grid import PathGrid
+    from planner.timing.speed_profile import PhasePlane, acceleration_cap, forward_backward
 
     jp = follow_path(ARM, CartesianPath.from_poses(waypoints))
     tr = time_parameterize(ARM, jp)

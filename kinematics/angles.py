@@ -1,0 +1,44 @@
+"""Angle wrapping: the one implementation used everywhere in armangle.
+
+Two conventions, each as a NumPy (vectorised) and a plain-float function:
+
+* :func:`wrap_angle` / :func:`wrap_float` to the half-open interval (-pi, pi] (joint values,
+  chain angles, arm angles returned to users);
+* :func:`wrap_lower` / :func:`wrap_lower_float` to [-pi, pi) (critical arm angles of the
+  feasible sets, whose arcs start at -pi).
+
+Radians in, radians out; shapes are kept.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = ["TWO_PI", "wrap_angle", "wrap_lower", "wrap_float", "wrap_lower_float"]
+
+#: 2 pi, radians.
+TWO_PI = 2.0 * math.pi
+
+
+def wrap_angle(x) -> np.ndarray:
+    """Wrap angles (any shape) to the half-open interval (-pi, pi], radians."""
+    x = np.asarray(x, dtype=float)
+    return x - TWO_PI * np.ceil((x - np.pi) / TWO_PI)
+
+
+def wrap_lower(x) -> np.ndarray:
+    """Wrap angles (any shape) to the half-open interval [-pi, pi), radians."""
+    x = np.asarray(x, dtype=float)
+    return x - TWO_PI * np.floor((x + np.pi) / TWO_PI)
+
+
+def wrap_float(x: float) -> float:
+    """:func:`wrap_angle` of one Python float (no NumPy overhead)."""
+    return x - TWO_PI * math.ceil((x - math.pi) / TWO_PI)
+
+
+def wrap_lower_float(x: float) -> float:
+    """:func:`wrap_lower` of one Python float (no NumPy overhead)."""
+    return x - TWO_PI * math.floor((x + math.pi) / TWO_PI)

@@ -1,0 +1,256 @@
+"""The S-R-S arm: geometry of the canonical chain, joint maps, limits, base and tool.
+
+:class:`SRSArm` holds the data and validates it once; its methods are thin fronts for the
+algorithms of the other modules (FK and Jacobian in :mod:`kinematics.chain`, IK in
+:mod:`kinematics.ik`, arm angles in :mod:`kinematics.arm_angle`, feasible sets in
+:mod:`kinematics.feasibility`, self-motion derivatives in :mod:`kinematics.self_motion`).
+
+Canonical chain (the paper's Table I, standard DH ``Rz(theta) Tz(d) Rx(alpha)``):
+
+====  =========  ======  ===
+link  alpha      a       d
+====  =========  ======  ===
+1     +90 deg    0       d1
+2     +90 deg    0       0
+3     -90 deg    0       d3
+4     +90 deg    0       d4   (elbow offset along the joint-4 axis; < 0, 0 or > 0)
+5     -90 deg    0       d5
+6     +90 deg    0       0
+7     0          0       d7
+====  =========  ======  ===
+
+The chain's joint variables ``theta`` enter with no offset. A real robot keeps its own
+joint values ``q``: ``theta = wrap(sign * q + offset)`` and ``q = wrap(sign * (theta - offset))``,
+both wrapped to (-pi, pi]. Limits, rates and everything returned to users are in the robot's
+joint values. Frames: the chain's frame 0 is the robot *base* frame; ``base`` (world <- base)
+and ``tool`` (flange <- TCP) are optional rigid transforms; poses passed to and returned by
+the arm are world <- TCP. Units: metres, radians, seconds.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from . import arm_angle as _arm_angle
+from . import chain, self_motion
+from .angles import wrap_angle
+from .errors import ArmangleError, InvalidModelError, ShapeError
+from .feasibility import FeasibleArmAngles, feasible_arm_angles
+from .geometry import reference_attitude
+from .ik import IKResult, inverse_kinematics, inverse_kinematics_branch
+from .validation import as_float_array, as_pose, per_joint
+
+__all__ = ["SRSArm"]
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    """A read-only float copy of ``a``."""
+    a = np.array(a, dtype=float)
+    a.setflags(write=False)
+    return a
+
+
+def _rigid(value, name: str) -> np.ndarray | None:
+    """``value`` validated as one 4x4 rigid transform (frozen), or None."""
+    if value is None:
+        return None
+    try:
+        T = as_pose(value, name)
+    except ArmangleError as exc:
+        raise InvalidModelError(f"{name} must be a 4x4 rigid transform: {exc}") from exc
+    if T.shape != (4, 4):
+        raise InvalidModelError(f"{name} must be a single 4x4 transform, got shape {T.shape}")
+    return _frozen(T)
+
+
+@dataclass(frozen=True, eq=False)
+class SRSArm:
+    """An immutable S-R-S arm (see the module docstring for the chain and conventions).
+
+    Parameters
+    ----------
+    d1, d3, d4, d5, d7 : float
+        Chain lengths in metres: shoulder height ``d1``, upper arm ``d3 > 0``, elbow offset
+        ``d4`` (any sign), forearm ``d5 > 0``, flange distance from the wrist ``d7``.
+    lower, upper : (7,) array
+        Joint position limits in the robot's joint values, radians, ``lower < upper``.
+    max_velocity, max_acceleration, max_jerk : (7,) array or scalar
+        Positive rate limits per joint (rad/s, rad/s^2, rad/s^3).
+    joint_sign, joint_offset : (7,) array
+        Map from robot joint values to chain angles, ``theta = sign * q + offset``; signs are +-1.
+    base : (4, 4) array or None
+        World <- robot base rigid transform (None: identity).
+    tool : (4, 4) array or None
+        Flange (chain frame 7) <- TCP rigid transform (None: identity).
+    name : str
+        A label used in messages and previews.
+    """
+
+    d1: float
+    d3: float
+    d4: float
+    d5: float
+    d7: float
+    lower: np.ndarray = field(default_factory=lambda: np.full(7, -np.deg2rad(170.0)))
+    upper: np.ndarray = field(default_factory=lambda: np.full(7, np.deg2rad(170.0)))
+    max_velocity: np.ndarray = field(default_factory=lambda: np.full(7, 1.5))
+    max_acceleration: np.ndarray = field(default_factory=lambda: np.full(7, 6.0))
+    max_jerk: np.ndarray = field(default_factory=lambda: np.full(7, 60.0))
+    joint_sign: np.ndarray = field(default_factory=lambda: np.ones(7))
+    joint_offset: np.ndarray = field(default_factory=lambda: np.zeros(7))
+    base: np.ndarray | None = None
+    tool: np.ndarray | None = None
+    name: str = "srs-arm"
+    # derived once in __post_init__ (not arguments): inverses of base and tool, and plain-float
+    # copies (sign, offset, lower, upper, -2 sign offset) of the joint maps for the fast paths
+    _base_inv: np.ndarray | None = field(init=False, repr=False, compare=False, default=None)
+    _tool_inv: np.ndarray | None = field(init=False, repr=False, compare=False, default=None)
+    _scalar_maps: tuple = field(init=False, repr=False, compare=False, default=())
+
+    def __post_init__(self):
+        """Validate and freeze every field (raises :class:`InvalidModelError`)."""
+        set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
+        for key in ("d1", "d3", "d4", "d5", "d7"):
+            try:
+                v = float(getattr(self, key))
+            except (TypeError, ValueError) as exc:
+                raise InvalidModelError(f"{key} must be a number, got {getattr(self, key)!r}") from exc
+            if not np.isfinite(v):
+                raise InvalidModelError(f"{key} must be finite, got {v}")
+            set_(key, v)
+        if self.d3 <= 0 or self.d5 <= 0:
+            raise InvalidModelError(f"d3 and d5 must be positive, got d3={self.d3}, d5={self.d5}")
+        for key in ("lower", "upper", "max_velocity", "max_acceleration", "max_jerk", "joint_sign", "joint_offset"):
+            try:
+                arr = per_joint(getattr(self, key), key)
+            except ArmangleError as exc:
+                raise InvalidModelError(str(exc)) from exc
+            set_(key, _frozen(arr))
+        if np.any(self.lower >= self.upper):
+            j = int(np.argmax(self.lower >= self.upper))
+            raise InvalidModelError(
+                f"joint {j + 1}: lower limit {self.lower[j]:.6g} rad is not below upper limit {self.upper[j]:.6g} rad"
+            )
+        for key in ("max_velocity", "max_acceleration", "max_jerk"):
+            arr = getattr(self, key)
+            if np.any(arr <= 0):
+                j = int(np.argmax(arr <= 0))
+                raise InvalidModelError(f"{key} of joint {j + 1} must be positive, got {arr[j]}")
+        if not np.all(np.abs(self.joint_sign) == 1.0):
+            raise InvalidModelError(f"joint_sign entries must be +1 or -1, got {self.joint_sign}")
+        set_("base", _rigid(self.base, "base"))
+        set_("tool", _rigid(self.tool, "tool"))
+        set_("_base_inv", None if self.base is None else _frozen(np.linalg.inv(self.base)))
+        set_("_tool_inv", None if self.tool is None else _frozen(np.linalg.inv(self.tool)))
+        # k = -2 sign offset: the robot-value shift of a negated chain angle (-theta -> k - q)
+        set_("_scalar_maps", tuple(a.tolist() for a in (
+            self.joint_sign, self.joint_offset, self.lower, self.upper, -2.0 * self.joint_sign * self.joint_offset)))
+
+    # ----- joint maps -------------------------------------------------------------
+    @property
+    def d(self) -> np.ndarray:
+        """The chain's d column (7,), metres."""
+        return np.array([self.d1, 0.0, self.d3, self.d4, self.d5, 0.0, self.d7])
+
+    def to_chain(self, q) -> np.ndarray:
+        """Robot joint values (..., 7) -> chain angles (..., 7), wrapped to (-pi, pi]."""
+        return wrap_angle(self.joint_sign * np.asarray(q, dtype=float) + self.joint_offset)
+
+    def from_chain(self, theta) -> np.ndarray:
+        """Chain angles (..., 7) -> robot joint values (..., 7), wrapped to (-pi, pi]."""
+        return wrap_angle(self.joint_sign * (np.asarray(theta, dtype=float) - self.joint_offset))
+
+    def within_limits(self, q, margin=0.0) -> np.ndarray:
+        """(...) bool: every joint of ``q`` (..., 7) inside [lower + margin, upper - margin] (NaN: False)."""
+        q = as_float_array(q, "q")
+        if q.ndim < 1 or q.shape[-1] != 7:
+            raise ShapeError(f"q must have shape (..., 7), got {q.shape}")
+        m = per_joint(margin, "margin")
+        with np.errstate(invalid="ignore"):
+            return np.all((q >= self.lower + m) & (q <= self.upper - m), axis=-1)
+
+    # ----- world/base/flange/TCP ---------------------------------------------------
+    def flange_pose(self, pose) -> np.ndarray:
+        """World <- TCP pose(s) (..., 4, 4) -> base <- flange (the chain's frame 7)."""
+        T = np.asarray(pose, dtype=float)
+        if self.base is not None:
+            T = self._base_inv @ T
+        if self.tool is not None:
+            T = T @ self._tool_inv
+        return T
+
+    def tcp_pose(self, flange) -> np.ndarray:
+        """Base <- flange pose(s) (..., 4, 4) -> world <- TCP."""
+        T = np.asarray(flange, dtype=float)
+        if self.tool is not None:
+            T = T @ self.tool
+        if self.base is not None:
+            T = self.base @ T
+        return T
+
+    # ----- kinematics (implemented in the method's modules) -------------------------
+    def fk(self, q) -> np.ndarray:
+        """TCP pose(s) (..., 4, 4) in the world frame for joint values ``q`` (..., 7), radians."""
+        return chain.forward_kinematics(self, q)
+
+    def sew(self, q) -> np.ndarray:
+        """Shoulder, elbow and wrist points (..., 3, 3) (rows S, E, W) in the world frame, metres."""
+        return chain.shoulder_elbow_wrist(self, q)
+
+    def jacobian(self, q) -> np.ndarray:
+        """Geometric Jacobian (..., 6, 7) of the TCP in the world frame, rows [linear; angular]."""
+        return chain.jacobian(self, q)
+
+    def arm_angle(self, q, reference: str = "auto") -> np.ndarray:
+        """Arm angle (...) of joint values ``q`` (..., 7) about the reference ``"auto"``, ``"z"`` or ``"x"``."""
+        return _arm_angle.arm_angle(self, q, reference)
+
+    def dual_arm_angle(self, q) -> np.ndarray:
+        """(..., 2) array of (psi_z, psi_x), radians."""
+        return _arm_angle.dual_arm_angle(self, q)
+
+    def branch(self, q) -> np.ndarray:
+        """(..., 3) signs (+1/-1) of the chain's (theta2, theta4, theta6): shoulder, elbow, wrist."""
+        return _arm_angle.branch(self, q)
+
+    def reference_attitude(self, pose, reference: str = "auto") -> np.ndarray:
+        """0R3 at psi = 0 (..., 2, 3, 3) for the elbow solutions (theta4 < 0, theta4 > 0)."""
+        return reference_attitude(self, pose, reference)
+
+    def reference_offset(self, pose) -> np.ndarray:
+        """phi (...) with psi_x = psi_z + phi (Eq. 36), radians."""
+        return _arm_angle.reference_offset(self, pose)
+
+    def ik(self, pose, psi, reference: str = "auto") -> IKResult:
+        """All 8 joint solutions for TCP pose(s) (..., 4, 4) and arm angle(s) psi (...); see :func:`kinematics.ik.inverse_kinematics`."""
+        return inverse_kinematics(self, pose, psi, reference)
+
+    def ik_branch(self, pose, psi, branch, reference: str = "auto") -> np.ndarray:
+        """Joint values (..., 7) of one branch (a sign triple or a row index) for TCP pose(s)
+        (..., 4, 4) and arm angle(s) psi (...), NaN where unsolvable; see
+        :func:`kinematics.ik.inverse_kinematics_branch`."""
+        return inverse_kinematics_branch(self, pose, psi, branch, reference)
+
+    def feasible_arm_angles(self, pose, reference: str = "auto", margin=0.0, method: str = "auto") -> FeasibleArmAngles:
+        """Joint-limit-feasible arm angles for each of the 8 branches; see :func:`kinematics.feasibility.feasible_arm_angles`."""
+        return feasible_arm_angles(self, pose, reference, margin, method)
+
+    def self_motion_derivative(self, pose, psi, reference: str = "auto", order: int = 1) -> np.ndarray:
+        """d^order q / d psi^order (..., 8, 7) at (pose, psi); see :func:`kinematics.self_motion.self_motion_derivative`."""
+        return self_motion.self_motion_derivative(self, pose, psi, reference, order)
+
+    def self_motion_derivatives(self, pose, psi, reference: str = "auto", order: int = 1):
+        """Deprecated (returns a tuple for ``order=2``): use :meth:`self_motion_derivative`."""
+        return self_motion.self_motion_derivatives(self, pose, psi, reference, order)
+
+    def with_(self, **changes) -> "SRSArm":
+        """A copy with some fields replaced (validated again)."""
+        return replace(self, **changes)
+
+    def __repr__(self) -> str:
+        """Name and lengths."""
+        return (
+            f"SRSArm(name={self.name!r}, d1={self.d1}, d3={self.d3}, d4={self.d4}, d5={self.d5}, d7={self.d7})"
+        )

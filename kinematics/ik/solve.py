@@ -1,0 +1,106 @@
+"""The public inverse kinematics: all 8 solutions, or one branch, for poses and arm angles.
+
+Rows of an 8-solution result are the branches in the paper's table order
+(:data:`kinematics.BRANCHES`). A single pose (shape (4, 4) with a scalar psi) goes through
+the plain-float fast path :mod:`kinematics.ik.scalar`; batches through the component-wise
+kernel :mod:`kinematics.ik.batch`. Angles are wrapped to (-pi, pi] in the chain, then mapped
+to robot joint values. Units: metres, radians; poses are world <- TCP.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..branches import BRANCHES, branch_index
+from ..errors import Status, raise_for_status
+from ..geometry import parse_reference, self_motion_geometry
+from ..validation import ROTATION_TOLERANCE, poses_and_angles
+from . import scalar
+from .batch import robot_branch, robot_solutions
+from .result import IKResult
+
+__all__ = ["inverse_kinematics", "inverse_kinematics_branch"]
+
+
+def inverse_kinematics(arm, pose, psi, reference: str = "auto") -> IKResult:
+    """All 8 IK solutions for world <- TCP pose(s) (..., 4, 4) and arm angle(s) psi (...).
+
+    ``reference``: ``"z"`` (psi = psi_z), ``"x"`` (psi = psi_x) or ``"auto"`` (psi = psi_z,
+    except within 1 mrad of the z reference's algorithm singularity, where psi = psi_x with
+    phi = 0 as in the paper's Fig. 11; see ``AUTO_SWITCH_THRESHOLD``). Pose and psi
+    broadcast. For a single pose (shape (4, 4), scalar psi) that cannot be solved this raises
+    :class:`UnreachablePoseError` or :class:`SingularReferenceError`; for a batch, such poses
+    are marked ``valid = False`` with a status per pose.
+    """
+    reference = parse_reference(reference)
+    fast = _single_pose(arm, pose, psi, reference)
+    if fast is not None:
+        return fast
+    T, psi, shape = poses_and_angles(pose, psi)
+    geo = self_motion_geometry(arm, arm.flange_pose(T), reference)
+    if shape == ():
+        raise_for_status(geo.status)
+    q, within = robot_solutions(arm, geo, psi)
+    ok = geo.status == Status.OK
+    valid = np.broadcast_to(ok[..., None], shape + (8,)).copy()
+    if not ok.all():
+        q[~ok] = np.nan
+        within &= valid
+    return IKResult(
+        q=q, valid=valid, within_limits=within, branches=BRANCHES, status=geo.status,
+        reference=np.where(geo.use_x, "x", "z"), psi=np.array(psi),
+    )
+
+
+def inverse_kinematics_branch(arm, pose, psi, branch, reference: str = "auto") -> np.ndarray:
+    """The IK solution of one branch: robot joint values (..., 7), radians, wrapped to (-pi, pi].
+
+    For world <- TCP pose(s) (..., 4, 4) and arm angle(s) psi (...) (broadcast); ``branch`` a
+    (shoulder, elbow, wrist) sign triple or a row index of :data:`BRANCHES`. Bit-identical to
+    ``inverse_kinematics(arm, pose, psi, reference).solution(branch)`` at about half the work.
+    Unsolvable poses give NaN rows for a batch and raise the typed error for a single pose.
+    """
+    signs = BRANCHES[branch_index(branch)].tolist()
+    reference = parse_reference(reference)
+    T, psi, shape = poses_and_angles(pose, psi)
+    geo = self_motion_geometry(arm, arm.flange_pose(T), reference)
+    if shape == ():
+        raise_for_status(geo.status)
+    q = robot_branch(arm, geo, psi, signs)
+    ok = geo.status == Status.OK
+    if not ok.all():
+        q[~ok] = np.nan
+    return q
+
+
+_ALL_VALID = np.ones(8, dtype=bool)
+_STATUS_OK = np.array(Status.OK)
+_REF_X, _REF_Z = np.array("x"), np.array("z")
+for _a in (_ALL_VALID, _STATUS_OK, _REF_X, _REF_Z):
+    _a.setflags(write=False)
+
+
+def _single_pose(arm, pose, psi, reference):
+    """The plain-float fast path for one real (4, 4) pose and a scalar psi; None to use the batch path."""
+    if (
+        not isinstance(pose, np.ndarray) or pose.shape != (4, 4) or pose.dtype.kind not in "fiu"
+        or isinstance(psi, bool) or not isinstance(psi, (float, int, np.floating, np.integer))
+    ):
+        return None
+    psi_f = float(psi)
+    if not math.isfinite(psi_f):
+        return None  # the batch path raises the typed error
+    T = pose.tolist()
+    if scalar.validate_pose_list(T, ROTATION_TOLERANCE) is not None:
+        return None  # the batch path raises the typed error
+    if arm.base is not None or arm.tool is not None:
+        T = arm.flange_pose(pose).tolist()
+    flat, within, status, use_x = scalar.solve_single(arm, T, psi_f, reference)
+    if status != Status.OK:
+        raise_for_status(np.array(status))
+    return IKResult(
+        q=np.array(flat).reshape(8, 7), valid=_ALL_VALID, within_limits=np.array(within), branches=BRANCHES,
+        status=_STATUS_OK, reference=_REF_X if use_x else _REF_Z, psi=np.array(psi_f),
+    )

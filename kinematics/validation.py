@@ -1,0 +1,118 @@
+"""Input validation shared by the kinematics and planner packages.
+
+Each function checks one kind of argument (poses, joint vectors, angles, per-joint values)
+and returns it as a float array, or raises the typed errors of :mod:`kinematics.errors`
+with the argument's name. Poses are accepted when their rotation blocks satisfy
+``max|R^T R - I| <= ROTATION_TOLERANCE`` and ``det R > 0``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import NonFiniteError, NotARotationError, ShapeError
+
+#: Largest accepted deviation of a rotation block from orthonormality,
+#: ``max|R^T R - I|``, and of the bottom row of a homogeneous matrix from ``[0, 0, 0, 1]``.
+ROTATION_TOLERANCE = 1e-6
+
+__all__ = [
+    "ROTATION_TOLERANCE", "as_float_array", "require_finite", "check_rotation", "as_pose", "as_joints",
+    "as_angles", "per_joint", "poses_and_angles",
+]
+
+
+def as_float_array(value, name: str) -> np.ndarray:
+    """``value`` as a float array; :class:`ShapeError` naming ``name`` if it is not numeric."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ShapeError(f"{name} must be numeric array-like, got {type(value).__name__}") from exc
+    return arr
+
+
+def require_finite(arr: np.ndarray, name: str) -> None:
+    """Raise :class:`NonFiniteError` naming ``name`` and the first bad index unless all finite."""
+    if not np.all(np.isfinite(arr)):
+        bad = np.argwhere(~np.isfinite(arr))
+        raise NonFiniteError(f"{name} contains NaN or infinity (first at index {tuple(int(i) for i in bad[0])})")
+
+
+def _orthonormality(R: np.ndarray):
+    """(max|R^T R - I|, det R), each (...), for (..., 3, 3) blocks, written element-wise."""
+    (a0, b0, c0), (a1, b1, c1), (a2, b2, c2) = np.moveaxis(R, (-2, -1), (0, 1))
+    err = np.abs(a0 * a0 + a1 * a1 + a2 * a2 - 1.0)
+    for v in (
+        b0 * b0 + b1 * b1 + b2 * b2 - 1.0,
+        c0 * c0 + c1 * c1 + c2 * c2 - 1.0,
+        a0 * b0 + a1 * b1 + a2 * b2,
+        a0 * c0 + a1 * c1 + a2 * c2,
+        b0 * c0 + b1 * c1 + b2 * c2,
+    ):
+        err = np.maximum(err, np.abs(v))
+    det = (a1 * b2 - a2 * b1) * c0 + (a2 * b0 - a0 * b2) * c1 + (a0 * b1 - a1 * b0) * c2
+    return err, det
+
+
+def check_rotation(R: np.ndarray, name: str, tol: float = ROTATION_TOLERANCE) -> None:
+    """Raise NotARotationError unless every (..., 3, 3) block is in SO(3) within ``tol``."""
+    err, det = _orthonormality(R)
+    bad = (err > tol) | (det <= 0)
+    if np.any(bad):
+        idx = tuple(int(i) for i in np.argwhere(bad)[0]) if bad.ndim else ()
+        raise NotARotationError(
+            f"{name}{list(idx) if idx else ''} is not a rotation: max|R^T R - I| = "
+            f"{float(np.atleast_1d(err)[0] if not idx else err[idx]):.3g}, det = "
+            f"{float(np.atleast_1d(det)[0] if not idx else det[idx]):.6g} (tolerance {tol:g})"
+        )
+
+
+def as_pose(value, name: str = "pose", tol: float = ROTATION_TOLERANCE) -> np.ndarray:
+    """Validate a (..., 4, 4) homogeneous rigid transform; return it as a float array."""
+    T = as_float_array(value, name)
+    if T.ndim < 2 or T.shape[-2:] != (4, 4):
+        raise ShapeError(f"{name} must have shape (..., 4, 4), got {T.shape}")
+    require_finite(T, name)
+    bottom = T[..., 3, :]
+    if np.any(np.abs(bottom[..., :3]) > tol) or np.any(np.abs(bottom[..., 3] - 1.0) > tol):
+        raise NotARotationError(f"{name} is not a homogeneous transform: bottom row is not [0, 0, 0, 1]")
+    check_rotation(T[..., :3, :3], name, tol)
+    return T
+
+
+def as_joints(value, name: str = "q") -> np.ndarray:
+    """Validate a (..., 7) joint array (radians)."""
+    q = as_float_array(value, name)
+    if q.ndim < 1 or q.shape[-1] != 7:
+        raise ShapeError(f"{name} must have shape (..., 7), got {q.shape}")
+    require_finite(q, name)
+    return q
+
+
+def as_angles(value, name: str = "psi") -> np.ndarray:
+    """Validate an array of angles (radians), any shape."""
+    a = as_float_array(value, name)
+    require_finite(a, name)
+    return a
+
+
+def per_joint(value, name: str, n: int = 7) -> np.ndarray:
+    """A scalar or length-n vector as a finite (n,) array."""
+    a = as_float_array(value, name)
+    if a.ndim == 0:
+        a = np.full(n, float(a))
+    if a.shape != (n,):
+        raise ShapeError(f"{name} must be a scalar or have shape ({n},), got {a.shape}")
+    require_finite(a, name)
+    return a
+
+
+def poses_and_angles(pose, psi):
+    """Validate poses (..., 4, 4) and angles (...) and broadcast them; returns (T, psi, shape)."""
+    T = as_pose(pose, "pose")
+    a = as_angles(psi, "psi")
+    try:
+        shape = np.broadcast_shapes(T.shape[:-2], a.shape)
+    except ValueError as exc:
+        raise ShapeError(f"pose batch shape {T.shape[:-2]} and psi shape {a.shape} do not broadcast") from exc
+    return np.broadcast_to(T, shape + (4, 4)), np.broadcast_to(a, shape), shape

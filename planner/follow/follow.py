@@ -1,0 +1,223 @@
+"""Follow a Cartesian path with one consistent branch and an arm angle chosen by a QP.
+
+:func:`follow_path` runs these stages, each a function below (all sample-batched):
+
+1. :func:`_samples`: the pose geometry of every sample (unreachable samples raise, naming
+   their waypoint); the reference per sample (z, or x near the z0 axis, with hysteresis;
+   :mod:`planner.follow.references`) and the chi offsets that make the arm angle continuous;
+   the exact feasible arm angles of every sample and branch (``arm.feasible_arm_angles``,
+   with the joint margin), as runs.
+2. :func:`_start`: the branch fixed by the caller or by a start configuration q0 (then the
+   start's chi too).
+3. the corridor of every candidate branch (:mod:`planner.follow.corridor`); if none
+   continues to the end, :func:`_infeasible` says where and which joints block each branch.
+4. :func:`_rank`: the branches that can follow the path, by cost ``-mean margin of the
+   guess to the ends of its feasible run + mean distance to the preferred arm angle`` (the
+   second term only when a preference is given).
+5. :func:`planner.follow.verify.optimise` (the QP, :mod:`planner.follow.qp`) and
+   :func:`planner.follow.verify.verify` (IK at every sample; every joint inside its limits,
+   no joint step above ``max_joint_step``, FK equal to the sample pose), in order of cost:
+   the first branch that verifies is returned; if none does, the error lists what failed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from kinematics.angles import TWO_PI
+from kinematics.branches import BRANCHES, branch_index, branch_name
+from kinematics.errors import InvalidArgumentError, Status
+from kinematics.geometry import self_motion_geometry
+
+from ..errors import InfeasiblePathError
+from ..path import CartesianPath
+from .corridor import backtrack, bounds_around, propagate
+from .joint_path import JointPath, branch_joints
+from .options import FollowOptions
+from .references import chi_offsets, choose_references
+from .verify import Candidate, optimise, verify
+
+__all__ = ["follow_path"]
+
+#: Feasible runs kept per sample and branch.
+MAX_RUNS = 6
+#: Arm angles tried per sample to name the joints that block a branch.
+BLOCKING_SAMPLES = 361
+
+
+@dataclass(frozen=True)
+class _Samples:
+    """Per-sample arrays of a path: poses (N, 4, 4), use_x (N,) bool, phi and c (N,) radians
+    (chi = psi + c), and the feasible runs (N, 8, MAX_RUNS) of psi per branch."""
+
+    path: CartesianPath
+    poses: np.ndarray
+    use_x: np.ndarray
+    phi: np.ndarray
+    c: np.ndarray
+    run_lo: np.ndarray
+    run_hi: np.ndarray
+
+
+def _samples(arm, path: CartesianPath, opts: FollowOptions) -> _Samples:
+    """Stage 1: geometry, references, chi offsets and feasible runs of every sample."""
+    poses = path.poses
+    geo = self_motion_geometry(arm, arm.flange_pose(poses), "z")
+    bad = np.flatnonzero((geo.status != Status.OK) & (geo.status != Status.SINGULAR_REFERENCE))
+    if len(bad):
+        k = int(bad[0])
+        raise InfeasiblePathError(
+            f"sample {k} (s = {path.s[k]:.4f}, on the segment from waypoint {path.waypoint_of(k)}) is not "
+            f"reachable: {Status.MESSAGES[int(geo.status[k])]}",
+            sample=k, s=float(path.s[k]), waypoint=path.waypoint_of(k), reason="unreachable",
+        )
+    w_hat = geo.w / geo.w_norm[:, None]
+    use_x = choose_references(np.hypot(w_hat[:, 0], w_hat[:, 1]), opts.switch_to_x, opts.switch_to_z)
+    phi = arm.reference_offset(poses)
+    run_lo = np.empty((len(poses), 8, MAX_RUNS))
+    run_hi = np.empty((len(poses), 8, MAX_RUNS))
+    for flag, ref in ((False, "z"), (True, "x")):
+        m = use_x == flag
+        if np.any(m):
+            run_lo[m], run_hi[m] = arm.feasible_arm_angles(poses[m], ref, margin=opts.joint_margin).runs(MAX_RUNS)
+    return _Samples(path, poses, use_x, phi, chi_offsets(use_x, phi), run_lo, run_hi)
+
+
+def _start(arm, smp: _Samples, opts: FollowOptions):
+    """Stage 2: (fixed row or None, start (row, chi0) or None), checking q0 against the path."""
+    fixed_row = opts.branch
+    if opts.q0 is None:
+        return fixed_row, None
+    q0 = opts.q0
+    T0 = arm.fk(q0)
+    dp = np.linalg.norm(T0[:3, 3] - smp.poses[0, :3, 3])
+    dr = np.linalg.norm(T0[:3, :3] - smp.poses[0, :3, :3])
+    if dp > 1e-6 or dr > 1e-6:
+        raise InfeasiblePathError(
+            f"q0 does not reproduce the first pose (position error {dp:.3g} m, rotation error {dr:.3g})",
+            sample=0, s=0.0, waypoint=0, reason="start configuration",
+        )
+    if not arm.within_limits(q0):
+        raise InfeasiblePathError("q0 is outside the joint limits", sample=0, s=0.0, waypoint=0, reason="start configuration")
+    row0 = branch_index(arm.branch(q0))
+    if fixed_row is not None and fixed_row != row0:
+        raise InfeasiblePathError(
+            f"q0 is on branch {branch_name(row0)}, not the requested {branch_name(fixed_row)}",
+            sample=0, s=0.0, waypoint=0, reason="start configuration",
+        )
+    psi0 = float(arm.arm_angle(q0, "x" if smp.use_x[0] else "z"))
+    return row0, (row0, psi0 + smp.c[0])
+
+
+def _blocking_joints(arm, smp: _Samples, k, window, row, margin):
+    """1-based joints that block branch ``row`` at sample k, over the chi window (lo, hi)."""
+    lo, hi = window
+    c = smp.c[k]
+    if not np.isfinite(lo) or hi - lo >= TWO_PI:
+        lo, hi = -np.pi + c, np.pi + c
+    chi = np.linspace(lo, hi, BLOCKING_SAMPLES)
+    poses = np.broadcast_to(smp.poses[k], (len(chi), 4, 4))
+    q = arm.ik_branch(poses, chi - c, row, "x" if smp.use_x[k] else "z")
+    bad = (q < arm.lower + margin) | (q > arm.upper - margin)  # (n, 7)
+    always = np.flatnonzero(bad.all(axis=0))
+    if len(always):
+        return [int(j) + 1 for j in always]
+    frac = bad.mean(axis=0)
+    return [int(j) + 1 for j in np.flatnonzero(frac >= frac.max() - 1e-12) if frac[j] > 0]
+
+
+def _infeasible(arm, smp: _Samples, corridor, candidates, margin) -> InfeasiblePathError:
+    """Stage 3's refusal: where the last branch stops and which joints block each one."""
+    path = smp.path
+    k = int(max(corridor.dead[r] for r in candidates))
+    blocking = {}
+    for r in candidates:
+        kb = int(corridor.dead[r])
+        win = corridor.window.get(r, (-np.inf, np.inf))
+        blocking[tuple(int(v) for v in BRANCHES[r])] = _blocking_joints(arm, smp, kb, win, r, margin)
+    lines = "; ".join(
+        f"branch {branch_name(b)} stops at sample {int(corridor.dead[branch_index(b)])}, blocked by joint(s) {j}"
+        for b, j in blocking.items()
+    )
+    return InfeasiblePathError(
+        f"no branch continues beyond sample {k} (s = {path.s[k]:.4f}, on the segment from waypoint "
+        f"{path.waypoint_of(k)}) within the joint limits (margin {margin} rad): {lines}",
+        sample=k, s=float(path.s[k]), waypoint=path.waypoint_of(k), blocking=blocking, reason="joint limits",
+    )
+
+
+def _rank(smp: _Samples, corridor, alive, pref_chi, max_step) -> list:
+    """Stage 4: a :class:`Candidate` per branch that can follow the path, cheapest first."""
+    N = len(smp.c)
+    ranked = []
+    for r in alive:
+        target = pref_chi if pref_chi is not None else np.zeros(N) + smp.c  # first pass: nearest to psi = 0
+        chi_bar = backtrack(corridor, r, target, max_step)
+        lo, hi = bounds_around(smp.run_lo, smp.run_hi, smp.c, chi_bar, r)
+        if pref_chi is None:  # then pull towards the middle of each sample's feasible run
+            target = np.where(np.isfinite(hi - lo) & (hi - lo < TWO_PI * 1.5), 0.5 * (lo + hi), chi_bar)
+        margin = np.minimum(chi_bar - lo, hi - chi_bar)
+        cost = -np.mean(np.minimum(margin, np.pi))
+        if pref_chi is not None:
+            cost += np.mean(np.abs(chi_bar - pref_chi))
+        ranked.append(Candidate(float(cost), r, chi_bar, lo, hi, target))
+    ranked.sort(key=lambda cand: cand.cost)
+    return ranked
+
+
+def _preferred_chi(smp: _Samples, opts: FollowOptions):
+    """The preferred arm angle per sample in chi (N,), or None."""
+    pz = opts.preferred_per_waypoint(len(smp.path.waypoints))
+    if pz is None:
+        return None
+    pz_k = np.interp(smp.path.s, np.arange(len(pz)), np.unwrap(pz))
+    return np.where(smp.use_x, pz_k + smp.phi, pz_k) + smp.c
+
+
+def follow_path(arm, path: CartesianPath, options: FollowOptions | None = None, **overrides) -> JointPath:
+    """Plan joint values along ``path``: one branch, the arm angle chosen by a QP, verified.
+
+    Parameters
+    ----------
+    arm : SRSArm
+        The arm.
+    path : CartesianPath
+        The sampled Cartesian path (world <- TCP poses).
+    options : FollowOptions or None
+        The options (see :class:`~planner.follow.FollowOptions`); defaults if None.
+    **overrides
+        Fields of :class:`~planner.follow.FollowOptions` given by name (``branch``, ``q0``,
+        ``preferred_psi``, ``max_psi_step``, ``joint_margin``, ``max_joint_step``, ``weights``,
+        ``relinearize``, ``switch_to_x``, ``switch_to_z``).
+
+    Returns the :class:`JointPath`. Raises :class:`~planner.errors.InfeasiblePathError` (with the
+    sample, s, waypoint and the blocking joints per branch) if no branch follows the path, and
+    :class:`~kinematics.errors.InvalidArgumentError` for a bad option.
+    """
+    opts = FollowOptions.build(options, **overrides)
+    if not isinstance(path, CartesianPath):
+        raise InvalidArgumentError(f"path must be a CartesianPath, got {type(path).__name__}", argument="path")
+    smp = _samples(arm, path, opts)
+    pref_chi = _preferred_chi(smp, opts)
+    fixed_row, start = _start(arm, smp, opts)
+    candidates = [fixed_row] if fixed_row is not None else list(range(8))
+    corridor = propagate(smp.run_lo, smp.run_hi, smp.c, opts.max_psi_step, start, rows=candidates)
+    alive = [r for r in candidates if corridor.dead[r] < 0]
+    if not alive:
+        raise _infeasible(arm, smp, corridor, candidates, opts.joint_margin)
+    failures = []
+    for cand in _rank(smp, corridor, alive, pref_chi, opts.max_psi_step):
+        chi = optimise(arm, smp, cand, start, opts)
+        out = verify(arm, smp, cand.row, chi, opts.q0 if start is not None else None, opts.max_joint_step)
+        if out.ok:
+            break
+        failures.append(f"branch {branch_name(cand.row)}: {out.failure}")
+    else:
+        raise InfeasiblePathError("no planned path passed verification: " + "; ".join(failures), reason="verification")
+    return JointPath(
+        s=path.s.copy(), poses=smp.poses, q=out.q, psi=out.psi, reference=np.where(smp.use_x, "x", "z"),
+        branch=BRANCHES[cand.row].copy(), arc_length=path.arc_length.copy(), chi=out.chi,
+        feasible_branches=corridor.dead == -1, cartesian=path,
+    )

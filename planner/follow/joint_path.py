@@ -1,0 +1,91 @@
+"""The planner's output before timing: one branch and one joint vector per path sample
+(:class:`JointPath`), and the IK of one branch along a path (:func:`branch_joints`)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from kinematics.ik import continue_through_singular
+
+__all__ = ["JointPath", "branch_joints"]
+
+
+def branch_joints(arm, poses, psi, use_x, branch) -> np.ndarray:
+    """Joint values (N, 7) of one branch along a path: IK of poses (N, 4, 4) at arm angles
+    psi (N,), about x0 where ``use_x`` (N,) else z0, made continuous through exactly singular
+    samples (:func:`kinematics.ik.continue_through_singular`). ``branch``: a (shoulder,
+    elbow, wrist) sign triple or a row index."""
+    q = np.empty((len(psi), 7))
+    for flag, ref in ((False, "z"), (True, "x")):
+        m = use_x == flag
+        if np.all(m):
+            q = arm.ik_branch(poses, psi, branch, ref)
+        elif np.any(m):
+            q[m] = arm.ik_branch(poses[m], psi[m], branch, ref)
+    return continue_through_singular(arm, q)
+
+
+@dataclass(frozen=True)
+class JointPath:
+    """A verified joint-space path following a :class:`~planner.path.CartesianPath`.
+
+    Attributes
+    ----------
+    s : (N,) path parameter (waypoint index + fraction).
+    poses : (N, 4, 4) world <- TCP sample poses.
+    q : (N, 7) robot joint values, radians, all inside the joint limits.
+    psi : (N,) arm angle of each sample, radians, about ``reference[k]``.
+    reference : (N,) "z" or "x" per sample.
+    branch : (3,) (shoulder, elbow, wrist) signs of the chain, one for the whole path.
+    arc_length : (N,) cumulative TCP translation, metres.
+    chi : (N,) the arm angle made continuous across reference switches (psi plus a constant per
+        run of equal references), radians; what the QP optimised.
+    feasible_branches : (8,) bool, which branches could follow the path (rows of BRANCHES).
+    cartesian : the :class:`~planner.path.CartesianPath` followed.
+    """
+
+    s: np.ndarray
+    poses: np.ndarray
+    q: np.ndarray
+    psi: np.ndarray
+    reference: np.ndarray
+    branch: np.ndarray
+    arc_length: np.ndarray
+    chi: np.ndarray
+    feasible_branches: np.ndarray
+    cartesian: object = None
+
+    @property
+    def n_samples(self) -> int:
+        """Number of samples N."""
+        return len(self.s)
+
+    @property
+    def chi_offset(self) -> np.ndarray:
+        """(N,) c with chi = psi + c (constant along each run of equal references)."""
+        return self.chi - self.psi
+
+    @cached_property
+    def _chi_spline(self):
+        """The cubic spline of chi over s (built once)."""
+        return CubicSpline(self.s, self.chi)
+
+    def configuration_at(self, arm, s) -> np.ndarray:
+        """Joint values (..., 7) at path parameters s (...): IK of the Cartesian path's pose at s
+        with the arm angle interpolated smoothly (a cubic spline of chi over s) on this path's
+        branch, so the TCP is exactly on the path between samples too."""
+
+        s = np.clip(np.asarray(s, dtype=float), self.s[0], self.s[-1])
+        spline = self._chi_spline
+        k = np.clip(np.searchsorted(self.s, s, side="right") - 1, 0, self.n_samples - 1)
+        psi = spline(s) - self.chi_offset[k]
+        use_x = self.reference[k] == "x"
+        poses = self.cartesian.pose_at(s)
+        if s.ndim == 1:
+            return branch_joints(arm, poses, psi, use_x, self.branch)
+        flat = branch_joints(arm, poses.reshape(-1, 4, 4), psi.ravel(), use_x.ravel(), self.branch)
+        return flat.reshape(s.shape + (7,))

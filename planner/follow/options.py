@@ -1,0 +1,127 @@
+"""The options of :func:`planner.follow_path`, validated once: :class:`FollowOptions`."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields, replace
+
+import numpy as np
+
+from kinematics.branches import branch_index
+from kinematics.errors import ArmangleError, InvalidArgumentError
+from kinematics.geometry import AUTO_SWITCH_THRESHOLD
+from kinematics.validation import as_joints
+
+from .qp import QPWeights
+from .references import SWITCH_TO_X, SWITCH_TO_Z
+
+__all__ = ["FollowOptions"]
+
+
+def _positive(name, value, allow_zero=False) -> float:
+    """``value`` as a finite float > 0 (>= 0 with ``allow_zero``), else a typed error naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise InvalidArgumentError(f"{name} must be a number, got {value!r}", argument=name)
+    v = float(value)
+    if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
+        bound = ">= 0" if allow_zero else "> 0"
+        raise InvalidArgumentError(f"{name} must be finite and {bound}, got {v!r}", argument=name)
+    return v
+
+
+@dataclass(frozen=True)
+class FollowOptions:
+    """How :func:`planner.follow_path` chooses the branch and the arm angle.
+
+    Parameters
+    ----------
+    branch : (3,) signs (shoulder, elbow, wrist), a row index 0..7, or None
+        Fix the branch; None chooses it (or takes it from q0).
+    q0 : (7,) robot joint values or None
+        Start configuration; must reproduce the first pose (1e-6 m / rad).
+    preferred_psi : float, (M,) per waypoint, or None
+        Elbow preference as psi_z (radians), interpolated along s; pulls the QP and the branch cost.
+    max_psi_step : float
+        Largest change of the (continuous) arm angle between samples, radians, > 0.
+    joint_margin : float
+        The corridor keeps every joint this far (radians, >= 0) inside its limits.
+    max_joint_step : float
+        Largest accepted joint change between consecutive samples, radians (the jump check), > 0.
+    weights : QPWeights
+        Weights of the arm-angle QP.
+    relinearize : int
+        QP rounds (each re-linearised at the previous solution), >= 1.
+    switch_to_x, switch_to_z : float
+        Hysteresis of the reference choice on ``|w_hat x z0|``:
+        ``AUTO_SWITCH_THRESHOLD < switch_to_x < switch_to_z < 1``.
+    """
+
+    branch: object = None
+    q0: np.ndarray | None = None
+    preferred_psi: object = None
+    max_psi_step: float = 0.05
+    joint_margin: float = 0.01
+    max_joint_step: float = 0.2
+    weights: QPWeights = field(default_factory=QPWeights)
+    relinearize: int = 2
+    switch_to_x: float = SWITCH_TO_X
+    switch_to_z: float = SWITCH_TO_Z
+
+    def __post_init__(self):
+        """Validate every option (raises :class:`InvalidArgumentError` naming it)."""
+        set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
+        if self.branch is not None:
+            set_("branch", branch_index(self.branch))
+        if self.q0 is not None:
+            try:
+                q0 = as_joints(self.q0, "q0")
+            except ArmangleError as exc:
+                raise InvalidArgumentError(str(exc), argument="q0") from exc
+            if q0.shape != (7,):
+                raise InvalidArgumentError(f"q0 must have shape (7,), got {q0.shape}", argument="q0")
+            set_("q0", q0)
+        for name in ("max_psi_step", "max_joint_step", "switch_to_x", "switch_to_z"):
+            set_(name, _positive(name, getattr(self, name)))
+        set_("joint_margin", _positive("joint_margin", self.joint_margin, allow_zero=True))
+        if not AUTO_SWITCH_THRESHOLD < self.switch_to_x < self.switch_to_z < 1:
+            raise InvalidArgumentError(
+                f"need {AUTO_SWITCH_THRESHOLD:g} < switch_to_x < switch_to_z < 1, got {self.switch_to_x}, {self.switch_to_z}",
+                argument="switch_to_x",
+            )
+        if isinstance(self.relinearize, bool) or not isinstance(self.relinearize, (int, np.integer)) or self.relinearize < 1:
+            raise InvalidArgumentError(f"relinearize must be an integer >= 1, got {self.relinearize!r}", argument="relinearize")
+        if not isinstance(self.weights, QPWeights):
+            raise InvalidArgumentError(f"weights must be a QPWeights, got {self.weights!r}", argument="weights")
+
+    def preferred_per_waypoint(self, n_waypoints: int) -> np.ndarray | None:
+        """The preferred psi_z (n_waypoints,) radians, or None; a typed error if it does not fit."""
+        if self.preferred_psi is None:
+            return None
+        try:
+            pz = np.asarray(self.preferred_psi, dtype=float)
+        except (TypeError, ValueError):
+            pz = np.array(np.nan)
+        if pz.ndim == 0:
+            pz = np.full(n_waypoints, float(pz))
+        if pz.shape != (n_waypoints,) or not np.all(np.isfinite(pz)):
+            raise InvalidArgumentError(
+                f"preferred_psi must be a finite scalar or one value per waypoint ({n_waypoints}), radians; "
+                f"got {self.preferred_psi!r}", argument="preferred_psi",
+            )
+        return pz
+
+    @classmethod
+    def build(cls, options: "FollowOptions | None" = None, **overrides) -> "FollowOptions":
+        """``options`` (or the defaults) with fields ``overrides`` replaced; an unknown name is a
+        typed error that lists the valid ones."""
+        names = {f.name for f in fields(cls)}
+        unknown = sorted(set(overrides) - names)
+        if unknown:
+            raise InvalidArgumentError(
+                f"unknown option(s) {', '.join(unknown)} (valid: {', '.join(sorted(names))})", argument=unknown[0]
+            )
+        if options is None:
+            return cls(**overrides)
+        if not isinstance(options, cls):
+            raise InvalidArgumentError(f"options must be a FollowOptions, got {options!r}", argument="options")
+        return replace(options, **overrides) if overrides else options

@@ -1,0 +1,96 @@
+"""The last stage of following: the QP on one branch, IK at every sample, and the checks a
+joint path must pass before it is returned."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from kinematics.angles import wrap_angle
+from kinematics.branches import BRANCHES
+from kinematics.self_motion import self_motion_rates
+
+from .joint_path import branch_joints
+from .qp import solve_arm_angle_qp
+
+__all__ = ["FK_TOLERANCE", "Candidate", "Outcome", "optimise", "verify"]
+
+#: FK of the returned joints must reproduce every sample pose to this (metres, and the
+#: rotation matrix entries).
+FK_TOLERANCE = 1e-9
+#: The QP keeps chi this far (radians) inside the ends of its feasible run, where it can.
+RUN_END_MARGIN = 0.02
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """A branch that the corridor can follow: its row, the corridor's chi path (N,), the bounds
+    (N,) of chi around it and the target (N,) the QP pulls to, radians; ``cost`` its rank."""
+
+    cost: float
+    row: int
+    chi_bar: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    target: np.ndarray
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What :func:`verify` found: ``q`` (N, 7), ``psi`` (N,), ``chi`` (N,), and ``failure`` (a
+    sentence, "" if the path passed)."""
+
+    q: np.ndarray
+    psi: np.ndarray
+    chi: np.ndarray
+    failure: str = ""
+
+    @property
+    def ok(self) -> bool:
+        """True if every check passed."""
+        return not self.failure
+
+
+def optimise(arm, samples, cand: Candidate, start, options) -> np.ndarray:
+    """chi (N,) chosen by the QP on the candidate's branch, re-linearised ``options.relinearize``
+    times, the start (row, chi0) fixed where given."""
+    shrink = np.minimum(RUN_END_MARGIN, 0.25 * (cand.hi - cand.lo))
+    qlo = np.minimum(cand.lo + shrink, cand.chi_bar)
+    qhi = np.maximum(cand.hi - shrink, cand.chi_bar)
+    chi = cand.chi_bar.copy()
+    if start is not None:
+        qlo[0] = qhi[0] = chi[0] = start[1]
+    signs = BRANCHES[cand.row]
+    for _ in range(options.relinearize):
+        q_bar = branch_joints(arm, samples.poses, wrap_angle(chi - samples.c), samples.use_x, signs)
+        J = self_motion_rates(arm, q_bar)  # dq/dpsi at the current guess
+        J = np.where(np.isfinite(J), J, 0.0)
+        new = solve_arm_angle_qp(chi, q_bar, J, qlo, qhi, cand.target, options.max_psi_step, options.weights)
+        done = np.max(np.abs(new - chi)) < 1e-10
+        chi = new
+        if done:
+            break
+    return chi
+
+
+def verify(arm, samples, row, chi, q0, max_joint_step) -> Outcome:
+    """IK on branch ``row`` at chi (N,) and the checks: every joint inside its limits, no joint
+    step above ``max_joint_step`` radians, FK equal to every sample pose to ``FK_TOLERANCE``."""
+    psi = wrap_angle(chi - samples.c)
+    q = branch_joints(arm, samples.poses, psi, samples.use_x, BRANCHES[row])
+    if q0 is not None:
+        q[0] = q0
+    inside = arm.within_limits(q)
+    if not inside.all():
+        return Outcome(q, psi, chi, f"joint limits violated at sample {int(np.flatnonzero(~inside)[0])}")
+    steps = np.abs(wrap_angle(np.diff(q, axis=0)))
+    if steps.size and steps.max() > max_joint_step:
+        k, j = np.unravel_index(np.argmax(steps), steps.shape)
+        return Outcome(q, psi, chi, f"joint {j + 1} jumps {steps[k, j]:.3f} rad between samples {k} and {k + 1}")
+    fk = arm.fk(q)
+    poses = samples.poses
+    err = max(np.abs(fk[:, :3, 3] - poses[:, :3, 3]).max(), np.abs(fk[:, :3, :3] - poses[:, :3, :3]).max())
+    if err > FK_TOLERANCE:
+        return Outcome(q, psi, chi, f"FK deviates from the path by {err:.2e}")
+    return Outcome(q, psi, chi)

@@ -1,0 +1,195 @@
+"""The path-file format of ``armangle plan``: TOML (read with tomllib) or JSON, same fields.
+
+.. code-block:: toml
+
+    [robot]
+    preset = "iiwa14"            # "iiwa14", "iiwa7" or "paper"; or a custom geometry:
+    # d1 = 0.36                  # metres (d1, d3, d4, d5, d7); with a custom geometry also
+    # d3 = 0.42                  # lower_deg, upper_deg (7 each), max_velocity_deg (7),
+    # d4 = 0.0                   # optional max_acceleration_deg, max_jerk_deg (7 each),
+    # d5 = 0.40                  # joint_sign (7), joint_offset_deg (7)
+    # d7 = 0.126
+    # a preset may override: lower_deg, upper_deg, max_velocity_deg, max_acceleration_deg, max_jerk_deg
+    # tool_xyz = [0, 0, 0.1]     # flange <- TCP translation, metres (optional)
+
+    [[waypoints]]                # two or more, world = robot base frame
+    position = [0.55, -0.30, 0.35]   # metres
+    quaternion = [0, 1, 0, 0]        # (w, x, y, z); or rpy_deg = [180, 0, 0] (roll, pitch, yaw, XYZ fixed axes)
+
+    [options]                    # all optional
+    translation_step = 0.005     # metres between samples
+    rotation_step_deg = 0.5
+    speed_scale = 1.0            # fraction of the velocity/acceleration/jerk limits
+    cartesian_speed = 0.3        # m/s (no cap if left out)
+    preferred_psi_deg = 0.0      # elbow preference (psi_z), scalar or one per waypoint
+    joint_margin_deg = 0.57
+    max_psi_step_deg = 2.86
+    dt = 0.001                   # seconds
+
+Every unknown or ill-typed field is reported by name (:class:`PathFileError`).
+"""
+
+from __future__ import annotations
+
+import json
+import tomllib
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from kinematics import SRSArm
+from kinematics.errors import ArmangleError
+from kinematics.presets import ACCELERATION_PER_VELOCITY, JERK_PER_ACCELERATION, PRESETS
+
+from ..errors import PathFileError
+
+__all__ = ["PathFileError", "load_path_file", "rpy_to_matrix"]
+
+_ROBOT_KEYS = {"preset", "d1", "d3", "d4", "d5", "d7", "lower_deg", "upper_deg", "max_velocity_deg",
+               "max_acceleration_deg", "max_jerk_deg", "joint_sign", "joint_offset_deg", "tool_xyz", "name"}
+_WAYPOINT_KEYS = {"position", "quaternion", "rpy_deg"}
+_OPTION_KEYS = {"translation_step", "rotation_step_deg", "speed_scale", "cartesian_speed", "preferred_psi_deg",
+                "joint_margin_deg", "max_psi_step_deg", "dt"}
+
+
+def rpy_to_matrix(rpy) -> np.ndarray:
+    """Rotation Rz(yaw) Ry(pitch) Rx(roll) (fixed axes X, Y, Z) from (roll, pitch, yaw) radians."""
+    return Rotation.from_euler("xyz", np.asarray(rpy, dtype=float)).as_matrix()
+
+
+def _vector(value, n, field):
+    """``value`` as (n,) finite floats, or a :class:`PathFileError` naming ``field``."""
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise PathFileError(f"{field} must be a list of {n} numbers, got {value!r}") from None
+    if a.shape != (n,) or not np.all(np.isfinite(a)):
+        raise PathFileError(f"{field} must be a list of {n} finite numbers, got {value!r}")
+    return a
+
+
+def _number(value, field):
+    """``value`` as a finite float, or a :class:`PathFileError` naming ``field``."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
+        raise PathFileError(f"{field} must be a finite number, got {value!r}")
+    return float(value)
+
+
+def _unknown(d, allowed, where):
+    """Raise :class:`PathFileError` for keys of ``d`` outside ``allowed``."""
+    bad = sorted(set(d) - allowed)
+    if bad:
+        raise PathFileError(f"unknown field(s) {', '.join(repr(b) for b in bad)} in {where} (allowed: {', '.join(sorted(allowed))})")
+
+
+def _robot(d):
+    """The arm of the ``[robot]`` table."""
+    if not isinstance(d, dict):
+        raise PathFileError("[robot] must be a table")
+    _unknown(d, _ROBOT_KEYS, "[robot]")
+    kw = {}
+    for key, field, scale in (("lower", "lower_deg", True), ("upper", "upper_deg", True), ("max_velocity", "max_velocity_deg", True),
+                              ("max_acceleration", "max_acceleration_deg", True), ("max_jerk", "max_jerk_deg", True),
+                              ("joint_sign", "joint_sign", False), ("joint_offset", "joint_offset_deg", True)):
+        if field in d:
+            v = _vector(d[field], 7, f"robot.{field}")
+            kw[key] = np.deg2rad(v) if scale else v
+    if "tool_xyz" in d:
+        T = np.eye(4)
+        T[:3, 3] = _vector(d["tool_xyz"], 3, "robot.tool_xyz")
+        kw["tool"] = T
+    if "name" in d:
+        kw["name"] = str(d["name"])
+    try:
+        if "preset" in d:
+            if d["preset"] not in PRESETS:
+                raise PathFileError(f"robot.preset must be one of {', '.join(PRESETS)}, got {d['preset']!r}")
+            geometry = [k for k in ("d1", "d3", "d4", "d5", "d7") if k in d]
+            if geometry:
+                raise PathFileError(f"robot: give either preset or a geometry, not both (found {', '.join(geometry)})")
+            return PRESETS[d["preset"]](**kw)
+        for k in ("d1", "d3", "d4", "d5", "d7"):
+            if k not in d:
+                raise PathFileError(f"robot.{k} is missing (or give robot.preset)")
+            kw[k] = _number(d[k], f"robot.{k}")
+        for k in ("lower", "upper", "max_velocity"):
+            if k not in kw:
+                raise PathFileError(f"robot.{k}_deg is missing for a custom geometry")
+        kw.setdefault("max_acceleration", ACCELERATION_PER_VELOCITY * kw["max_velocity"])
+        kw.setdefault("max_jerk", JERK_PER_ACCELERATION * kw["max_acceleration"])
+        return SRSArm(**kw)
+    except PathFileError:
+        raise
+    except ArmangleError as exc:
+        raise PathFileError(f"robot: {exc}") from exc
+
+
+def _waypoints(items):
+    """(M, 4, 4) poses of the ``[[waypoints]]`` list."""
+    if not isinstance(items, list) or len(items) < 2:
+        raise PathFileError("waypoints must be a list of at least two entries")
+    out = []
+    for i, w in enumerate(items):
+        where = f"waypoints[{i}]"
+        if not isinstance(w, dict):
+            raise PathFileError(f"{where} must be a table")
+        _unknown(w, _WAYPOINT_KEYS, where)
+        if "position" not in w:
+            raise PathFileError(f"{where}.position is missing")
+        T = np.eye(4)
+        T[:3, 3] = _vector(w["position"], 3, f"{where}.position")
+        if ("quaternion" in w) == ("rpy_deg" in w):
+            raise PathFileError(f"{where}: give exactly one of quaternion (w, x, y, z) or rpy_deg")
+        if "quaternion" in w:
+            q = _vector(w["quaternion"], 4, f"{where}.quaternion")
+            if abs(np.linalg.norm(q) - 1.0) > 1e-6:
+                raise PathFileError(f"{where}.quaternion must have unit norm, got norm {np.linalg.norm(q):.6g}")
+            T[:3, :3] = Rotation.from_quat(q, scalar_first=True).as_matrix()
+        else:
+            T[:3, :3] = rpy_to_matrix(np.deg2rad(_vector(w["rpy_deg"], 3, f"{where}.rpy_deg")))
+        out.append(T)
+    return np.stack(out)
+
+
+def _options(d, n_waypoints):
+    """Keyword arguments of :func:`planner.plan` from the ``[options]`` table (radians, metres)."""
+    if not isinstance(d, dict):
+        raise PathFileError("[options] must be a table")
+    _unknown(d, _OPTION_KEYS, "[options]")
+    plan_kw = {}
+    for key, field, conv in (("translation_step", "translation_step", 1.0), ("rotation_step", "rotation_step_deg", np.pi / 180),
+                             ("speed_scale", "speed_scale", 1.0), ("cartesian_speed", "cartesian_speed", 1.0),
+                             ("joint_margin", "joint_margin_deg", np.pi / 180), ("max_psi_step", "max_psi_step_deg", np.pi / 180),
+                             ("dt", "dt", 1.0)):
+        if field in d:
+            plan_kw[key] = _number(d[field], f"options.{field}") * conv
+    if "preferred_psi_deg" in d:
+        v = d["preferred_psi_deg"]
+        if isinstance(v, list):
+            plan_kw["preferred_psi"] = np.deg2rad(_vector(v, n_waypoints, "options.preferred_psi_deg"))
+        else:
+            plan_kw["preferred_psi"] = np.deg2rad(_number(v, "options.preferred_psi_deg"))
+    return plan_kw
+
+
+def load_path_file(path) -> tuple:
+    """Read a path file; returns (arm, waypoints (M, 4, 4), plan keyword arguments)."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise PathFileError(f"cannot read {path}: {exc}") from exc
+    try:
+        doc = json.loads(text) if path.suffix.lower() == ".json" else tomllib.loads(text)
+    except (json.JSONDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise PathFileError(f"{path}: not valid {'JSON' if path.suffix.lower() == '.json' else 'TOML'}: {exc}") from exc
+    _unknown(doc, {"robot", "waypoints", "options"}, "the file")
+    if "robot" not in doc:
+        raise PathFileError("the [robot] table is missing")
+    if "waypoints" not in doc:
+        raise PathFileError("waypoints are missing")
+    arm = _robot(doc["robot"])
+    W = _waypoints(doc["waypoints"])
+    kw = _options(doc.get("options", {}), len(W))
+    return arm, W, kw

@@ -1,0 +1,152 @@
+"""Cartesian paths: waypoint poses joined by straight segments in position and by the
+geodesic (slerp) in orientation, sampled finely enough for IK-based following.
+
+Units and frames: metres and radians, world frame (the arm's TCP poses). Quaternions are
+``(w, x, y, z)`` (scalar first), unit norm. The path parameter ``s`` of a sample is the index
+of the waypoint it follows plus the fraction along the segment, so ``s = 2.5`` is half way
+from waypoint 2 to waypoint 3. Rotations are computed with scipy's
+:class:`~scipy.spatial.transform.Rotation`: the orientation at fraction u of segment i is
+``R_i exp(u log(R_i^T R_{i+1}))``, the slerp of the two waypoints' rotations.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from kinematics.errors import ArmangleError
+from kinematics.rotations import rotation_angle_between
+from kinematics.validation import as_float_array, as_pose
+
+from ..errors import PathError
+
+__all__ = ["CartesianPath", "DEFAULT_TRANSLATION_STEP", "DEFAULT_ROTATION_STEP", "DUPLICATE_TOLERANCE"]
+
+#: Default largest translation between consecutive samples, metres.
+DEFAULT_TRANSLATION_STEP = 0.005
+#: Default largest rotation between consecutive samples, radians (0.5 degrees).
+DEFAULT_ROTATION_STEP = np.deg2rad(0.5)
+#: Consecutive waypoints closer than this in translation (m) and rotation (rad) are duplicates.
+DUPLICATE_TOLERANCE = 1e-9
+
+
+def _segments(W):
+    """Per segment of waypoints W (M, 4, 4): translation (M-1, 3), length (M-1,), rotation
+    angle (M-1,) and the rotation vector of R_i^T R_{i+1} (M-1, 3)."""
+    dp = np.diff(W[:, :3, 3], axis=0)
+    rel = Rotation.from_matrix(np.swapaxes(W[:-1, :3, :3], -1, -2) @ W[1:, :3, :3])
+    return dp, np.linalg.norm(dp, axis=1), rotation_angle_between(W[:-1, :3, :3], W[1:, :3, :3]), rel.as_rotvec()
+
+
+def _interpolate(W, rotvec, seg, u):
+    """Poses (n, 4, 4) at fractions u (n,) of segments seg (n,) of waypoints W."""
+    T = np.zeros((len(u), 4, 4))
+    R = Rotation.from_matrix(W[seg, :3, :3]) * Rotation.from_rotvec(u[:, None] * rotvec[seg])
+    T[:, :3, :3] = R.as_matrix()
+    T[:, :3, 3] = W[seg, :3, 3] + u[:, None] * (W[seg + 1, :3, 3] - W[seg, :3, 3])
+    T[:, 3, 3] = 1.0
+    return T
+
+
+@dataclass(frozen=True)
+class CartesianPath:
+    """A sampled Cartesian path.
+
+    Attributes
+    ----------
+    waypoints : (M, 4, 4) world <- TCP poses.
+    poses : (N, 4, 4) the samples, waypoints included.
+    s : (N,) path parameter (waypoint index + fraction).
+    arc_length : (N,) cumulative TCP translation, metres.
+    rotation_length : (N,) cumulative rotation angle, radians.
+    sample_of_waypoint : (M,) index of each waypoint's sample.
+    """
+
+    waypoints: np.ndarray
+    poses: np.ndarray
+    s: np.ndarray
+    arc_length: np.ndarray
+    rotation_length: np.ndarray
+    sample_of_waypoint: np.ndarray
+
+    @classmethod
+    def from_poses(cls, waypoints, translation_step=DEFAULT_TRANSLATION_STEP, rotation_step=DEFAULT_ROTATION_STEP):
+        """Path through (M, 4, 4) world <- TCP waypoint poses, M >= 2, sampled at most
+        ``translation_step`` metres and ``rotation_step`` radians apart."""
+        try:
+            W = as_pose(waypoints, "waypoints")
+        except ArmangleError as exc:
+            raise PathError(str(exc)) from exc
+        if W.ndim != 3:
+            raise PathError(f"waypoints must have shape (M, 4, 4), got {W.shape}")
+        if len(W) < 2:
+            raise PathError(f"a path needs at least two waypoints, got {len(W)}")
+        for name, v in (("translation_step", translation_step), ("rotation_step", rotation_step)):
+            if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) or not (np.isfinite(v) and v > 0):
+                raise PathError(f"{name} must be a positive finite number, got {v!r}")
+        dp, dist, ang, rotvec = _segments(W)
+        dup = np.flatnonzero((dist < DUPLICATE_TOLERANCE) & (ang < DUPLICATE_TOLERANCE))
+        if len(dup):
+            i = int(dup[0])
+            raise PathError(f"waypoints {i} and {i + 1} are duplicates (the segment has zero length)")
+        n = np.maximum(1, np.ceil(np.maximum(dist / translation_step, ang / rotation_step) - 1e-9)).astype(np.int64)
+        at = np.concatenate(([0], np.cumsum(n)))
+        seg = np.repeat(np.arange(len(n)), n)
+        u = (np.arange(at[-1]) - at[:-1][seg] + 1) / n[seg]
+        poses = np.concatenate([W[:1], _interpolate(W, rotvec, seg, u)])
+        poses[at[1:]] = W[1:]  # exact waypoints
+        starts_t = np.concatenate(([0.0], np.cumsum(dist)))
+        starts_r = np.concatenate(([0.0], np.cumsum(ang)))
+        return cls(
+            waypoints=W, poses=poses, s=np.concatenate(([0.0], seg + u)),
+            arc_length=np.concatenate(([0.0], starts_t[seg] + u * dist[seg])),
+            rotation_length=np.concatenate(([0.0], starts_r[seg] + u * ang[seg])), sample_of_waypoint=at,
+        )
+
+    @classmethod
+    def from_positions_quaternions(cls, positions, quaternions, **kw):
+        """Path through positions (M, 3) metres and unit quaternions (M, 4), (w, x, y, z)."""
+        P = as_float_array(positions, "positions")
+        Q = as_float_array(quaternions, "quaternions")
+        if P.ndim != 2 or P.shape[1] != 3 or Q.shape != (P.shape[0], 4):
+            raise PathError(f"positions must be (M, 3) and quaternions (M, 4), got {P.shape} and {Q.shape}")
+        for name, a in (("positions", P), ("quaternions", Q)):
+            if not np.all(np.isfinite(a)):
+                raise PathError(f"{name} contain NaN or infinity")
+        norms = np.linalg.norm(Q, axis=1)
+        if np.any(np.abs(norms - 1.0) > 1e-6):
+            raise PathError(f"quaternions must have unit norm (w, x, y, z); norms {norms}")
+        T = np.tile(np.eye(4), (len(P), 1, 1))
+        T[:, :3, :3] = Rotation.from_quat(Q, scalar_first=True).as_matrix()
+        T[:, :3, 3] = P
+        return cls.from_poses(T, **kw)
+
+    @cached_property
+    def _rotvec(self) -> np.ndarray:
+        """(M-1, 3) rotation vectors of R_i^T R_{i+1}."""
+        return _segments(self.waypoints)[3]
+
+    def pose_at(self, s) -> np.ndarray:
+        """Poses (..., 4, 4) at path parameters s (...), clipped to [0, M - 1]: straight segments
+        in position, slerp in orientation, exactly as the samples are made."""
+        s = np.clip(np.asarray(s, dtype=float), 0.0, len(self.waypoints) - 1)
+        flat = s.reshape(-1)
+        seg = np.minimum(np.floor(flat).astype(int), len(self.waypoints) - 2)
+        return _interpolate(self.waypoints, self._rotvec, seg, flat - seg).reshape(s.shape + (4, 4))
+
+    @property
+    def segment_lengths(self) -> np.ndarray:
+        """(M - 1,) translation length of each segment, metres."""
+        return np.linalg.norm(np.diff(self.waypoints[:, :3, 3], axis=0), axis=1)
+
+    @property
+    def n_samples(self) -> int:
+        """Number of samples N."""
+        return len(self.s)
+
+    def waypoint_of(self, sample: int) -> int:
+        """The waypoint whose segment holds ``sample`` (the last waypoint for the final sample)."""
+        return int(min(np.floor(self.s[sample]), len(self.waypoints) - 1))

@@ -1,0 +1,15 @@
+"""Jerk-limited timing of a joint path, exactly on the Cartesian path:
+:func:`time_parameterize` -> :class:`Trajectory`.
+
+Modules: ``parameterize`` (the method and its steps), ``config`` (:class:`TimingConfig`,
+:class:`RateLimits`), ``grid`` (q(s) as per-interval cubics), ``speed_profile`` (the
+phase-plane profile), ``jerk_filter`` (the piecewise moving average), ``law`` (the time law's
+state and rounds), ``rates`` (predicted and measured rates), ``fallback`` (Ruckig per
+segment), ``trajectory`` (:class:`Trajectory`, :func:`read_trajectory`).
+"""
+
+from .config import RateLimits, TimingConfig
+from .parameterize import time_parameterize
+from .trajectory import Trajectory, read_trajectory
+
+__all__ = ["time_parameterize", "TimingConfig", "RateLimits", "Trajectory", "read_trajectory"]

@@ -1,0 +1,88 @@
+"""The tuning of the jerk-limited timing, validated once: :class:`TimingConfig`; and the
+joint rate limits it works against: :class:`RateLimits`."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from kinematics.errors import InvalidArgumentError
+
+__all__ = ["TimingConfig", "RateLimits"]
+
+
+@dataclass(frozen=True)
+class RateLimits:
+    """Joint velocity ``v``, acceleration ``a`` and jerk ``j`` limits (7,) each, rad/s^k."""
+
+    v: np.ndarray
+    a: np.ndarray
+    j: np.ndarray
+
+    @classmethod
+    def of(cls, arm, speed_scale: float = 1.0) -> "RateLimits":
+        """The arm's limits times ``speed_scale``."""
+        return cls(arm.max_velocity * speed_scale, arm.max_acceleration * speed_scale, arm.max_jerk * speed_scale)
+
+
+@dataclass(frozen=True)
+class TimingConfig:
+    """Shares, bounds and rounds of :func:`planner.timing.time_parameterize` (see its module
+    docstring for the steps they belong to). The defaults are what the benchmarks measure;
+    shares are fractions of a limit, in (0, 1] unless said otherwise.
+
+    Attributes
+    ----------
+    target_ratio : the repairs aim every predicted rate / limit at or below this.
+    repair_overshoot : a repair lowers a little more than the ratio asks (fewer rounds).
+    jerk_repair_overshoot : the same for the jerk, whose repairs act less directly.
+    velocity_share : share of the velocity limit the speed profile may reach.
+    jerk_cap_share : share of the jerk limit left for the ``q3 s_dot^3`` term by the speed cap.
+    acceleration_share : share of the acceleration limit the speed profile may use.
+    jerk_q2_share : share of the jerk left for ``3 q2 s_dot s_ddot`` by the usable acceleration.
+    acceleration_cap_share : share of the acceleration cap (no s_ddot left) the profile may reach.
+    jerk_filter_share : share of the jerk limit the filter gives to the ramps of the acceleration.
+    max_segment_duration : seconds; a segment whose time law would take longer is refused.
+    min_grid_intervals : fewest grid intervals per segment (>= 4).
+    plateau_rounds : rounds of plateaus cut into the first profile (>= 0).
+    plateau_lowest : a plateau is cut no lower than this share of the speed squared at its peak.
+    max_slowdown : a motion that would have to be slowed down more than this is refused (> 1).
+    fallback_rounds : rounds of the Ruckig fallback of a segment (>= 1).
+    """
+
+    target_ratio: float = 0.99
+    repair_overshoot: float = 0.985
+    jerk_repair_overshoot: float = 0.97
+    velocity_share: float = 0.985
+    jerk_cap_share: float = 0.6
+    acceleration_share: float = 0.985
+    jerk_q2_share: float = 0.5
+    acceleration_cap_share: float = 0.95
+    jerk_filter_share: float = 1.0
+    max_segment_duration: float = 600.0
+    min_grid_intervals: int = 64
+    plateau_rounds: int = 3
+    plateau_lowest: float = 0.5
+    max_slowdown: float = 20.0
+    fallback_rounds: int = 12
+
+    def __post_init__(self):
+        """Validate every field (raises :class:`InvalidArgumentError` naming it)."""
+        counts = {"min_grid_intervals": 4, "plateau_rounds": 0, "fallback_rounds": 1}
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if f.name in counts:
+                if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < counts[f.name]:
+                    raise InvalidArgumentError(f"{f.name} must be an integer >= {counts[f.name]}, got {v!r}", argument=f.name)
+                continue
+            ok = not isinstance(v, bool) and isinstance(v, (int, float, np.integer, np.floating)) and math.isfinite(v)
+            if f.name == "max_segment_duration":
+                ok = ok and v > 0
+            elif f.name == "max_slowdown":
+                ok = ok and v > 1
+            else:
+                ok = ok and 0 < v <= 1
+            if not ok:
+                raise InvalidArgumentError(f"TimingConfig.{f.name} is out of range: {v!r}", argument=f.name)

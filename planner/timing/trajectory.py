@@ -1,0 +1,89 @@
+"""The timed joint trajectory: samples every dt, interpolation between samples, files.
+
+Files are written and read by :mod:`planner.io.trajectory_file` (CSV, NPZ, JSON).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import TrajectoryFileError
+from ..io.trajectory_file import read_arrays, write_arrays
+
+__all__ = ["Trajectory", "read_trajectory"]
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Joint trajectory sampled every ``dt`` seconds, at rest at both ends.
+
+    ``t`` (T,) s; ``q``, ``qd``, ``qdd``, ``jerk`` (T, 7) in rad, rad/s, rad/s^2, rad/s^3
+    (robot joint values); ``s`` (T,) the path parameter of each sample (NaN if unknown).
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    jerk: np.ndarray
+    s: np.ndarray
+
+    @property
+    def dt(self) -> float:
+        """Sample period, seconds (0 for a single sample)."""
+        return float(self.t[1] - self.t[0]) if len(self.t) > 1 else 0.0
+
+    @property
+    def duration(self) -> float:
+        """Seconds from the first to the last sample."""
+        return float(self.t[-1] - self.t[0])
+
+    def at(self, t):
+        """(q, qd, qdd) at times t (...), each (..., 7): cubic Hermite between samples for q
+        (C1, from q and qd), linear for qd and qdd; clamped to the ends."""
+        t = np.clip(np.asarray(t, dtype=float), self.t[0], self.t[-1])
+        i = np.clip(np.searchsorted(self.t, t, side="right") - 1, 0, len(self.t) - 2)
+        h = self.t[i + 1] - self.t[i]
+        u = ((t - self.t[i]) / h)[..., None]
+        h = h[..., None]
+        q0, q1, v0, v1 = self.q[i], self.q[i + 1], self.qd[i], self.qd[i + 1]
+        h00, h10, h01, h11 = 2 * u**3 - 3 * u**2 + 1, u**3 - 2 * u**2 + u, -2 * u**3 + 3 * u**2, u**3 - u**2
+        q = h00 * q0 + h10 * h * v0 + h01 * q1 + h11 * h * v1
+        qd = (1 - u) * v0 + u * v1
+        qdd = (1 - u) * self.qdd[i] + u * self.qdd[i + 1]
+        return q, qd, qdd
+
+    def save(self, path) -> None:
+        """Write by extension: .csv, .npz or .json (see :mod:`planner.io.trajectory_file`)."""
+        write_arrays(path, self.t, self.q, self.qd, self.qdd, self.jerk, self.s)
+
+    def to_csv(self, path) -> None:
+        """Write a CSV file whatever the extension of ``path``."""
+        write_arrays(path, self.t, self.q, self.qd, self.qdd, self.jerk, self.s, ".csv")
+
+    def to_npz(self, path) -> None:
+        """Write an NPZ file whatever the extension of ``path``."""
+        write_arrays(path, self.t, self.q, self.qd, self.qdd, self.jerk, self.s, ".npz")
+
+    def to_json(self, path) -> None:
+        """Write a JSON file whatever the extension of ``path``."""
+        write_arrays(path, self.t, self.q, self.qd, self.qdd, self.jerk, self.s, ".json")
+
+
+def read_trajectory(path) -> Trajectory:
+    """Read a trajectory written by :meth:`Trajectory.save` (.csv, .npz or .json)."""
+    d = read_arrays(path)
+    try:
+        t = np.asarray(d["t"], float)
+        q, qd, qdd = (np.asarray(d[k], float).reshape(len(t), 7) for k in ("q", "qd", "qdd"))
+        jerk = d.get("jerk")
+        if jerk is None:
+            jerk = np.zeros_like(q)
+            if len(t) > 3:
+                jerk[1:-2] = np.diff(q, 3, axis=0) / np.diff(t).mean() ** 3
+        s = np.full(len(t), np.nan) if d.get("s") is None else np.asarray(d["s"], float)
+        return Trajectory(t, q, qd, qdd, np.asarray(jerk, float).reshape(len(t), 7), s)
+    except (ValueError, TypeError) as exc:
+        raise TrajectoryFileError(f"{path}: malformed trajectory file: {exc}", path=str(path)) from exc

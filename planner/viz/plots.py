@@ -1,0 +1,115 @@
+"""PNG plots of a plan (matplotlib, Agg backend; no display needed).
+
+* :func:`plot_joints`: the 7 joints over time with their position limits (degrees).
+* :func:`plot_feasibility`: the chosen branch's feasibility map, psi over the path parameter s:
+  infeasible arm angles shaded, the chosen psi(s) drawn over it, reference switches marked.
+* :func:`plot_rates`: velocity, acceleration and jerk of every joint as a fraction of its limit.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from kinematics import branch_index
+
+__all__ = ["plot_joints", "plot_feasibility", "plot_rates", "save_plots"]
+
+
+def _plt():
+    """matplotlib.pyplot on the Agg backend (imported on first use: it is slow to import)."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_joints(plan, path) -> str:
+    """The 7 joints over time with their position limits (degrees) into the PNG ``path``."""
+    plt = _plt()
+    arm, tr = plan.arm, plan.trajectory
+    fig, axes = plt.subplots(7, 1, figsize=(8, 11), sharex=True)
+    for j, ax in enumerate(axes):
+        ax.plot(tr.t, np.rad2deg(tr.q[:, j]), color="C0", lw=1.5)
+        for lim in (arm.lower[j], arm.upper[j]):
+            ax.axhline(np.rad2deg(lim), color="C3", lw=1, ls="--")
+        ax.set_ylabel(f"q{j + 1} [deg]")
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("t [s]")
+    axes[0].set_title(f"{arm.name}: joints and position limits (dashed)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return str(path)
+
+
+def plot_feasibility(plan, path, n_psi: int = 360) -> str:
+    """psi (about each sample's reference) over s for the plan's branch."""
+    plt = _plt()
+    arm, jp = plan.arm, plan.path
+    row = branch_index(jp.branch)
+    grid = np.linspace(-np.pi, np.pi, n_psi, endpoint=False)
+    ok = np.zeros((jp.n_samples, n_psi), dtype=bool)
+    for ref in ("z", "x"):
+        m = jp.reference == ref
+        if m.any():
+            fa = arm.feasible_arm_angles(jp.poses[m], ref)
+            ok[m] = np.stack([fa.contains(np.full(m.sum(), g))[:, row] for g in grid], axis=1)
+    fig, ax = plt.subplots(figsize=(9, 4.5))
+    ax.imshow(
+        ~ok.T, origin="lower", aspect="auto", cmap="Greys", vmin=0, vmax=2.5,
+        extent=[jp.s[0], jp.s[-1], -180, 180], interpolation="nearest",
+    )
+    psi = np.rad2deg(jp.psi)
+    jumps = np.abs(np.diff(psi)) > 180
+    psi_plot = psi.copy()
+    psi_plot[1:][jumps] = np.nan
+    ax.plot(jp.s, psi_plot, color="C0", lw=2, label="chosen psi(s)")
+    switches = np.flatnonzero(jp.reference[1:] != jp.reference[:-1]) + 1
+    for i, k in enumerate(switches):
+        ax.axvline(jp.s[k], color="C1", ls=":", lw=1.5, label="reference switch" if i == 0 else None)
+    ax.set_xlabel("path parameter s (waypoint index)")
+    ax.set_ylabel("psi [deg] (about the sample's reference)")
+    sgn = lambda v: "+" if v > 0 else "-"  # noqa: E731
+    ax.set_title(f"feasible arm angles of branch (sh {sgn(jp.branch[0])}, el {sgn(jp.branch[1])}, wr {sgn(jp.branch[2])}); grey = a joint limit is violated")
+    ax.legend(loc="upper right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return str(path)
+
+
+def plot_rates(plan, path) -> str:
+    """Velocity, acceleration and jerk of every joint as a fraction of its limit into the PNG ``path``."""
+    plt = _plt()
+    arm, tr = plan.arm, plan.trajectory
+    dt = tr.dt
+    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    for ax, k, lim, name in zip(
+        axes, (1, 2, 3), (arm.max_velocity, arm.max_acceleration, arm.max_jerk), ("velocity", "acceleration", "jerk")
+    ):
+        fd = np.diff(tr.q, k, axis=0) / dt**k / lim
+        tt = tr.t[: len(fd)]
+        for j in range(7):
+            ax.plot(tt, fd[:, j], lw=1, label=f"q{j + 1}")
+        ax.axhline(1, color="C3", ls="--", lw=1)
+        ax.axhline(-1, color="C3", ls="--", lw=1)
+        ax.set_ylabel(f"{name} / limit")
+        ax.grid(alpha=0.3)
+    axes[0].legend(ncol=7, fontsize=7, loc="upper right")
+    axes[-1].set_xlabel("t [s]")
+    axes[0].set_title("joint rates as a fraction of their limits (finite differences of the 1 kHz samples)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return str(path)
+
+
+def save_plots(plan, directory) -> list[str]:
+    """Write joints.png, feasibility.png and rates.png into ``directory``; returns the paths."""
+    d = Path(directory)
+    d.mkdir(parents=True, exist_ok=True)
+    return [plot_joints(plan, d / "joints.png"), plot_feasibility(plan, d / "feasibility.png"), plot_rates(plan, d / "rates.png")]
