@@ -31,7 +31,7 @@ _spec.loader.exec_module(_util)
 from kinematics import branch_index, iiwa14, wrap_angle  # noqa: E402
 from kinematics.rotations import rotation_about  # noqa: E402
 from planner import CartesianPath, InfeasiblePathError, follow_path  # noqa: E402
-from planner.demo_paths import demo_waypoints  # noqa: E402
+from planner.path import demo_waypoints  # noqa: E402
 
 JUMP = 0.2
 

@@ -28,7 +28,7 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 from kinematics import iiwa14  # noqa: E402
 from kinematics.rotations import rotation_angle_between  # noqa: E402
 from planner import CartesianPath, follow_path, time_parameterize  # noqa: E402
-from planner.demo_paths import demo_waypoints, line_over_base  # noqa: E402
+from planner.path import demo_waypoints, line_over_base  # noqa: E402
 
 
 def toppra_duration(arm, jp, n_grid=400):

@@ -9,7 +9,7 @@ import numpy as np
 
 from kinematics import iiwa14, wrap_angle
 from planner import CartesianPath, follow_path
-from planner.demo_paths import line_over_base
+from planner.path import line_over_base
 
 arm = iiwa14()
 path = CartesianPath.from_poses(line_over_base())

@@ -9,9 +9,8 @@ from pathlib import Path
 
 from kinematics import iiwa14
 from planner import plan, read_trajectory
-from planner.demo_paths import demo_waypoints
-from planner.plots import save_plots
-from planner.preview import save_preview
+from planner.path import demo_waypoints
+from planner.viz import save_plots, save_preview
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "export-preview")
 out.mkdir(parents=True, exist_ok=True)

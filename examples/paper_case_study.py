@@ -6,8 +6,8 @@ Run: python examples/paper_case_study.py
 import numpy as np
 
 from kinematics import paper_arm
+from kinematics.geometry import self_motion_geometry
 from kinematics.paper import paper_case_pose, paper_singular_pose, paper_tables
-from kinematics.reference_attitude import self_motion_geometry
 
 np.set_printoptions(precision=4, suppress=True)
 arm = paper_arm()

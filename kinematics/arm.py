@@ -245,7 +245,7 @@ class SRSArm:
         """Deprecated (returns a tuple for ``order=2``): use :meth:`self_motion_derivative`."""
         return self_motion.self_motion_derivatives(self, pose, psi, reference, order)
 
-    def with_(self, **changes) -> "SRSArm":
+    def with_(self, **changes) -> SRSArm:
         """A copy with some fields replaced (validated again)."""
         return replace(self, **changes)
 

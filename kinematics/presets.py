@@ -27,9 +27,9 @@ Sources:
 
 from __future__ import annotations
 
-import numpy as np
-
 from collections.abc import Callable
+
+import numpy as np
 
 from .arm import SRSArm
 from .errors import InvalidArgumentError

@@ -23,9 +23,8 @@ from ..angles import wrap_lower
 from .limits import DEDUP as _DEDUP
 from .limits import DEGENERATE_TOLERANCE as _DEGENERATE
 from .limits import DOUBLE_ROOT as _DOUBLE_ROOT
-from .limits import FLAT_SINUSOID
+from .limits import FLAT_SINUSOID, joint_arcs
 from .limits import SINGULAR_ANGLE_TOLERANCE as _SINGULAR_ANGLE_TOLERANCE
-from .limits import joint_arcs
 
 __all__ = ["event_arcs"]
 
@@ -84,7 +83,7 @@ def _tangent(N, D, joint):
     delta = [np.zeros(shape + (4,), np.int8), np.zeros(shape + (4,), np.int8)]
     unclean = np.zeros(shape, bool)
     if not joint.full and not joint.empty:
-        for i, (b, cb, sb, is_start) in enumerate(joint.ends):
+        for i, (_b, cb, sb, is_start) in enumerate(joint.ends):
             r, bad = _roots(na * cb - da * sb, nb * cb - db * sb, nc * cb - dc * sb)
             unclean |= bad
             s, c = np.sin(r), np.cos(r)
@@ -181,22 +180,30 @@ def event_arcs(arm, geo, margin):
     unclean = un1 | un2 | np.any(un3 | un5 | un6 | un7, axis=-1)
 
     n = len(ux)
-
-    def stack_sign(parts, per_elbow):
-        """(N, 2e, 2sigma, slots) psi, delta; (N, 2e, 2sigma) init and unclean of a group."""
-        ps = np.stack([p[0] for p in parts], axis=-2)  # (..., 2sigma, 4)
-        ds = np.stack([p[1] for p in parts], axis=-2)
-        ini = np.stack([p[2] for p in parts], axis=-1)
-        unc = np.stack([p[3] for p in parts], axis=-1)
-        if not per_elbow:
-            ps, ds = np.broadcast_to(ps[:, None], (n, 2) + ps.shape[1:]), np.broadcast_to(ds[:, None], (n, 2) + ds.shape[1:])
-            ini, unc = np.broadcast_to(ini[:, None], (n, 2, 2)), np.broadcast_to(unc[:, None], (n, 2, 2))
-        return ps, ds, ini, unc
-
-    groups_s = [stack_sign(sh1, False), stack_sign(sh2, False), stack_sign(sh3, True)]
-    groups_w = [stack_sign(wr5, True), stack_sign(wr6, True), stack_sign(wr7, True)]
+    groups_s = [_stack_sign(sh1, False, n), _stack_sign(sh2, False, n), _stack_sign(sh3, True, n)]
+    groups_w = [_stack_sign(wr5, True, n), _stack_sign(wr6, True, n), _stack_sign(wr7, True, n)]
     for g in groups_s + groups_w:
         unclean |= np.any(g[3], axis=(1, 2))
+    psi, feasible, count, unclean_sweep = _sweep(n, groups_s, groups_w, elbow_ok)
+    return psi, feasible, count, unclean | unclean_sweep
+
+
+def _stack_sign(parts, per_elbow, n):
+    """(N, 2e, 2sigma, slots) psi, delta; (N, 2e, 2sigma) init and unclean of a joint's events
+    (``per_elbow``: the joint depends on the elbow solution; else broadcast over it)."""
+    ps = np.stack([p[0] for p in parts], axis=-2)  # (..., 2sigma, 4)
+    ds = np.stack([p[1] for p in parts], axis=-2)
+    ini = np.stack([p[2] for p in parts], axis=-1)
+    unc = np.stack([p[3] for p in parts], axis=-1)
+    if not per_elbow:
+        ps, ds = np.broadcast_to(ps[:, None], (n, 2) + ps.shape[1:]), np.broadcast_to(ds[:, None], (n, 2) + ds.shape[1:])
+        ini, unc = np.broadcast_to(ini[:, None], (n, 2, 2)), np.broadcast_to(unc[:, None], (n, 2, 2))
+    return ps, ds, ini, unc
+
+
+def _sweep(n, groups_s, groups_w, elbow_ok):
+    """The sweep over the sorted events of every branch: (points, feasible, count) as
+    :func:`event_arcs` returns them, and the poses (N,) with critical angles too close."""
     sh_psi = np.concatenate([g[0] for g in groups_s], axis=-1)  # (N, 2e, 2s, 12)
     sh_d = np.concatenate([g[1] for g in groups_s], axis=-1)
     sh_in = sum(g[2].astype(np.int16) for g in groups_s)  # (N, 2e, 2s)
@@ -226,7 +233,7 @@ def event_arcs(arm, geo, margin):
     close = np.abs(psi[..., 1:] - psi[..., :-1]) <= _DEDUP
     last = np.take_along_axis(psi, np.maximum(count - 1, 0)[..., None], -1)[..., 0]
     seam = (count > 1) & (psi[..., 0] + _TWO_PI - last <= _DEDUP)
-    unclean |= np.any(close, axis=(1, 2)) | np.any(seam, axis=1)
+    unclean = np.any(close, axis=(1, 2)) | np.any(seam, axis=1)
     none = count == 0
     psi[..., 0] = np.where(none, -_PI, psi[..., 0])
     feasible[..., 0] = np.where(none, (init == 6) & ok4, feasible[..., 0])

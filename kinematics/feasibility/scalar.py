@@ -32,9 +32,8 @@ from ..ik.scalar import elbow_gamma, pose_frame
 from .limits import DEDUP as _DEDUP
 from .limits import DEGENERATE_TOLERANCE as _DEGENERATE
 from .limits import DOUBLE_ROOT as _DOUBLE_ROOT
-from .limits import FLAT_SINUSOID
+from .limits import FLAT_SINUSOID, joint_arcs
 from .limits import SINGULAR_ANGLE_TOLERANCE as _SINGULAR_ANGLE_TOLERANCE
-from .limits import joint_arcs
 
 __all__ = ["solve_single"]
 
@@ -78,7 +77,7 @@ def _tangent_events(N, D, joint):
     if joint.empty:  # empty range: never inside, no events
         return ev, (0, 0)
     if not joint.full:
-        for b, cb, sb, is_start in joint.ends:
+        for _b, cb, sb, is_start in joint.ends:
             for r in _roots(na * cb - da * sb, nb * cb - db * sb, nc * cb - dc * sb):
                 s, c = math.sin(r), math.cos(r)
                 Nr, Dr = na * s + nb * c + nc, da * s + db * c + dc

@@ -118,7 +118,10 @@ def feasible_arm_angles(arm, pose, reference: str = "auto", margin=0.0, method: 
     geo = self_motion_geometry(arm, flange, reference)
     if T.ndim == 2:
         raise_for_status(geo.status.reshape(()))
-    if method == "parity" or len(flange) == 0:
+    if len(flange) == 0:  # an empty batch: one (empty) arc slot per branch
+        P, ok, S = np.zeros((0, 8, 1)), np.zeros((0, 8, 1), bool), np.zeros((0, 8, 1), bool)
+        count, used = np.zeros((0, 8), dtype=np.int64), np.zeros(0, dtype="<U6")
+    elif method == "parity":
         res = parity_arcs(arm, geo, m)
         P, ok, S, count, used = res.points, res.feasible, res.singular_point, res.count, res.method
     else:

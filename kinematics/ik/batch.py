@@ -55,6 +55,23 @@ def _one_sign(t_a, t_b, t_c, singular, negative):
     return tuple(t[:, None] for t in (t_a, t_b, t_c))
 
 
+def _first_two(x, y, z):
+    """The first two angles of a spherical joint (positive solution) from the first joint's
+    axis components: ``s = |(x, y)|``, the singular mask ``s < SINGULAR_JOINT`` and whether any
+    pose is singular, ``theta_first = atan2(y, x)`` (0 where singular), ``theta_mid = atan2(s, z)``,
+    and ``(cos, sin)`` of theta_first (1, 0 where singular)."""
+    s = np.hypot(x, y)
+    sing = s < SINGULAR_JOINT
+    any_singular = bool(np.any(sing))
+    t_mid = np.arctan2(s, z)
+    t_first = np.arctan2(y, x)
+    if any_singular:
+        safe = np.where(sing, 1.0, s)  # divide (not multiply by 1 / s): the same bits as the regular case
+        t_first = np.where(sing, 0.0, t_first)
+        return s, sing, True, t_first, t_mid, np.where(sing, 1.0, x / safe), np.where(sing, 0.0, y / safe)
+    return s, sing, False, t_first, t_mid, x / s, y / s
+
+
 def chain_parts(geo, psi, offset, elbow=None, negative=None):
     """The distinct chain angles of each pose: 7 arrays (theta1 .. theta7).
 
@@ -88,17 +105,7 @@ def chain_parts(geo, psi, offset, elbow=None, negative=None):
     a3x, a3y, a3z = sg * tx - cg * bpx, sg * ty - cg * bpy, sg * tz - cg * bpz
 
     # shoulder, positive solution: theta2 = atan2(|s2|, o3z), theta1 = atan2(-o3y, -o3x)
-    s2 = np.hypot(ox, oy)
-    sing2 = s2 < SINGULAR_JOINT
-    any2 = bool(np.any(sing2))
-    t2 = np.arctan2(s2, oz)
-    t1 = np.arctan2(-oy, -ox)
-    if any2:
-        safe2 = np.where(sing2, 1.0, s2)  # divide (not multiply by 1 / s2): the same bits as the regular case
-        t1 = np.where(sing2, 0.0, t1)
-        c1, s1 = np.where(sing2, 1.0, -ox / safe2), np.where(sing2, 0.0, -oy / safe2)
-    else:
-        c1, s1 = -ox / s2, -oy / s2
+    s2, sing2, any2, t1, t2, c1, s1 = _first_two(-ox, -oy, oz)
     c1c2, s1c2 = c1 * oz, s1 * oz
     # 2R3 = Rz(t3) Rx(-90) = (0R1 1R2)^T 0R3
     m00 = c1c2 * n3x + s1c2 * n3y + s2 * n3z
@@ -129,17 +136,7 @@ def chain_parts(geo, psi, offset, elbow=None, negative=None):
     w20, w21, w22 = s4 * x00 - c4 * x10, s4 * x01 - c4 * x11, s4 * x02 - c4 * x12
 
     # wrist, positive solution: theta6 = atan2(|s6|, m22), theta5 = atan2(m12, m02)
-    s6 = np.hypot(w02, w12)
-    sing6 = s6 < SINGULAR_JOINT
-    any6 = bool(np.any(sing6))
-    t6 = np.arctan2(s6, w22)
-    t5 = np.arctan2(w12, w02)
-    if any6:
-        safe6 = np.where(sing6, 1.0, s6)
-        t5 = np.where(sing6, 0.0, t5)
-        c5, s5 = np.where(sing6, 1.0, w02 / safe6), np.where(sing6, 0.0, w12 / safe6)
-    else:
-        c5, s5 = w02 / s6, w12 / s6
+    s6, sing6, any6, t5, t6, c5, s5 = _first_two(w02, w12, w22)
     c5c6, s5c6 = c5 * w22, s5 * w22
     # 6R7 = Rz(t7) = (4R5 5R6)^T 4R7
     n00 = c5c6 * w00 + s5c6 * w10 - s6 * w20

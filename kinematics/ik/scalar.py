@@ -64,15 +64,19 @@ def _copysign1(x):
     return 1.0 if x >= 0 else -1.0
 
 
+def _first_two(sgn, s_abs, x, y, z, singular):
+    """Floats version of :func:`kinematics.ik.batch._first_two` for the solution of sign
+    ``sgn``: (s, theta_first, theta_mid, cos, sin) with ``s = sgn |(x, y)|``."""
+    s = sgn * s_abs
+    t_mid = math.atan2(s, z)
+    if singular:
+        return s, 0.0, t_mid, 1.0, 0.0
+    return s, math.atan2(sgn * y, sgn * x), t_mid, x / s, y / s
+
+
 def _shoulder(sgn, s2abs, ox, oy, oz, n3x, n3y, n3z, a3x, a3y, a3z, singular, off):
     """theta1..3 from the columns n3, o3, a3 of 0R3 (Eq. 16; see :func:`kinematics.ik.batch.chain_parts`)."""
-    s2 = sgn * s2abs
-    t2 = math.atan2(s2, oz)
-    if singular:
-        t1, c1, s1 = 0.0, 1.0, 0.0
-    else:
-        t1 = math.atan2(-sgn * oy, -sgn * ox)
-        c1, s1 = -ox / s2, -oy / s2
+    s2, t1, t2, c1, s1 = _first_two(sgn, s2abs, -ox, -oy, oz, singular)
     c2 = oz
     m00 = c1 * c2 * n3x + s1 * c2 * n3y + s2 * n3z
     m10 = s1 * n3x - c1 * n3y
@@ -85,13 +89,7 @@ def _shoulder(sgn, s2abs, ox, oy, oz, n3x, n3y, n3z, a3x, a3y, a3z, singular, of
 
 def _wrist(sgn, s6abs, m00, m01, m02, m10, m11, m12, m20, m21, m22, singular, off):
     """theta5..7 from 4R7 (see :func:`kinematics.ik.batch.chain_parts`)."""
-    s6 = sgn * s6abs
-    t6 = math.atan2(s6, m22)
-    if singular:
-        t5, c5, s5 = 0.0, 1.0, 0.0
-    else:
-        t5 = math.atan2(sgn * m12, sgn * m02)
-        c5, s5 = m02 / s6, m12 / s6
+    s6, t5, t6, c5, s5 = _first_two(sgn, s6abs, m02, m12, m22, singular)
     c6 = m22
     n00 = c5 * c6 * m00 + s5 * c6 * m10 - s6 * m20
     n10 = -s5 * m00 + c5 * m10

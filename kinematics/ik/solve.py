@@ -100,7 +100,6 @@ def _single_pose(arm, pose, psi, reference):
     flat, within, status, use_x = scalar.solve_single(arm, T, psi_f, reference)
     if status != Status.OK:
         raise_for_status(np.array(status))
-    return IKResult(
-        q=np.array(flat).reshape(8, 7), valid=_ALL_VALID, within_limits=np.array(within), branches=BRANCHES,
-        status=_STATUS_OK, reference=_REF_X if use_x else _REF_Z, psi=np.array(psi_f),
-    )
+    # positional: the fields in order (q, valid, within_limits, branches, status, reference, psi)
+    return IKResult(np.array(flat).reshape(8, 7), _ALL_VALID, np.array(within), BRANCHES, _STATUS_OK,
+                    _REF_X if use_x else _REF_Z, np.array(psi_f))

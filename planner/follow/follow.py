@@ -34,7 +34,7 @@ from kinematics.geometry import self_motion_geometry
 from ..errors import InfeasiblePathError
 from ..path import CartesianPath
 from .corridor import backtrack, bounds_around, propagate
-from .joint_path import JointPath, branch_joints
+from .joint_path import JointPath
 from .options import FollowOptions
 from .references import chi_offsets, choose_references
 from .verify import Candidate, optimise, verify

@@ -78,7 +78,6 @@ class JointPath:
         """Joint values (..., 7) at path parameters s (...): IK of the Cartesian path's pose at s
         with the arm angle interpolated smoothly (a cubic spline of chi over s) on this path's
         branch, so the TCP is exactly on the path between samples too."""
-
         s = np.clip(np.asarray(s, dtype=float), self.s[0], self.s[-1])
         spline = self._chi_spline
         k = np.clip(np.searchsorted(self.s, s, side="right") - 1, 0, self.n_samples - 1)

@@ -111,7 +111,7 @@ class FollowOptions:
         return pz
 
     @classmethod
-    def build(cls, options: "FollowOptions | None" = None, **overrides) -> "FollowOptions":
+    def build(cls, options: FollowOptions | None = None, **overrides) -> FollowOptions:
         """``options`` (or the defaults) with fields ``overrides`` replaced; an unknown name is a
         typed error that lists the valid ones."""
         names = {f.name for f in fields(cls)}

@@ -22,7 +22,7 @@ class RateLimits:
     j: np.ndarray
 
     @classmethod
-    def of(cls, arm, speed_scale: float = 1.0) -> "RateLimits":
+    def of(cls, arm, speed_scale: float = 1.0) -> RateLimits:
         """The arm's limits times ``speed_scale``."""
         return cls(arm.max_velocity * speed_scale, arm.max_acceleration * speed_scale, arm.max_jerk * speed_scale)
 

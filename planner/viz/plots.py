@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from kinematics import branch_index
+from kinematics import branch_index, branch_name
 
 __all__ = ["plot_joints", "plot_feasibility", "plot_rates", "save_plots"]
 
@@ -73,8 +73,7 @@ def plot_feasibility(plan, path, n_psi: int = 360) -> str:
         ax.axvline(jp.s[k], color="C1", ls=":", lw=1.5, label="reference switch" if i == 0 else None)
     ax.set_xlabel("path parameter s (waypoint index)")
     ax.set_ylabel("psi [deg] (about the sample's reference)")
-    sgn = lambda v: "+" if v > 0 else "-"  # noqa: E731
-    ax.set_title(f"feasible arm angles of branch (sh {sgn(jp.branch[0])}, el {sgn(jp.branch[1])}, wr {sgn(jp.branch[2])}); grey = a joint limit is violated")
+    ax.set_title(f"feasible arm angles of branch {branch_name(jp.branch)}\ngrey = a joint limit is violated")
     ax.legend(loc="upper right")
     fig.tight_layout()
     fig.savefig(path, dpi=90)

@@ -9,7 +9,7 @@ from kinematics.rotations import rotation_angle_between
 from planner import CartesianPath, TimingError, follow_path, plan, read_trajectory, time_parameterize
 from planner.path import demo_waypoints, line_over_base
 
-from .test_planner import MOVING_PSI_PATH
+from .test_follow import MOVING_PSI_PATH
 
 ARM = iiwa14()
 

@@ -7,8 +7,8 @@ from hypothesis import strategies as st
 
 from kinematics import iiwa14, paper_arm
 
-from .conftest import angle_diff, pose_error
-from .strategies import arms, chain_angles
+from ..helpers import angle_diff, pose_error
+from ..strategies import arms, chain_angles
 
 
 @pytest.mark.parametrize("reference", ["z", "x", "auto"])

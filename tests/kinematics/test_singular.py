@@ -6,7 +6,7 @@ import pytest
 
 from kinematics import SRSArm, iiwa14, paper_arm
 
-from .conftest import pose_error
+from ..helpers import pose_error
 
 
 def _check_all_rows(arm, pose, psi, reference="auto"):

@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 
 from kinematics import paper_arm
-from kinematics.paper import paper_tables
 from kinematics.geometry import self_motion_geometry
+from kinematics.paper import paper_tables
 from kinematics.rotations import nearest_pose
 
-from .conftest import angle_diff
+from ..helpers import angle_diff
 
 CASES = paper_tables()["cases"]
 

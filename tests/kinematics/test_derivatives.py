@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 
 from kinematics import iiwa14, paper_arm, wrap_angle
 
-from .strategies import arms, chain_angles
+from ..strategies import arms, chain_angles
 
 
 @given(arm=arms(), theta=chain_angles(), psi=st.floats(-3.0, 3.0))

@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 from kinematics import iiwa14
 
-from .strategies import arms, chain_angles
+from ..strategies import arms, chain_angles
 from .test_feasibility import ARMS, _random_poses
 
 

@@ -6,8 +6,8 @@ from hypothesis import assume, given
 
 from kinematics import branch_index
 
-from .conftest import angle_diff, pose_error
-from .strategies import arms, chain_angles
+from ..helpers import angle_diff, pose_error
+from ..strategies import arms, chain_angles
 
 
 def _conditioning(arm, q):
