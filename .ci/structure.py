@@ -4,7 +4,8 @@ unless its docstring says why ("Long by design: ..."); a function's length is co
 without its docstring.
 
 Imports are read from the source (ast), at any depth of a module (function-level imports
-count too), so a cycle hidden behind a late import is found as well.
+count too), so a cycle hidden behind a late import is found as well; imports under
+``if TYPE_CHECKING:`` (annotations only, never run) do not count.
 """
 
 from __future__ import annotations
@@ -45,7 +46,13 @@ def _imports(module: str, path: Path, known: dict) -> set:
     tree = ast.parse(path.read_text())
     is_pkg = path.name == "__init__.py"
     found = set()
+    typing_only = set()
+    for node in ast.walk(tree):  # imports under `if TYPE_CHECKING:` never run
+        if isinstance(node, ast.If) and getattr(node.test, "id", getattr(node.test, "attr", "")) == "TYPE_CHECKING":
+            typing_only.update(id(n) for sub in node.body for n in ast.walk(sub))
     for node in ast.walk(tree):
+        if id(node) in typing_only:
+            continue
         if isinstance(node, ast.Import):
             for a in node.names:
                 parts = a.name.split(".")

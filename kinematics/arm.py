@@ -32,6 +32,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import arm_angle as _arm_angle
 from . import chain, self_motion
@@ -154,15 +155,15 @@ class SRSArm:
         """The chain's d column (7,), metres."""
         return np.array([self.d1, 0.0, self.d3, self.d4, self.d5, 0.0, self.d7])
 
-    def to_chain(self, q) -> np.ndarray:
+    def to_chain(self, q: ArrayLike) -> np.ndarray:
         """Robot joint values (..., 7) -> chain angles (..., 7), wrapped to (-pi, pi]."""
         return wrap_angle(self.joint_sign * np.asarray(q, dtype=float) + self.joint_offset)
 
-    def from_chain(self, theta) -> np.ndarray:
+    def from_chain(self, theta: ArrayLike) -> np.ndarray:
         """Chain angles (..., 7) -> robot joint values (..., 7), wrapped to (-pi, pi]."""
         return wrap_angle(self.joint_sign * (np.asarray(theta, dtype=float) - self.joint_offset))
 
-    def within_limits(self, q, margin=0.0) -> np.ndarray:
+    def within_limits(self, q: ArrayLike, margin: ArrayLike = 0.0) -> np.ndarray:
         """(...) bool: every joint of ``q`` (..., 7) inside [lower + margin, upper - margin] (NaN: False)."""
         q = as_float_array(q, "q")
         if q.ndim < 1 or q.shape[-1] != 7:
@@ -172,7 +173,7 @@ class SRSArm:
             return np.all((q >= self.lower + m) & (q <= self.upper - m), axis=-1)
 
     # ----- world/base/flange/TCP ---------------------------------------------------
-    def flange_pose(self, pose) -> np.ndarray:
+    def flange_pose(self, pose: ArrayLike) -> np.ndarray:
         """World <- TCP pose(s) (..., 4, 4) -> base <- flange (the chain's frame 7)."""
         T = np.asarray(pose, dtype=float)
         if self.base is not None:
@@ -181,7 +182,7 @@ class SRSArm:
             T = T @ self._tool_inv
         return T
 
-    def tcp_pose(self, flange) -> np.ndarray:
+    def tcp_pose(self, flange: ArrayLike) -> np.ndarray:
         """Base <- flange pose(s) (..., 4, 4) -> world <- TCP."""
         T = np.asarray(flange, dtype=float)
         if self.tool is not None:
@@ -191,57 +192,59 @@ class SRSArm:
         return T
 
     # ----- kinematics (implemented in the method's modules) -------------------------
-    def fk(self, q) -> np.ndarray:
+    def fk(self, q: ArrayLike) -> np.ndarray:
         """TCP pose(s) (..., 4, 4) in the world frame for joint values ``q`` (..., 7), radians."""
         return chain.forward_kinematics(self, q)
 
-    def sew(self, q) -> np.ndarray:
+    def sew(self, q: ArrayLike) -> np.ndarray:
         """Shoulder, elbow and wrist points (..., 3, 3) (rows S, E, W) in the world frame, metres."""
         return chain.shoulder_elbow_wrist(self, q)
 
-    def jacobian(self, q) -> np.ndarray:
+    def jacobian(self, q: ArrayLike) -> np.ndarray:
         """Geometric Jacobian (..., 6, 7) of the TCP in the world frame, rows [linear; angular]."""
         return chain.jacobian(self, q)
 
-    def arm_angle(self, q, reference: str = "auto") -> np.ndarray:
+    def arm_angle(self, q: ArrayLike, reference: str = "auto") -> np.ndarray:
         """Arm angle (...) of joint values ``q`` (..., 7) about the reference ``"auto"``, ``"z"`` or ``"x"``."""
         return _arm_angle.arm_angle(self, q, reference)
 
-    def dual_arm_angle(self, q) -> np.ndarray:
+    def dual_arm_angle(self, q: ArrayLike) -> np.ndarray:
         """(..., 2) array of (psi_z, psi_x), radians."""
         return _arm_angle.dual_arm_angle(self, q)
 
-    def branch(self, q) -> np.ndarray:
+    def branch(self, q: ArrayLike) -> np.ndarray:
         """(..., 3) signs (+1/-1) of the chain's (theta2, theta4, theta6): shoulder, elbow, wrist."""
         return _arm_angle.branch(self, q)
 
-    def reference_attitude(self, pose, reference: str = "auto") -> np.ndarray:
+    def reference_attitude(self, pose: ArrayLike, reference: str = "auto") -> np.ndarray:
         """0R3 at psi = 0 (..., 2, 3, 3) for the elbow solutions (theta4 < 0, theta4 > 0)."""
         return reference_attitude(self, pose, reference)
 
-    def reference_offset(self, pose) -> np.ndarray:
+    def reference_offset(self, pose: ArrayLike) -> np.ndarray:
         """phi (...) with psi_x = psi_z + phi (Eq. 36), radians."""
         return _arm_angle.reference_offset(self, pose)
 
-    def ik(self, pose, psi, reference: str = "auto") -> IKResult:
+    def ik(self, pose: ArrayLike, psi: ArrayLike, reference: str = "auto") -> IKResult:
         """All 8 joint solutions for TCP pose(s) (..., 4, 4) and arm angle(s) psi (...); see :func:`kinematics.ik.inverse_kinematics`."""
         return inverse_kinematics(self, pose, psi, reference)
 
-    def ik_branch(self, pose, psi, branch, reference: str = "auto") -> np.ndarray:
+    def ik_branch(self, pose: ArrayLike, psi: ArrayLike, branch: ArrayLike, reference: str = "auto") -> np.ndarray:
         """Joint values (..., 7) of one branch (a sign triple or a row index) for TCP pose(s)
         (..., 4, 4) and arm angle(s) psi (...), NaN where unsolvable; see
         :func:`kinematics.ik.inverse_kinematics_branch`."""
         return inverse_kinematics_branch(self, pose, psi, branch, reference)
 
-    def feasible_arm_angles(self, pose, reference: str = "auto", margin=0.0, method: str = "auto") -> FeasibleArmAngles:
+    def feasible_arm_angles(
+        self, pose: ArrayLike, reference: str = "auto", margin: ArrayLike = 0.0, method: str = "auto"
+    ) -> FeasibleArmAngles:
         """Joint-limit-feasible arm angles for each of the 8 branches; see :func:`kinematics.feasibility.feasible_arm_angles`."""
         return feasible_arm_angles(self, pose, reference, margin, method)
 
-    def self_motion_derivative(self, pose, psi, reference: str = "auto", order: int = 1) -> np.ndarray:
+    def self_motion_derivative(self, pose: ArrayLike, psi: ArrayLike, reference: str = "auto", order: int = 1) -> np.ndarray:
         """d^order q / d psi^order (..., 8, 7) at (pose, psi); see :func:`kinematics.self_motion.self_motion_derivative`."""
         return self_motion.self_motion_derivative(self, pose, psi, reference, order)
 
-    def self_motion_derivatives(self, pose, psi, reference: str = "auto", order: int = 1):
+    def self_motion_derivatives(self, pose: ArrayLike, psi: ArrayLike, reference: str = "auto", order: int = 1) -> np.ndarray | tuple:
         """Deprecated (returns a tuple for ``order=2``): use :meth:`self_motion_derivative`."""
         return self_motion.self_motion_derivatives(self, pose, psi, reference, order)
 

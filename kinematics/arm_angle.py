@@ -14,7 +14,10 @@ paper's convention phi = 0 (psi_z = psi_x, Section 6.2.1).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .chain import chain_frames
 from .errors import SingularReferenceError, UnreachablePoseError
@@ -29,7 +32,10 @@ from .geometry import (
 )
 from .validation import as_joints, as_pose
 
-__all__ = ["arm_angle", "dual_arm_angle", "reference_offset", "offset_from_frames", "branch"]
+if TYPE_CHECKING:
+    from .arm import SRSArm
+
+__all__ = ["arm_angle", "dual_arm_angle", "reference_offset", "geometry_offset", "offset_from_frames", "branch"]
 
 
 def _chain_state(arm, q):
@@ -53,7 +59,7 @@ def _angle_about(w_hat, use_x, R3, theta4, arm):
     return np.arctan2(-b_loc[..., 1], b_loc[..., 2]), k
 
 
-def arm_angle(arm, q, reference: str = "auto"):
+def arm_angle(arm: SRSArm, q: ArrayLike, reference: str = "auto") -> np.ndarray:
     """Arm angle (...) in radians, (-pi, pi], of robot joint values ``q`` (..., 7).
 
     ``reference`` is ``"auto"`` (psi_z, or psi_x within 1 mrad of the z reference's
@@ -71,7 +77,7 @@ def arm_angle(arm, q, reference: str = "auto"):
     return psi
 
 
-def dual_arm_angle(arm, q):
+def dual_arm_angle(arm: SRSArm, q: ArrayLike) -> np.ndarray:
     """(..., 2) array (psi_z, psi_x), radians; phi = 0 convention where one reference is singular."""
     theta, R3, w_hat = _chain_state(arm, q)
     psi_z, kz = _angle_about(w_hat, np.zeros(w_hat.shape[:-1], bool), R3, theta[..., 3], arm)
@@ -81,13 +87,13 @@ def dual_arm_angle(arm, q):
     return np.stack([psi_z, psi_x], axis=-1)
 
 
-def offset_from_frames(Fz, Fx):
+def offset_from_frames(Fz, Fx) -> np.ndarray:
     """phi (...) with psi_x = psi_z + phi: the angle from n_x to n_z about w_hat."""
     nz, nx, w = Fz[..., :, 1], Fx[..., :, 1], Fz[..., :, 0]
     return np.arctan2(np.sum(w * np.cross(nx, nz), axis=-1), np.sum(nx * nz, axis=-1))
 
 
-def reference_offset(arm, pose):
+def reference_offset(arm: SRSArm, pose: ArrayLike) -> np.ndarray:
     """phi (...) radians with psi_x = psi_z + phi (Eq. 36) for world <- TCP pose(s) (..., 4, 4).
 
     phi = 0 where either reference is singular (the paper's convention). Raises
@@ -97,6 +103,12 @@ def reference_offset(arm, pose):
     geo = self_motion_geometry(arm, arm.flange_pose(T), "z")
     if np.any(geo.w_norm < WRIST_AT_SHOULDER):
         raise UnreachablePoseError("the wrist centre coincides with the shoulder: phi is undefined")
+    return geometry_offset(geo)
+
+
+def geometry_offset(geo) -> np.ndarray:
+    """phi (...) of a :class:`~kinematics.geometry.SelfMotionGeometry` whose wrist centres are
+    away from the shoulder (as :func:`reference_offset`, without validating the poses again)."""
     w_hat = geo.w / geo.w_norm[..., None]
     Fz, kz = local_frame(w_hat, np.zeros(w_hat.shape[:-1], bool))
     Fx, kx = local_frame(w_hat, np.ones(w_hat.shape[:-1], bool))
@@ -104,7 +116,7 @@ def reference_offset(arm, pose):
     return np.where((kz < SINGULAR_THRESHOLD) | (kx < SINGULAR_THRESHOLD), 0.0, phi)
 
 
-def branch(arm, q):
+def branch(arm: SRSArm, q: ArrayLike) -> np.ndarray:
     """(..., 3) int signs of the chain's (theta2, theta4, theta6): (shoulder, elbow, wrist).
 
     Zero counts as +1. These are signs of the *chain* angles (see ``SRSArm.to_chain``).

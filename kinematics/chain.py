@@ -11,9 +11,15 @@ results (``arm.base`` and ``arm.tool`` applied). Units: metres, radians.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .validation import as_joints
+
+if TYPE_CHECKING:
+    from .arm import SRSArm
 
 __all__ = [
     "CHAIN_ALPHA", "dh_transform", "chain_frames", "chain_flange_pose", "forward_kinematics",
@@ -40,7 +46,7 @@ def dh_transform(theta, d, alpha) -> np.ndarray:
     return T
 
 
-def chain_frames(arm, theta) -> np.ndarray:
+def chain_frames(arm: SRSArm, theta: ArrayLike) -> np.ndarray:
     """Base <- frame i for i = 1..7, shape (..., 7, 4, 4), from chain angles ``theta`` (..., 7)."""
     theta = np.asarray(theta, dtype=float)
     T = dh_transform(theta, arm.d, CHAIN_ALPHA)  # (..., 7, 4, 4)
@@ -53,18 +59,18 @@ def chain_frames(arm, theta) -> np.ndarray:
     return out
 
 
-def chain_flange_pose(arm, theta) -> np.ndarray:
+def chain_flange_pose(arm: SRSArm, theta: ArrayLike) -> np.ndarray:
     """Base <- flange (frame 7) pose (..., 4, 4) from chain angles (..., 7)."""
     return chain_frames(arm, theta)[..., 6, :, :]
 
 
-def forward_kinematics(arm, q) -> np.ndarray:
+def forward_kinematics(arm: SRSArm, q: ArrayLike) -> np.ndarray:
     """World <- TCP pose (..., 4, 4) of robot joint values ``q`` (..., 7), radians."""
     q = as_joints(q, "q")
     return arm.tcp_pose(chain_flange_pose(arm, arm.to_chain(q)))
 
 
-def shoulder_elbow_wrist(arm, q) -> np.ndarray:
+def shoulder_elbow_wrist(arm: SRSArm, q: ArrayLike) -> np.ndarray:
     """Rows S, E, W (..., 3, 3) in the world frame (metres) for robot joint values (..., 7)."""
     q = as_joints(q, "q")
     F = chain_frames(arm, arm.to_chain(q))
@@ -74,7 +80,7 @@ def shoulder_elbow_wrist(arm, q) -> np.ndarray:
     return pts
 
 
-def jacobian(arm, q) -> np.ndarray:
+def jacobian(arm: SRSArm, q: ArrayLike) -> np.ndarray:
     """Geometric Jacobian (..., 6, 7) of the TCP in the world frame for robot joint values (..., 7).
 
     Maps robot joint velocities (rad/s) to the TCP twist, rows ``[linear velocity of the TCP

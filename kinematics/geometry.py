@@ -34,11 +34,16 @@ The coefficient matrices satisfy ``0R3(psi) = A3 sin psi + B3 cos psi + C3`` (Eq
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .errors import InvalidArgumentError, Status, raise_for_status
 from .validation import as_pose
+
+if TYPE_CHECKING:
+    from .arm import SRSArm
 
 __all__ = [
     "REFERENCES",
@@ -88,7 +93,7 @@ def _normalise(v):
     return v / np.where(n > 0, n, 1.0)
 
 
-def local_frame(w_hat, use_x):
+def local_frame(w_hat, use_x) -> tuple:
     """F = [w_hat, n_hat, b_hat] (..., 3, 3) and k = |w_hat x V| (...) for V = x where use_x else z."""
     V = np.where(np.asarray(use_x)[..., None], REFERENCES["x"], REFERENCES["z"])
     n = w_hat * np.sum(w_hat * V, axis=-1, keepdims=True) - V
@@ -98,7 +103,7 @@ def local_frame(w_hat, use_x):
     return np.stack([w_hat, n_hat, b_hat], axis=-1), k
 
 
-def choose_reference(w_hat, reference: str):
+def choose_reference(w_hat, reference: str) -> np.ndarray:
     """Boolean array (...): True where the x reference is used."""
     if reference == "x":
         return np.ones(w_hat.shape[:-1], dtype=bool)
@@ -108,7 +113,7 @@ def choose_reference(w_hat, reference: str):
     return kz < AUTO_SWITCH_THRESHOLD
 
 
-def elbow_gamma(arm, theta4):
+def elbow_gamma(arm, theta4) -> tuple:
     """(c_g, s_g) for chain elbow angles theta4 (...); see the module docstring."""
     s4 = np.sin(theta4)
     x, y = arm.d5 * s4, np.broadcast_to(arm.d4, np.shape(theta4))
@@ -144,7 +149,7 @@ class SelfMotionGeometry:
     R7: np.ndarray
     status: np.ndarray
 
-    def coefficients(self):
+    def coefficients(self) -> tuple:
         """(A3, B3, C3), each (..., 2, 3, 3), with 0R3 = A3 sin psi + B3 cos psi + C3 (Eq. 14)."""
         cg, sg = self.cos_gamma, self.sin_gamma
         ca, sa = self.cos_alpha[..., None], self.sin_alpha[..., None]
@@ -160,7 +165,7 @@ class SelfMotionGeometry:
         A3 = -n_col * rc2[..., None, :] + b_col * rc1[..., None, :]
         return A3, B3, C3
 
-    def shoulder_rotation(self, psi):
+    def shoulder_rotation(self, psi) -> np.ndarray:
         """0R3 (..., 2, 3, 3) at arm angles psi (...), columns (n3, o3, a3) in the base frame."""
         s, c = np.sin(psi)[..., None], np.cos(psi)[..., None]
         w_hat, n_hat, b_hat = self.F[..., :, 0], self.F[..., :, 1], self.F[..., :, 2]
@@ -174,7 +179,7 @@ class SelfMotionGeometry:
         a3 = sg * t - cg * b_psi
         return np.stack([n3, np.broadcast_to(o3[..., None, :], n3.shape), a3], axis=-1)
 
-    def elbow_rotation_transposed(self):
+    def elbow_rotation_transposed(self) -> np.ndarray:
         """3R4^T (..., 2, 3, 3) for the two elbow solutions."""
         s4, c4 = np.sin(self.theta4), np.cos(self.theta4)
         R43 = np.zeros(self.theta4.shape + (3, 3))
@@ -183,7 +188,7 @@ class SelfMotionGeometry:
         R43[..., 2, 0], R43[..., 2, 1] = s4, -c4
         return R43
 
-    def wrist_coefficients(self):
+    def wrist_coefficients(self) -> tuple:
         """(Aw, Bw, Cw), each (..., 2, 3, 3), with 4R7 = Aw sin psi + Bw cos psi + Cw (Eq. 24)."""
         R43, R7 = self.elbow_rotation_transposed(), self.R7[..., None, :, :]
         return tuple(R43 @ (np.swapaxes(M, -1, -2) @ R7) for M in self.coefficients())
@@ -226,7 +231,7 @@ def self_motion_geometry(arm, flange, reference: str) -> SelfMotionGeometry:
     return SelfMotionGeometry(w, wn, use_x, k, F, ca, sa, theta4, cg, sg, R7, status)
 
 
-def reference_attitude(arm, pose, reference: str = "z"):
+def reference_attitude(arm: SRSArm, pose: ArrayLike, reference: str = "auto") -> np.ndarray:
     """The absolute reference attitude 0R3^{psi=0} (..., 2, 3, 3) of world <- TCP pose(s).
 
     Index 0 of the second-to-last-but-two axis is the elbow solution theta4 < 0 (the paper's

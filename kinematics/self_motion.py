@@ -13,8 +13,10 @@ radians per radian; they are infinite or NaN at a singular arm angle.
 from __future__ import annotations
 
 import warnings
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .chain import chain_frames
 from .errors import InvalidArgumentError, Status, raise_for_status
@@ -22,10 +24,13 @@ from .feasibility.sinusoids import joint_sinusoids
 from .geometry import parse_reference, self_motion_geometry
 from .validation import as_joints, poses_and_angles
 
+if TYPE_CHECKING:
+    from .arm import SRSArm
+
 __all__ = ["self_motion_derivative", "self_motion_derivatives", "self_motion_rates"]
 
 
-def self_motion_derivative(arm, pose, psi, reference: str = "auto", order: int = 1) -> np.ndarray:
+def self_motion_derivative(arm: SRSArm, pose: ArrayLike, psi: ArrayLike, reference: str = "auto", order: int = 1) -> np.ndarray:
     """d^order q / d psi^order (..., 8, 7) at world <- TCP pose(s) (..., 4, 4) and arm angle(s) psi (...).
 
     ``order`` is 1 or 2; ``reference`` as in IK. Rows are the IK branches; robot joint
@@ -44,7 +49,7 @@ def self_motion_derivative(arm, pose, psi, reference: str = "auto", order: int =
     return np.where(bad, np.nan, js.derivatives(p, order)[..., 0, :] * arm.joint_sign)
 
 
-def self_motion_derivatives(arm, pose, psi, reference: str = "auto", order: int = 1):
+def self_motion_derivatives(arm: SRSArm, pose: ArrayLike, psi: ArrayLike, reference: str = "auto", order: int = 1) -> np.ndarray | tuple:
     """Deprecated: dq/dpsi, or with ``order=2`` the tuple (dq/dpsi, d2q/dpsi2).
 
     Use :func:`self_motion_derivative`, which returns one array for either order.
@@ -67,7 +72,7 @@ def _solve3(a, b, c, v):
         return np.stack([np.sum(v * bc, -1), np.sum(v * ca, -1), np.sum(v * ab, -1)], axis=-1) / det[..., None]
 
 
-def self_motion_rates(arm, q):
+def self_motion_rates(arm: SRSArm, q: ArrayLike) -> np.ndarray:
     """dq/dpsi (..., 7) at robot joint values ``q`` (..., 7), from the arm's own joint axes.
 
     The self-motion turns the upper arm about the unit vector w_hat = (W - S)/|W - S| at unit

@@ -107,7 +107,7 @@ def per_joint(value, name: str, n: int = 7) -> np.ndarray:
     return a
 
 
-def poses_and_angles(pose, psi):
+def poses_and_angles(pose, psi) -> tuple:
     """Validate poses (..., 4, 4) and angles (...) and broadcast them; returns (T, psi, shape)."""
     T = as_pose(pose, "pose")
     a = as_angles(psi, "psi")

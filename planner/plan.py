@@ -4,6 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from numpy.typing import ArrayLike
+
+from kinematics import SRSArm
+
 from .follow import FollowOptions, JointPath, follow_path
 from .path import DEFAULT_ROTATION_STEP, DEFAULT_TRANSLATION_STEP, CartesianPath
 from .timing import TimingConfig, Trajectory, time_parameterize
@@ -19,12 +23,12 @@ class Plan:
     path: JointPath
     trajectory: Trajectory
     cartesian: CartesianPath
-    arm: object
+    arm: SRSArm
 
 
 def plan(
-    arm,
-    waypoints,
+    arm: SRSArm,
+    waypoints: ArrayLike,
     *,
     translation_step: float = DEFAULT_TRANSLATION_STEP,
     rotation_step: float = DEFAULT_ROTATION_STEP,

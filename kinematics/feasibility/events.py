@@ -134,7 +134,7 @@ def _cosine(f, joint):
     return res, unclean
 
 
-def event_arcs(arm, geo, margin):
+def event_arcs(arm, geo, margin) -> tuple:
     """Arcs of all 8 branches for a flat batch (N,) of poses of a :class:`SelfMotionGeometry`.
 
     Returns ``(points, feasible, count, unclean)``: (N, 8, K) sorted critical arm angles

@@ -50,7 +50,7 @@ class ArmAngleIntervals:
         """True if no arm angle is feasible."""
         return len(self.intervals) == 0
 
-    def interval_containing(self, psi):
+    def interval_containing(self, psi) -> tuple | None:
         """(lo, hi) of the interval containing psi, or None."""
         p = float(wrap_lower(np.asarray(psi, dtype=float)))
         for lo, hi in self.intervals:
@@ -84,7 +84,7 @@ class FeasibleArmAngles:
     method: np.ndarray
 
     # --- arc bounds -----------------------------------------------------------------
-    def arc_bounds(self):
+    def arc_bounds(self) -> tuple:
         """(lo, hi, valid), each (..., 8, K): arc k runs from lo to hi (unwrapped); valid below count."""
         k = np.arange(self.points.shape[-1])
         nxt = np.concatenate([self.points[..., 1:], np.full(self.points.shape[:-1] + (1,), np.nan)], axis=-1)
@@ -153,7 +153,7 @@ class FeasibleArmAngles:
         contained = self.contains(psi)
         return np.where(contained[..., None], res, np.nan)
 
-    def runs(self, max_runs: int = 6):
+    def runs(self, max_runs: int = 6) -> tuple:
         """Merged feasible intervals of every pose and branch, vectorised.
 
         Returns ``(lo, hi)``, each (..., 8, R) with R <= ``max_runs``, NaN-padded: run r covers

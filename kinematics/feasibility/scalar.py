@@ -171,7 +171,7 @@ def _sweep(events, init, elbow_ok):
     return points, feasible
 
 
-def solve_single(arm, T, reference, margin):
+def solve_single(arm, T, reference, margin) -> tuple:
     """Arcs of the 8 branches for a validated base <- flange pose T (4x4 list of lists).
 
     Returns (points, feasible, status, use_x): lists of 8 lists (rows = IK branches); None

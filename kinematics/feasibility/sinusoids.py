@@ -35,7 +35,7 @@ _SHOULDER = BRANCHES[:, 0].astype(float)
 _WRIST = BRANCHES[:, 2].astype(float)
 
 
-def sinusoid(coef, psi, derivative: int = 0):
+def sinusoid(coef, psi, derivative: int = 0) -> np.ndarray:
     """Evaluate ``a sin psi + b cos psi + c`` (or its derivative) with coef (..., 3)."""
     a, b, c = coef[..., 0], coef[..., 1], coef[..., 2]
     s, co = np.sin(psi), np.cos(psi)
@@ -48,7 +48,7 @@ def sinusoid(coef, psi, derivative: int = 0):
     raise InvalidArgumentError(f"derivative must be 0, 1 or 2, got {derivative!r}", argument="derivative")
 
 
-def sinusoid_roots(coef, tol: float = FLAT_SINUSOID):
+def sinusoid_roots(coef, tol: float = FLAT_SINUSOID) -> np.ndarray:
     """The (up to) two roots in (-pi, pi] of ``a sin psi + b cos psi + c = 0``; (..., 2), NaN where none.
 
     ``a sin + b cos = R cos(psi - phi)`` with ``R = hypot(a, b)``, ``phi = atan2(a, b)``. A
@@ -83,7 +83,7 @@ class JointSinusoids:
     cos_sign: np.ndarray  # (8, 2)
     theta4: np.ndarray  # (..., 8)
 
-    def chain_angles_at(self, rows, psi):
+    def chain_angles_at(self, rows, psi) -> np.ndarray:
         """Chain angles (M, 7) at psi (M,) for flat (pose, branch) row indices ``rows`` (M,)."""
         lead = self.theta4.size
         coef = np.concatenate([self.tan_num, self.tan_den, self.cos_arg], axis=-2).reshape(lead, 10, 3)[rows]
@@ -105,7 +105,7 @@ class JointSinusoids:
         out[:, 3] = self.theta4.reshape(lead)[rows]
         return out
 
-    def derivatives(self, psi, order: int = 1):
+    def derivatives(self, psi, order: int = 1) -> np.ndarray:
         """d theta / d psi (order 1) or d2 theta / d psi2 (order 2), chain, (..., 8, K, 7)."""
         psi = np.asarray(psi, dtype=float)[..., None]
         N, D = (sinusoid(c[..., None, :, :], psi) for c in (self.tan_num, self.tan_den))

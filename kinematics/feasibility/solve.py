@@ -27,8 +27,10 @@ sorted, disjoint and lie in [-pi, pi]; an interval through +-pi is two pieces ``
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import InvalidArgumentError, Status, raise_for_status
 from ..geometry import parse_reference, self_motion_geometry
@@ -38,6 +40,9 @@ from . import scalar
 from .events import event_arcs
 from .parity import parity_arcs
 from .result import FeasibleArmAngles
+
+if TYPE_CHECKING:
+    from ..arm import SRSArm
 
 __all__ = ["METHODS", "feasible_arm_angles"]
 
@@ -89,7 +94,9 @@ def _pad(a, K, fill):
     return np.concatenate([a, np.full(a.shape[:-1] + (K - a.shape[-1],), fill, a.dtype)], -1)
 
 
-def feasible_arm_angles(arm, pose, reference: str = "auto", margin=0.0, method: str = "auto") -> FeasibleArmAngles:
+def feasible_arm_angles(
+    arm: SRSArm, pose: ArrayLike, reference: str = "auto", margin: ArrayLike = 0.0, method: str = "auto"
+) -> FeasibleArmAngles:
     """Joint-limit-feasible arm angles of world <- TCP pose(s) (..., 4, 4), for all 8 branches.
 
     Parameters

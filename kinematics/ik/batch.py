@@ -72,7 +72,7 @@ def _first_two(x, y, z):
     return s, sing, False, t_first, t_mid, x / s, y / s
 
 
-def chain_parts(geo, psi, offset, elbow=None, negative=None):
+def chain_parts(geo, psi, offset, elbow=None, negative=None) -> tuple:
     """The distinct chain angles of each pose: 7 arrays (theta1 .. theta7).
 
     theta1..3 have shape (2[elbow], 2[shoulder sign], ...), theta4 (2[elbow], ...) and
@@ -151,7 +151,7 @@ def chain_parts(geo, psi, offset, elbow=None, negative=None):
     return (*shoulder, elbow, *wrist)
 
 
-def assemble(parts):
+def assemble(parts) -> np.ndarray:
     """(..., 8, 7) rows [elbow, shoulder, wrist] from the 7 arrays of :func:`chain_parts`."""
     lead = parts[3].shape[1:]
     out = np.empty((7, 2, 2, 2) + lead)
@@ -164,7 +164,7 @@ def assemble(parts):
     return np.ascontiguousarray(np.moveaxis(out, (0, 1), (-1, -2)))
 
 
-def robot_solutions(arm, geo, psi):
+def robot_solutions(arm, geo, psi) -> tuple:
     """Robot joint values (..., 8, 7) and per-row limit flags (..., 8).
 
     The chain-to-robot map and the limit test run on the 26 distinct angles of a pose (the
@@ -182,7 +182,7 @@ def robot_solutions(arm, geo, psi):
 
 
 
-def robot_branch(arm, geo, psi, signs):
+def robot_branch(arm, geo, psi, signs) -> np.ndarray:
     """Robot joint values (..., 7) of the one branch ``signs`` = (shoulder, elbow, wrist), +-1.
 
     The same arithmetic as the matching row of :func:`robot_solutions`, on one elbow and one

@@ -100,7 +100,7 @@ def _wrist(sgn, s6abs, m00, m01, m02, m10, m11, m12, m20, m21, m22, singular, of
     return t5, t6, t7
 
 
-def pose_frame(arm, T, reference):
+def pose_frame(arm, T, reference) -> tuple:
     """The pose-level geometry of a validated base <- flange pose T (4x4 list of lists).
 
     Returns (status, use_x, frame) with ``frame = (beta, cos alpha, sin alpha, w_hat, n_hat,
@@ -143,7 +143,7 @@ def pose_frame(arm, T, reference):
     return Status.OK, use_x, (beta, ca, sa, (ux, uy, uz), (nx, ny, nz), (bx, by, bz))
 
 
-def elbow_gamma(d4, d5, t4, s4):
+def elbow_gamma(d4, d5, t4, s4) -> tuple:
     """(cos gamma, sin gamma) of chain elbow angle t4 with sin t4 = s4 (see :func:`kinematics.geometry.elbow_gamma`)."""
     g = math.hypot(d5 * s4, d4)
     if g < 1e-12 * d5:
@@ -151,7 +151,7 @@ def elbow_gamma(d4, d5, t4, s4):
     return d5 * s4 / g, d4 / g
 
 
-def solve_single(arm, T, psi, reference):
+def solve_single(arm, T, psi, reference) -> tuple:
     """Robot joint values of the 8 solutions for a validated base <- flange pose T (4x4 list of lists).
 
     Returns (flat, within, status, use_x): ``flat`` holds the 8 rows of 7 robot joint values
@@ -219,7 +219,7 @@ def solve_single(arm, T, psi, reference):
     return flat, within, Status.OK, use_x
 
 
-def validate_pose_list(T, tol):
+def validate_pose_list(T, tol) -> str | None:
     """Return an error message for a 4x4 list-of-lists pose, or None if it is a rigid transform."""
     for row in T:
         for v in row:

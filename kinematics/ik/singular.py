@@ -21,7 +21,7 @@ SINGULAR_JOINT = 1e-12
 SINGULAR_SINE = 1e-9
 
 
-def split_coupled(first, second, kappa, singular, o_first, o_second):
+def split_coupled(first, second, kappa, singular, o_first, o_second) -> tuple:
     """Split a coupled pair evenly in the robot's joint values, where ``singular``.
 
     On entry ``first = 0`` and ``second`` is the angle that reproduces the rotation; only

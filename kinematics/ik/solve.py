@@ -10,8 +10,10 @@ to robot joint values. Units: metres, radians; poses are world <- TCP.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..branches import BRANCHES, branch_index
 from ..errors import Status, raise_for_status
@@ -21,10 +23,13 @@ from . import scalar
 from .batch import robot_branch, robot_solutions
 from .result import IKResult
 
+if TYPE_CHECKING:
+    from ..arm import SRSArm
+
 __all__ = ["inverse_kinematics", "inverse_kinematics_branch"]
 
 
-def inverse_kinematics(arm, pose, psi, reference: str = "auto") -> IKResult:
+def inverse_kinematics(arm: SRSArm, pose: ArrayLike, psi: ArrayLike, reference: str = "auto") -> IKResult:
     """All 8 IK solutions for world <- TCP pose(s) (..., 4, 4) and arm angle(s) psi (...).
 
     ``reference``: ``"z"`` (psi = psi_z), ``"x"`` (psi = psi_x) or ``"auto"`` (psi = psi_z,
@@ -54,7 +59,7 @@ def inverse_kinematics(arm, pose, psi, reference: str = "auto") -> IKResult:
     )
 
 
-def inverse_kinematics_branch(arm, pose, psi, branch, reference: str = "auto") -> np.ndarray:
+def inverse_kinematics_branch(arm: SRSArm, pose: ArrayLike, psi: ArrayLike, branch: ArrayLike, reference: str = "auto") -> np.ndarray:
     """The IK solution of one branch: robot joint values (..., 7), radians, wrapped to (-pi, pi].
 
     For world <- TCP pose(s) (..., 4, 4) and arm angle(s) psi (...) (broadcast); ``branch`` a

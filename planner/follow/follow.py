@@ -26,7 +26,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from kinematics import SRSArm
 from kinematics.angles import TWO_PI
+from kinematics.arm_angle import geometry_offset
 from kinematics.branches import BRANCHES, branch_index, branch_name
 from kinematics.errors import InvalidArgumentError, Status
 from kinematics.geometry import self_motion_geometry
@@ -75,7 +77,7 @@ def _samples(arm, path: CartesianPath, opts: FollowOptions) -> _Samples:
         )
     w_hat = geo.w / geo.w_norm[:, None]
     use_x = choose_references(np.hypot(w_hat[:, 0], w_hat[:, 1]), opts.switch_to_x, opts.switch_to_z)
-    phi = arm.reference_offset(poses)
+    phi = geometry_offset(geo)  # Eq. (36), from the geometry at hand (arm.reference_offset recomputes it)
     run_lo = np.empty((len(poses), 8, MAX_RUNS))
     run_hi = np.empty((len(poses), 8, MAX_RUNS))
     for flag, ref in ((False, "z"), (True, "x")):
@@ -176,7 +178,7 @@ def _preferred_chi(smp: _Samples, opts: FollowOptions):
     return np.where(smp.use_x, pz_k + smp.phi, pz_k) + smp.c
 
 
-def follow_path(arm, path: CartesianPath, options: FollowOptions | None = None, **overrides) -> JointPath:
+def follow_path(arm: SRSArm, path: CartesianPath, options: FollowOptions | None = None, **overrides) -> JointPath:
     """Plan joint values along ``path``: one branch, the arm angle chosen by a QP, verified.
 
     Parameters

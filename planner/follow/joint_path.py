@@ -7,14 +7,18 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.interpolate import CubicSpline
 
+from kinematics import SRSArm
 from kinematics.ik import continue_through_singular
+
+from ..path import CartesianPath
 
 __all__ = ["JointPath", "branch_joints"]
 
 
-def branch_joints(arm, poses, psi, use_x, branch) -> np.ndarray:
+def branch_joints(arm: SRSArm, poses: np.ndarray, psi: np.ndarray, use_x: np.ndarray, branch: ArrayLike) -> np.ndarray:
     """Joint values (N, 7) of one branch along a path: IK of poses (N, 4, 4) at arm angles
     psi (N,), about x0 where ``use_x`` (N,) else z0, made continuous through exactly singular
     samples (:func:`kinematics.ik.continue_through_singular`). ``branch``: a (shoulder,
@@ -57,7 +61,7 @@ class JointPath:
     arc_length: np.ndarray
     chi: np.ndarray
     feasible_branches: np.ndarray
-    cartesian: object = None
+    cartesian: CartesianPath | None = None
 
     @property
     def n_samples(self) -> int:
@@ -74,7 +78,7 @@ class JointPath:
         """The cubic spline of chi over s (built once)."""
         return CubicSpline(self.s, self.chi)
 
-    def configuration_at(self, arm, s) -> np.ndarray:
+    def configuration_at(self, arm: SRSArm, s: ArrayLike) -> np.ndarray:
         """Joint values (..., 7) at path parameters s (...): IK of the Cartesian path's pose at s
         with the arm angle interpolated smoothly (a cubic spline of chi over s) on this path's
         branch, so the TCP is exactly on the path between samples too."""

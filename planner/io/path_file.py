@@ -32,6 +32,7 @@ Every unknown or ill-typed field is reported by name (:class:`PathFileError`).
 from __future__ import annotations
 
 import json
+import os
 import tomllib
 from pathlib import Path
 
@@ -173,7 +174,7 @@ def _options(d, n_waypoints):
     return plan_kw
 
 
-def load_path_file(path) -> tuple:
+def load_path_file(path: str | os.PathLike) -> tuple:
     """Read a path file; returns (arm, waypoints (M, 4, 4), plan keyword arguments)."""
     path = Path(path)
     try:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import csv
 import json
+import os
 from pathlib import Path
 
 import numpy as np
@@ -34,7 +35,7 @@ def _extension(path) -> str:
     return ext
 
 
-def write_arrays(path, t, q, qd, qdd, jerk, s, fmt: str | None = None) -> None:
+def write_arrays(path: str | os.PathLike, t, q, qd, qdd, jerk, s, fmt: str | None = None) -> None:
     """Write a trajectory's arrays (t (T,), q, qd, qdd, jerk (T, 7), s (T,)) as ``fmt``
     (".csv", ".npz" or ".json"; by default the extension of ``path``)."""
     ext = _extension(path) if fmt is None else _extension("x" + fmt)
@@ -57,7 +58,7 @@ def write_arrays(path, t, q, qd, qdd, jerk, s, fmt: str | None = None) -> None:
         Path(path).write_text(json.dumps(doc))
 
 
-def read_arrays(path) -> dict:
+def read_arrays(path: str | os.PathLike) -> dict:
     """The arrays of a trajectory file: a dict with t, q, qd, qdd and, where stored, jerk and s."""
     path = Path(path)
     ext = _extension(path)

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
 from kinematics.errors import ArmangleError
@@ -44,8 +45,9 @@ def _segments(W):
 def _interpolate(W, rotvec, seg, u):
     """Poses (n, 4, 4) at fractions u (n,) of segments seg (n,) of waypoints W."""
     T = np.zeros((len(u), 4, 4))
-    R = Rotation.from_matrix(W[seg, :3, :3]) * Rotation.from_rotvec(u[:, None] * rotvec[seg])
-    T[:, :3, :3] = R.as_matrix()
+    # R_i exp(u r_i): the rotations as matrices, composed by one batched product (scipy's
+    # Rotation composition costs 5x more here)
+    T[:, :3, :3] = W[seg, :3, :3] @ Rotation.from_rotvec(u[:, None] * rotvec[seg]).as_matrix()
     T[:, :3, 3] = W[seg, :3, 3] + u[:, None] * (W[seg + 1, :3, 3] - W[seg, :3, 3])
     T[:, 3, 3] = 1.0
     return T
@@ -73,7 +75,9 @@ class CartesianPath:
     sample_of_waypoint: np.ndarray
 
     @classmethod
-    def from_poses(cls, waypoints, translation_step=DEFAULT_TRANSLATION_STEP, rotation_step=DEFAULT_ROTATION_STEP):
+    def from_poses(
+        cls, waypoints: ArrayLike, translation_step: float = DEFAULT_TRANSLATION_STEP, rotation_step: float = DEFAULT_ROTATION_STEP
+    ) -> CartesianPath:
         """Path through (M, 4, 4) world <- TCP waypoint poses, M >= 2, sampled at most
         ``translation_step`` metres and ``rotation_step`` radians apart."""
         try:
@@ -107,7 +111,7 @@ class CartesianPath:
         )
 
     @classmethod
-    def from_positions_quaternions(cls, positions, quaternions, **kw):
+    def from_positions_quaternions(cls, positions: ArrayLike, quaternions: ArrayLike, **kw) -> CartesianPath:
         """Path through positions (M, 3) metres and unit quaternions (M, 4), (w, x, y, z)."""
         P = as_float_array(positions, "positions")
         Q = as_float_array(quaternions, "quaternions")
@@ -129,7 +133,7 @@ class CartesianPath:
         """(M-1, 3) rotation vectors of R_i^T R_{i+1}."""
         return _segments(self.waypoints)[3]
 
-    def pose_at(self, s) -> np.ndarray:
+    def pose_at(self, s: ArrayLike) -> np.ndarray:
         """Poses (..., 4, 4) at path parameters s (...), clipped to [0, M - 1]: straight segments
         in position, slerp in orientation, exactly as the samples are made."""
         s = np.clip(np.asarray(s, dtype=float), 0.0, len(self.waypoints) - 1)

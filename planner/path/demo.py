@@ -9,7 +9,7 @@ from kinematics.rotations import rotation_about
 __all__ = ["arc_around_base", "line_over_base", "demo_waypoints"]
 
 
-def arc_around_base(span_deg: float = 161.0, n_waypoints: int = 41, radius: float = 0.55, height: float = 0.45):
+def arc_around_base(span_deg: float = 161.0, n_waypoints: int = 41, radius: float = 0.55, height: float = 0.45) -> np.ndarray:
     """Waypoints (n, 4, 4) on a horizontal circle around the base, azimuth -span..+span degrees,
     the tool pointing down with its x axis radial. For spans near 160 degrees joint 1 reaches
     its limit, so only some branches can follow it."""
@@ -24,7 +24,7 @@ def arc_around_base(span_deg: float = 161.0, n_waypoints: int = 41, radius: floa
     return np.stack(W)
 
 
-def line_over_base(height: float = 0.9, half_length: float = 0.3):
+def line_over_base(height: float = 0.9, half_length: float = 0.3) -> np.ndarray:
     """Two waypoints of a straight line whose wrist centre passes over the base (through the
     z0 axis): the tool points along +x, the line runs along x at ``height``."""
     R = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])
@@ -36,7 +36,7 @@ def line_over_base(height: float = 0.9, half_length: float = 0.3):
     return np.stack([T0, T1])
 
 
-def demo_waypoints():
+def demo_waypoints() -> np.ndarray:
     """The demo path of ``armangle demo``: a closed pick-and-place-like loop around the iiwa14,
     the tool pointing down and turning about its axis (six waypoints)."""
     R_down = np.diag([1.0, -1.0, -1.0])

@@ -98,7 +98,7 @@ class PathGrid:
                 derivs.append(np.where(np.abs(from_left) > np.abs(from_right), from_left, from_right))
         self.q1, self.q2, self.q3 = derivs
 
-    def locate(self, s, seg):
+    def locate(self, s, seg) -> tuple:
         """Interval index i (...,) and fraction f of s in segment seg."""
         lo = self.start[seg]
         hi = lo + self.count[seg] - 2
@@ -106,7 +106,7 @@ class PathGrid:
         f = (s - self.s[i]) * self.inv_h[i]
         return i, np.minimum(np.maximum(f, 0.0), 1.0)
 
-    def at(self, s, seg, orders=3):
+    def at(self, s, seg, orders=3) -> tuple:
         """The first ``orders`` of q1, q2, q3 ((n, 7) arrays) at path parameters s (n,) of
         segments seg (n,), from the cubics."""
         i, f = self.locate(s, seg)

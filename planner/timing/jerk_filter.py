@@ -32,7 +32,7 @@ __all__ = ["MAX_GROWTH", "centred_average", "cruises", "filter_segment", "piece_
 MAX_GROWTH = 4.0
 
 
-def piece_width(acc, n_min, budget, rest_before, rest_after):
+def piece_width(acc, n_min, budget, rest_before, rest_after) -> int:
     """Odd moving-average width (samples) for one piece of a time law.
 
     Parameters
@@ -62,14 +62,14 @@ def piece_width(acc, n_min, budget, rest_before, rest_after):
     return n + 1 - n % 2
 
 
-def centred_average(ext, half):
+def centred_average(ext, half) -> np.ndarray:
     """Centred moving average of width ``2 half + 1``: (T,) from ext (T + 2 half,)."""
     n = 2 * half + 1
     c = np.concatenate(([0.0], np.cumsum(ext)))
     return (c[n:] - c[:-n]) / n
 
 
-def cruises(flat, shortest):
+def cruises(flat, shortest) -> np.ndarray:
     """(r, 2) first and last sample of each run of True in flat (T,) (bool: the sample lies
     where the speed is constant) that has at least ``shortest`` samples."""
     edges = np.diff(np.concatenate(([0], np.asarray(flat).astype(np.int8), [0])))
@@ -78,7 +78,7 @@ def cruises(flat, shortest):
     return np.stack((first[keep], stop[keep] - 1), axis=1)
 
 
-def filter_segment(s0, acc, flat, n_min, budget):
+def filter_segment(s0, acc, flat, n_min, budget) -> tuple:
     """Jerk-limited time law of one segment, from its unfiltered samples.
 
     Parameters

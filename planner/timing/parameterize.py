@@ -59,9 +59,11 @@ Units: seconds, radians; s is dimensionless (waypoint index + fraction), so s_do
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from kinematics import SRSArm
 from kinematics.errors import InvalidArgumentError
 
 from ..errors import TimingError
@@ -71,6 +73,9 @@ from .grid import PathGrid
 from .law import TimeLaw, base_caps
 from .rates import join, predicted_ratios, rate_error, sample_ratios, segments_over, slowdown_needed
 from .trajectory import Trajectory
+
+if TYPE_CHECKING:
+    from ..follow import JointPath
 
 __all__ = ["time_parameterize"]
 
@@ -145,7 +150,7 @@ def _filtered_time_law(joints, law: TimeLaw, max_repairs: int):
 
 def _check_arguments(dt, speed_scale, cartesian_speed, subdivisions, max_repairs, config):
     """Typed errors for bad arguments of :func:`time_parameterize`; returns the config."""
-    def number(v):
+    def number(v) -> bool:
         return not isinstance(v, bool) and isinstance(v, (int, float, np.integer, np.floating)) and math.isfinite(v)
 
     if not (number(speed_scale) and 0 < speed_scale <= 1):
@@ -167,8 +172,8 @@ def _check_arguments(dt, speed_scale, cartesian_speed, subdivisions, max_repairs
 
 
 def time_parameterize(
-    arm,
-    joint_path,
+    arm: SRSArm,
+    joint_path: JointPath,
     dt: float = 0.001,
     speed_scale: float = 1.0,
     cartesian_speed: float | None = None,

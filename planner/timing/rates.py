@@ -19,7 +19,7 @@ __all__ = ["join", "predicted_ratios", "sample_ratios", "slowdown_needed", "segm
 RATE_KINDS = ("velocity", "acceleration", "jerk")
 
 
-def join(pieces, segments=None):
+def join(pieces, segments=None) -> tuple:
     """One series (T,) from per-segment samples, and the segment (T,) of each sample.
 
     ``segments`` is the segment of each piece (0, 1, ... by default). Both rest samples at a
@@ -31,7 +31,7 @@ def join(pieces, segments=None):
     return np.concatenate(pieces), seg
 
 
-def predicted_ratios(grid, s, seg, dt, lim):
+def predicted_ratios(grid, s, seg, dt, lim) -> tuple:
     """Predicted rate / limit of the samples s (T,) (max over the joints), per kind: velocity
     (T-1,), acceleration (T-2,), jerk (T-3,), index k for the difference starting at sample k.
 
@@ -64,7 +64,7 @@ def predicted_ratios(grid, s, seg, dt, lim):
     return rv, ra, rj
 
 
-def sample_ratios(q, dt, lim):
+def sample_ratios(q, dt, lim) -> tuple:
     """Finite-difference rate / limit of the samples q (T, 7): (per sample, per joint) arrays
     of velocity (T-1, 7), acceleration (T-2, 7) and jerk (T-3, 7)."""
     v = np.diff(q, axis=0) / dt

@@ -60,16 +60,16 @@ class PhasePlane:
             self.a = np.concatenate((self.a, c, c), axis=1)
             self.b = np.concatenate((self.b, m, -m), axis=1)
 
-    def upper(self, x, rows=slice(None)):
+    def upper(self, x, rows=slice(None)) -> np.ndarray:
         """The largest u at states x of the grid points ``rows``."""
         return np.min(self.a[rows] + self.b[rows] * x[:, None], axis=1)
 
-    def lower(self, x, rows=slice(None)):
+    def lower(self, x, rows=slice(None)) -> np.ndarray:
         """The smallest u at states x of the grid points ``rows``."""
         return np.max(-self.a[rows] + self.b[rows] * x[:, None], axis=1)
 
 
-def acceleration_cap(q1, q2, amax):
+def acceleration_cap(q1, q2, amax) -> np.ndarray:
     """(P,) the largest x at which some u keeps every joint within ``amax``.
 
     Joint j's lower line stays below joint k's upper line while ``(b_j - b_k) x <= a_j + a_k``;
@@ -141,7 +141,7 @@ def _active_line(coef_a, coef_b, xl, xr, pick):
     return coef_b[rows, k], coef_a[rows, k]
 
 
-def forward_backward(h, cap, plane, guess=None, rounds=12, tol=1e-7):
+def forward_backward(h, cap, plane, guess=None, rounds=12, tol=1e-7) -> np.ndarray:
     """The largest profile x (P,) with ``x <= cap`` and, on each interval,
     ``x_i+1 <= x_i + 2 h_i U_i(x_i)`` (forward) and ``x_i <= x_i+1 - 2 h_i L_i(x_i+1)``
     (backward), U and L the bounds of u of both end points of the interval.

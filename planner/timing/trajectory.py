@@ -5,9 +5,11 @@ Files are written and read by :mod:`planner.io.trajectory_file` (CSV, NPZ, JSON)
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import TrajectoryFileError
 from ..io.trajectory_file import read_arrays, write_arrays
@@ -40,7 +42,7 @@ class Trajectory:
         """Seconds from the first to the last sample."""
         return float(self.t[-1] - self.t[0])
 
-    def at(self, t):
+    def at(self, t: ArrayLike) -> tuple:
         """(q, qd, qdd) at times t (...), each (..., 7): cubic Hermite between samples for q
         (C1, from q and qd), linear for qd and qdd; clamped to the ends."""
         t = np.clip(np.asarray(t, dtype=float), self.t[0], self.t[-1])
@@ -55,24 +57,24 @@ class Trajectory:
         qdd = (1 - u) * self.qdd[i] + u * self.qdd[i + 1]
         return q, qd, qdd
 
-    def save(self, path) -> None:
+    def save(self, path: str | os.PathLike) -> None:
         """Write by extension: .csv, .npz or .json (see :mod:`planner.io.trajectory_file`)."""
         write_arrays(path, self.t, self.q, self.qd, self.qdd, self.jerk, self.s)
 
-    def to_csv(self, path) -> None:
+    def to_csv(self, path: str | os.PathLike) -> None:
         """Write a CSV file whatever the extension of ``path``."""
         write_arrays(path, self.t, self.q, self.qd, self.qdd, self.jerk, self.s, ".csv")
 
-    def to_npz(self, path) -> None:
+    def to_npz(self, path: str | os.PathLike) -> None:
         """Write an NPZ file whatever the extension of ``path``."""
         write_arrays(path, self.t, self.q, self.qd, self.qdd, self.jerk, self.s, ".npz")
 
-    def to_json(self, path) -> None:
+    def to_json(self, path: str | os.PathLike) -> None:
         """Write a JSON file whatever the extension of ``path``."""
         write_arrays(path, self.t, self.q, self.qd, self.qdd, self.jerk, self.s, ".json")
 
 
-def read_trajectory(path) -> Trajectory:
+def read_trajectory(path: str | os.PathLike) -> Trajectory:
     """Read a trajectory written by :meth:`Trajectory.save` (.csv, .npz or .json)."""
     d = read_arrays(path)
     try:

@@ -8,11 +8,16 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from kinematics import branch_index, branch_name
+
+if TYPE_CHECKING:
+    from ..plan import Plan
 
 __all__ = ["plot_joints", "plot_feasibility", "plot_rates", "save_plots"]
 
@@ -27,7 +32,7 @@ def _plt():
     return plt
 
 
-def plot_joints(plan, path) -> str:
+def plot_joints(plan: Plan, path: str | os.PathLike) -> str:
     """The 7 joints over time with their position limits (degrees) into the PNG ``path``."""
     plt = _plt()
     arm, tr = plan.arm, plan.trajectory
@@ -46,7 +51,7 @@ def plot_joints(plan, path) -> str:
     return str(path)
 
 
-def plot_feasibility(plan, path, n_psi: int = 360) -> str:
+def plot_feasibility(plan: Plan, path: str | os.PathLike, n_psi: int = 360) -> str:
     """psi (about each sample's reference) over s for the plan's branch."""
     plt = _plt()
     arm, jp = plan.arm, plan.path
@@ -81,7 +86,7 @@ def plot_feasibility(plan, path, n_psi: int = 360) -> str:
     return str(path)
 
 
-def plot_rates(plan, path) -> str:
+def plot_rates(plan: Plan, path: str | os.PathLike) -> str:
     """Velocity, acceleration and jerk of every joint as a fraction of its limit into the PNG ``path``."""
     plt = _plt()
     arm, tr = plan.arm, plan.trajectory
@@ -107,7 +112,7 @@ def plot_rates(plan, path) -> str:
     return str(path)
 
 
-def save_plots(plan, directory) -> list[str]:
+def save_plots(plan: Plan, directory: str | os.PathLike) -> list[str]:
     """Write joints.png, feasibility.png and rates.png into ``directory``; returns the paths."""
     d = Path(directory)
     d.mkdir(parents=True, exist_ok=True)

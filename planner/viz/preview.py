@@ -13,10 +13,17 @@ from __future__ import annotations
 
 import contextlib
 import io
+import os
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from kinematics import SRSArm
 from kinematics.chain import chain_frames
+
+if TYPE_CHECKING:
+    from ..plan import Plan
+    from ..timing import Trajectory
 
 __all__ = ["preview", "stop_preview", "save_preview", "build_scene"]
 
@@ -148,7 +155,7 @@ def build_scene(vis, plan, fps: int = _FPS, arm=None) -> None:
 _LIVE = {}
 
 
-def preview(plan, open_browser: bool = False, arm=None) -> str:
+def preview(plan: Plan | Trajectory, open_browser: bool = False, arm: SRSArm | None = None) -> str:
     """Show ``plan`` (or a Trajectory with ``arm``) in a live local meshcat viewer; returns its URL.
 
     The server runs in a child process bound to 127.0.0.1 until :func:`stop_preview` (or the
@@ -176,7 +183,7 @@ def stop_preview(url: str | None = None) -> None:
             proc.wait(timeout=10)
 
 
-def save_preview(plan, path, arm=None) -> str:
+def save_preview(plan: Plan | Trajectory, path: str | os.PathLike, arm: SRSArm | None = None) -> str:
     """Write a self-contained HTML preview (viewer, scene and animation inlined) to ``path``.
 
     ``plan`` is a Plan, or a Trajectory with ``arm``. A meshcat server is started on

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import kinematics
-from kinematics import BRANCHES, InvalidArgumentError, branch_index, branch_name, iiwa14, nearest_pose, paper_arm
+from kinematics import BRANCHES, InvalidArgumentError, branch_index, branch_name, iiwa14, nearest_pose
 from kinematics.feasibility import METHODS
 
 ARM = iiwa14()

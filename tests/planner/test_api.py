@@ -10,7 +10,14 @@ import pytest
 
 from kinematics import InvalidArgumentError, iiwa14
 from planner import (
-    CartesianPath, FollowOptions, InfeasiblePathError, QPWeights, TimingConfig, TimingError, follow_path, plan,
+    CartesianPath,
+    FollowOptions,
+    InfeasiblePathError,
+    QPWeights,
+    TimingConfig,
+    TimingError,
+    follow_path,
+    plan,
     time_parameterize,
 )
 from planner.path import demo_waypoints, line_over_base
