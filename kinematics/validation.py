@@ -23,12 +23,23 @@ __all__ = [
 
 
 def as_float_array(value, name: str) -> np.ndarray:
-    """``value`` as a float array; :class:`ShapeError` naming ``name`` if it is not numeric."""
+    """``value`` as a float array; :class:`ShapeError` naming ``name`` if it is not real numbers
+    (strings, complex numbers, booleans, ragged lists, integers too large for a float)."""
+    if isinstance(value, (str, bytes)):
+        raise ShapeError(f"{name} must be numeric array-like, got a string {value[:40]!r}")
     try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ShapeError(f"{name} must be numeric array-like, got {type(value).__name__}") from exc
-    return arr
+        raw = np.asarray(value)
+        if raw.dtype.kind in "cbOUSV":
+            if raw.dtype.kind == "O":  # e.g. Python ints beyond float range, or mixed objects
+                arr = np.asarray(raw.tolist(), dtype=float)
+                if arr.dtype.kind == "f":
+                    return arr
+            raise TypeError(raw.dtype)
+        return np.asarray(raw, dtype=float)
+    except (TypeError, ValueError, OverflowError) as exc:
+        kind = {"c": "complex numbers", "b": "booleans", "U": "strings", "S": "bytes"}.get(
+            getattr(locals().get("raw"), "dtype", np.dtype("O")).kind, "ragged lists, mixed types or numbers beyond float range")
+        raise ShapeError(f"{name} must be real numbers (an array of floats), got {kind}") from exc
 
 
 def require_finite(arr: np.ndarray, name: str) -> None:

@@ -7,6 +7,11 @@
 * ``armangle ik``: the 8 IK solutions of a pose (default: the paper's Eq. 48 at psi = 0).
 * ``armangle preview traj.csv [--robot iiwa14] [--html out.html | --live]``: preview a
   trajectory file.
+
+Every output target is checked before any planning (its folder must exist; armangle creates
+only the folders ``demo --out`` and ``--plots`` name, not their parents) and every file is
+written atomically. Exit codes: 0 done, 2 bad input or output (one line naming it), 3
+infeasible path, 130 interrupted; never a traceback.
 """
 
 from __future__ import annotations
@@ -19,11 +24,12 @@ from pathlib import Path
 import numpy as np
 
 import kinematics
-from kinematics import PRESETS, branch_name, preset
+from kinematics import PRESETS, ArmangleError, branch_name, preset
 from kinematics.paper import paper_case_pose
 
 from .errors import InfeasiblePathError, PathFileError
 from .io import load_path_file
+from .io.trajectory_file import EXTENSIONS
 from .path import demo_waypoints
 from .plan import plan
 from .timing import read_trajectory
@@ -36,6 +42,31 @@ def _progress(msg: str) -> None:
     print(f"[armangle] {msg}", file=sys.stderr, flush=True)
 
 
+class _OutputError(ArmangleError):
+    """An output target that cannot be written (named by the option)."""
+
+
+def _check_file_target(option: str, target, extensions=None) -> None:
+    """Raise :class:`_OutputError` unless ``target`` can be written as a file: its folder exists,
+    it is not a folder, and (with ``extensions``) its extension is one of them."""
+    t = Path(target)
+    if extensions and t.suffix.lower() not in extensions:
+        raise _OutputError(f"{option} {target}: the file type must be one of {', '.join(extensions)}")
+    if t.is_dir():
+        raise _OutputError(f"{option} {target}: is a folder, not a file")
+    if not t.resolve().parent.is_dir():
+        raise _OutputError(f"{option} {target}: the folder {t.parent} does not exist")
+
+
+def _check_dir_target(option: str, target) -> None:
+    """Raise :class:`_OutputError` unless ``target`` is a folder or can be created (its parent exists)."""
+    t = Path(target)
+    if t.exists() and not t.is_dir():
+        raise _OutputError(f"{option} {target}: exists and is not a folder")
+    if not t.exists() and not t.resolve().parent.is_dir():
+        raise _OutputError(f"{option} {target}: its parent folder {t.parent} does not exist")
+
+
 def _cmd_ik(args) -> int:
     """``armangle ik``: the 8 solutions of a pose at an arm angle."""
     arm = preset(args.robot)
@@ -45,11 +76,7 @@ def _cmd_ik(args) -> int:
         pose = np.array(args.pose, dtype=float).reshape(4, 4)
         if args.project:
             pose = kinematics.nearest_pose(pose)
-    try:
-        res = arm.ik(pose, np.deg2rad(args.psi), reference=args.reference)
-    except kinematics.ArmangleError as exc:
-        print(f"armangle ik: {exc}", file=sys.stderr)
-        return 2
+    res = arm.ik(pose, np.deg2rad(args.psi), reference=args.reference)
     print(f"robot {arm.name}; psi = {args.psi:g} deg about the {res.reference} reference (requested {args.reference})")
     header = "  ".join(f"{'q' + str(j + 1):>8}" for j in range(7))
     print(f"row  shoulder elbow wrist  {header}  valid  in-limits")
@@ -95,7 +122,8 @@ def _cmd_demo(args) -> int:
     """``armangle demo``: the built-in demo path on the iiwa14."""
     t0 = time.perf_counter()
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    _check_dir_target("--out", out)
+    out.mkdir(exist_ok=True)
     p = _plan(kinematics.iiwa14(), demo_waypoints(), {})
     _write_outputs(p, out / "trajectory.csv", out / "preview.html", out / "plots")
     _summary(p, t0)
@@ -104,21 +132,15 @@ def _cmd_demo(args) -> int:
 
 
 def _cmd_plan(args) -> int:
-    """``armangle plan``: plan a path file."""
+    """``armangle plan``: plan a path file (outputs checked first)."""
     t0 = time.perf_counter()
-    try:
-        arm, W, kw = load_path_file(args.path_file)
-    except PathFileError as exc:
-        print(f"armangle plan: {args.path_file}: {exc}", file=sys.stderr)
-        return 2
-    try:
-        p = _plan(arm, W, kw)
-    except InfeasiblePathError as exc:
-        print(f"armangle plan: infeasible path: {exc}", file=sys.stderr)
-        return 3
-    except kinematics.ArmangleError as exc:
-        print(f"armangle plan: {exc}", file=sys.stderr)
-        return 2
+    _check_file_target("-o", args.output, EXTENSIONS)
+    if args.html:
+        _check_file_target("--html", args.html, (".html",))
+    if args.plots:
+        _check_dir_target("--plots", args.plots)
+    arm, W, kw = load_path_file(args.path_file)
+    p = _plan(arm, W, kw)
     _write_outputs(p, args.output, args.html, args.plots)
     _summary(p, t0)
     return 0
@@ -128,11 +150,10 @@ def _cmd_preview(args) -> int:
     """``armangle preview``: preview a trajectory file."""
     from .viz import preview, save_preview, stop_preview  # meshcat loads on first use
 
-    try:
-        tr = read_trajectory(args.trajectory)
-    except (kinematics.ArmangleError, OSError) as exc:
-        print(f"armangle preview: {exc}", file=sys.stderr)
-        return 2
+    html = args.html or str(Path(args.trajectory).with_suffix(".html"))
+    if not args.live:
+        _check_file_target("--html", html, (".html",))
+    tr = read_trajectory(args.trajectory)
     arm = preset(args.robot)
     if args.live:
         url = preview(tr, arm=arm)
@@ -143,15 +164,25 @@ def _cmd_preview(args) -> int:
         except KeyboardInterrupt:
             stop_preview(url)
         return 0
-    html = args.html or str(Path(args.trajectory).with_suffix(".html"))
     save_preview(tr, html, arm=arm)
     print(f"wrote {html}")
     return 0
 
 
+def _version() -> str:
+    """The installed package's version."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("armangle")
+    except PackageNotFoundError:
+        return "unknown"
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``armangle``."""
     p = argparse.ArgumentParser(prog="armangle", description="Dual-arm-angle IK and joint-limit-aware planning for S-R-S arms")
+    p.add_argument("--version", action="version", version=f"armangle {_version()}")
     sub = p.add_subparsers(dest="command", required=True)
     demo = sub.add_parser("demo", help="plan the built-in demo path on the iiwa14; write CSV, HTML preview and plots")
     demo.add_argument("--out", default="armangle-demo", help="output directory (default: armangle-demo)")
@@ -179,9 +210,30 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    """Run ``armangle`` with ``argv`` (default: the command line); returns the exit code."""
+    """Run ``armangle`` with ``argv`` (default: the command line); returns the exit code.
+
+    Errors become one line on stderr: 2 for bad input or output, 3 for an infeasible path,
+    130 for Ctrl-C, 1 for an internal error (a bug: please report it)."""
     args = build_parser().parse_args(argv)
-    return args.func(args)
+    where = f"armangle {args.command}"
+    try:
+        return args.func(args)
+    except InfeasiblePathError as exc:
+        print(f"{where}: infeasible path: {exc}", file=sys.stderr)
+        return 3
+    except ArmangleError as exc:
+        prefix = f"{args.path_file}: " if isinstance(exc, PathFileError) else ""
+        print(f"{where}: {prefix}{exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"{where}: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"{where}: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # a bug: still one line, never a traceback
+        print(f"{where}: internal error ({type(exc).__name__}: {exc}); please report it", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

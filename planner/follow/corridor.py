@@ -30,6 +30,10 @@ import numpy as np
 __all__ = ["Corridor", "propagate", "backtrack", "bounds_around"]
 
 _MAX_SETS = 8
+#: Two candidate arm angles whose distances to the target differ by less than this (radians)
+#: are a tie, which the first (lowest) candidate wins: a symmetric path puts its target exactly
+#: between two feasible ends, and rounding must not pick the side.
+TIE = 1e-9
 _TWO_PI = 2.0 * np.pi
 _INF = math.inf
 
@@ -258,7 +262,7 @@ def backtrack(corridor: Corridor, row: int, target, max_step) -> np.ndarray:
                 tt = t + two_pi * round((0.5 * (a + z) - t) / two_pi)
             p = a if tt < a else (z if tt > z else tt)
             d = abs(p - tt)
-            if d < best_d:
+            if d < best_d - TIE:
                 best, best_d = p, d
         chi[k] = best
     return np.array(chi)
@@ -275,7 +279,7 @@ def _nearest_in(intervals, target):
             t = target + _TWO_PI * round((0.5 * (lo + hi) - target) / _TWO_PI)
         p = min(max(t, lo), hi)
         d = abs(p - t)
-        if d < best_d:
+        if d < best_d - TIE:
             best, best_d = p, d
     return best
 

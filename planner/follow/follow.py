@@ -35,7 +35,7 @@ from kinematics.geometry import self_motion_geometry
 
 from ..errors import InfeasiblePathError
 from ..path import CartesianPath
-from .corridor import backtrack, bounds_around, propagate
+from .corridor import TIE, backtrack, bounds_around, propagate
 from .joint_path import JointPath
 from .options import FollowOptions
 from .references import chi_offsets, choose_references
@@ -165,7 +165,7 @@ def _rank(smp: _Samples, corridor, alive, pref_chi, max_step) -> list:
         if pref_chi is not None:
             cost += np.mean(np.abs(chi_bar - pref_chi))
         ranked.append(Candidate(float(cost), r, chi_bar, lo, hi, target))
-    ranked.sort(key=lambda cand: cand.cost)
+    ranked.sort(key=lambda cand: round(cand.cost / TIE))  # equal costs (to TIE): the lower row first
     return ranked
 
 

@@ -61,27 +61,44 @@ def rpy_to_matrix(rpy) -> np.ndarray:
 
 def _vector(value, n, field):
     """``value`` as (n,) finite floats, or a :class:`PathFileError` naming ``field``."""
-    try:
-        a = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise PathFileError(f"{field} must be a list of {n} numbers, got {value!r}") from None
-    if a.shape != (n,) or not np.all(np.isfinite(a)):
-        raise PathFileError(f"{field} must be a list of {n} finite numbers, got {value!r}")
+    if not isinstance(value, list) or len(value) != n or not all(_is_number(v) for v in value):
+        raise PathFileError(f"{field} must be a list of {n} numbers, got {_show(value)}", field=field)
+    a = np.array([float(v) for v in value])
+    if not np.all(np.isfinite(a)):
+        raise PathFileError(f"{field} must be a list of {n} finite numbers, got {_show(value)}", field=field)
     return a
+
+
+def _is_number(v) -> bool:
+    """A JSON/TOML number (not a boolean) that fits a float."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return False
+    try:
+        float(v)
+    except OverflowError:
+        return False
+    return True
+
+
+def _show(value) -> str:
+    """A short repr of a file value for a message."""
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def _number(value, field):
     """``value`` as a finite float, or a :class:`PathFileError` naming ``field``."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
-        raise PathFileError(f"{field} must be a finite number, got {value!r}")
+    if not _is_number(value) or not np.isfinite(float(value)):
+        raise PathFileError(f"{field} must be a finite number, got {_show(value)}", field=field)
     return float(value)
 
 
 def _unknown(d, allowed, where):
     """Raise :class:`PathFileError` for keys of ``d`` outside ``allowed``."""
-    bad = sorted(set(d) - allowed)
+    bad = sorted(str(k) for k in set(d) - allowed)
     if bad:
-        raise PathFileError(f"unknown field(s) {', '.join(repr(b) for b in bad)} in {where} (allowed: {', '.join(sorted(allowed))})")
+        raise PathFileError(f"unknown field(s) {', '.join(repr(b) for b in bad)} in {where} (allowed: {', '.join(sorted(allowed))})",
+                            field=bad[0])
 
 
 def _robot(d):
@@ -101,11 +118,14 @@ def _robot(d):
         T[:3, 3] = _vector(d["tool_xyz"], 3, "robot.tool_xyz")
         kw["tool"] = T
     if "name" in d:
-        kw["name"] = str(d["name"])
+        if not isinstance(d["name"], str):
+            raise PathFileError(f"robot.name must be a string, got {_show(d['name'])}", field="robot.name")
+        kw["name"] = d["name"]
     try:
         if "preset" in d:
-            if d["preset"] not in PRESETS:
-                raise PathFileError(f"robot.preset must be one of {', '.join(PRESETS)}, got {d['preset']!r}")
+            if not isinstance(d["preset"], str) or d["preset"] not in PRESETS:
+                raise PathFileError(f"robot.preset must be one of {', '.join(PRESETS)}, got {_show(d['preset'])}",
+                                    field="robot.preset")
             geometry = [k for k in ("d1", "d3", "d4", "d5", "d7") if k in d]
             if geometry:
                 raise PathFileError(f"robot: give either preset or a geometry, not both (found {', '.join(geometry)})")
@@ -177,19 +197,26 @@ def _options(d, n_waypoints):
 def load_path_file(path: str | os.PathLike) -> tuple:
     """Read a path file; returns (arm, waypoints (M, 4, 4), plan keyword arguments)."""
     path = Path(path)
+    kind = "JSON" if path.suffix.lower() == ".json" else "TOML"
     try:
-        text = path.read_text()
+        text = path.read_bytes().decode("utf-8-sig")  # a UTF-8 byte-order mark is allowed
     except OSError as exc:
-        raise PathFileError(f"cannot read {path}: {exc}") from exc
+        raise PathFileError(f"cannot read {path}: {exc.strerror or exc}") from exc
+    except UnicodeDecodeError as exc:
+        raise PathFileError(f"not UTF-8 text (byte {exc.start}): a path file is {kind} text") from exc
     try:
-        doc = json.loads(text) if path.suffix.lower() == ".json" else tomllib.loads(text)
+        doc = json.loads(text) if kind == "JSON" else tomllib.loads(text)
     except (json.JSONDecodeError, tomllib.TOMLDecodeError) as exc:
-        raise PathFileError(f"{path}: not valid {'JSON' if path.suffix.lower() == '.json' else 'TOML'}: {exc}") from exc
+        raise PathFileError(f"not valid {kind}: {exc}") from exc
+    except RecursionError as exc:
+        raise PathFileError(f"not valid {kind}: nested too deeply") from exc
+    if not isinstance(doc, dict):
+        raise PathFileError(f"the file must be a table (a JSON object) with robot, waypoints and options; got {type(doc).__name__}")
     _unknown(doc, {"robot", "waypoints", "options"}, "the file")
     if "robot" not in doc:
-        raise PathFileError("the [robot] table is missing")
+        raise PathFileError("the [robot] table is missing", field="robot")
     if "waypoints" not in doc:
-        raise PathFileError("waypoints are missing")
+        raise PathFileError("waypoints are missing", field="waypoints")
     arm = _robot(doc["robot"])
     W = _waypoints(doc["waypoints"])
     kw = _options(doc.get("options", {}), len(W))

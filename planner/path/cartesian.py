@@ -24,7 +24,7 @@ from kinematics.validation import as_float_array, as_pose
 
 from ..errors import PathError
 
-__all__ = ["CartesianPath", "DEFAULT_TRANSLATION_STEP", "DEFAULT_ROTATION_STEP", "DUPLICATE_TOLERANCE"]
+__all__ = ["CartesianPath", "DEFAULT_TRANSLATION_STEP", "DEFAULT_ROTATION_STEP", "DUPLICATE_TOLERANCE", "MAX_SAMPLES", "MAX_COORDINATE"]
 
 #: Default largest translation between consecutive samples, metres.
 DEFAULT_TRANSLATION_STEP = 0.005
@@ -32,6 +32,10 @@ DEFAULT_TRANSLATION_STEP = 0.005
 DEFAULT_ROTATION_STEP = np.deg2rad(0.5)
 #: Consecutive waypoints closer than this in translation (m) and rotation (rad) are duplicates.
 DUPLICATE_TOLERANCE = 1e-9
+#: The most samples a path may have (a bound on the memory and time asked for).
+MAX_SAMPLES = 1_000_000
+#: Waypoint positions must lie within this distance of the world origin, metres.
+MAX_COORDINATE = 1e3
 
 
 def _segments(W):
@@ -40,6 +44,17 @@ def _segments(W):
     dp = np.diff(W[:, :3, 3], axis=0)
     rel = Rotation.from_matrix(np.swapaxes(W[:-1, :3, :3], -1, -2) @ W[1:, :3, :3])
     return dp, np.linalg.norm(dp, axis=1), rotation_angle_between(W[:-1, :3, :3], W[1:, :3, :3]), rel.as_rotvec()
+
+
+def _projected(W):
+    """Waypoints (M, 4, 4) with every rotation block replaced by the nearest rotation (its
+    polar factor): accepted rotations (``max|R^T R - I| <= 1e-6``) become orthonormal to
+    rounding, so the samples, IK and the final check against them are exact."""
+    U, _, Vt = np.linalg.svd(W[:, :3, :3])
+    P = W.copy()
+    P[:, :3, :3] = U @ Vt  # det > 0 is already checked
+    P[:, 3, :] = (0.0, 0.0, 0.0, 1.0)
+    return P
 
 
 def _interpolate(W, rotvec, seg, u):
@@ -57,9 +72,13 @@ def _interpolate(W, rotvec, seg, u):
 class CartesianPath:
     """A sampled Cartesian path.
 
+    Waypoints are validated (rotations within ``max|R^T R - I| <= 1e-6``, det > 0) and their
+    rotation blocks projected onto SO(3) once, at the input: ``waypoints`` holds the projected
+    poses, which the samples, the planner and its checks use.
+
     Attributes
     ----------
-    waypoints : (M, 4, 4) world <- TCP poses.
+    waypoints : (M, 4, 4) world <- TCP poses (rotations projected onto SO(3)).
     poses : (N, 4, 4) the samples, waypoints included.
     s : (N,) path parameter (waypoint index + fraction).
     arc_length : (N,) cumulative TCP translation, metres.
@@ -91,12 +110,26 @@ class CartesianPath:
         for name, v in (("translation_step", translation_step), ("rotation_step", rotation_step)):
             if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) or not (np.isfinite(v) and v > 0):
                 raise PathError(f"{name} must be a positive finite number, got {v!r}")
+        far = np.flatnonzero(np.abs(W[:, :3, 3]).max(axis=1) > MAX_COORDINATE)
+        if len(far):
+            i = int(far[0])
+            raise PathError(f"waypoints[{i}] lies {np.abs(W[i, :3, 3]).max():.3g} m from the origin (more than "
+                            f"{MAX_COORDINATE:g} m: positions are metres)")
+        W = _projected(W)
         dp, dist, ang, rotvec = _segments(W)
         dup = np.flatnonzero((dist < DUPLICATE_TOLERANCE) & (ang < DUPLICATE_TOLERANCE))
         if len(dup):
             i = int(dup[0])
             raise PathError(f"waypoints {i} and {i + 1} are duplicates (the segment has zero length)")
-        n = np.maximum(1, np.ceil(np.maximum(dist / translation_step, ang / rotation_step) - 1e-9)).astype(np.int64)
+        wanted = np.maximum(dist / translation_step, ang / rotation_step)
+        total = float(np.sum(np.ceil(wanted)))
+        if not total <= MAX_SAMPLES:
+            raise PathError(
+                f"the path would have {total:.3g} samples (more than {MAX_SAMPLES:,}): translation_step "
+                f"{translation_step:g} m and rotation_step {rotation_step:g} rad are too small for its "
+                f"{dist.sum():.3g} m and {ang.sum():.3g} rad"
+            )
+        n = np.maximum(1, np.ceil(wanted - 1e-9)).astype(np.int64)
         at = np.concatenate(([0], np.cumsum(n)))
         seg = np.repeat(np.arange(len(n)), n)
         u = (np.arange(at[-1]) - at[:-1][seg] + 1) / n[seg]

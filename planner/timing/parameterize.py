@@ -77,7 +77,13 @@ from .trajectory import Trajectory
 if TYPE_CHECKING:
     from ..follow import JointPath
 
-__all__ = ["time_parameterize"]
+__all__ = ["time_parameterize", "DT_RANGE", "MAX_TRAJECTORY_SAMPLES"]
+
+#: The accepted sample periods, seconds: at most 50 ms (coarser samples would let
+#: :meth:`Trajectory.at` leave the path between them), at least 10 us.
+DT_RANGE = (1e-5, 0.05)
+#: The most samples a trajectory may have (a bound on the memory and time asked for).
+MAX_TRAJECTORY_SAMPLES = 20_000_000
 
 
 class _SampleJoints:
@@ -124,6 +130,11 @@ def _filtered_time_law(joints, law: TimeLaw, max_repairs: int):
     cfg, dt, lim = law.cfg, law.dt, law.lim
     _first_round(law)
     first_duration, first_lengths = law.duration(), [len(p) for p in law.pieces]
+    if sum(first_lengths) > MAX_TRAJECTORY_SAMPLES:
+        raise TimingError(
+            f"the trajectory would have {sum(first_lengths):,} samples (more than {MAX_TRAJECTORY_SAMPLES:,}): "
+            f"{first_duration:.3g} s at dt = {dt:g} s", kind="duration",
+        )
     todo = np.arange(len(law.grid.count))
     q = None
     for rnd in range(max_repairs + 1):
@@ -155,8 +166,10 @@ def _check_arguments(dt, speed_scale, cartesian_speed, subdivisions, max_repairs
 
     if not (number(speed_scale) and 0 < speed_scale <= 1):
         raise InvalidArgumentError(f"speed_scale must be a number in (0, 1], got {speed_scale!r}", argument="speed_scale")
-    if not (number(dt) and dt > 0):
-        raise InvalidArgumentError(f"dt must be a positive number of seconds, got {dt!r}", argument="dt")
+    if not (number(dt) and DT_RANGE[0] <= dt <= DT_RANGE[1]):
+        raise InvalidArgumentError(
+            f"dt must be a number of seconds in [{DT_RANGE[0]:g}, {DT_RANGE[1]:g}], got {dt!r}", argument="dt"
+        )
     if isinstance(subdivisions, bool) or not isinstance(subdivisions, (int, np.integer)) or subdivisions < 1:
         raise InvalidArgumentError(f"subdivisions must be an integer >= 1, got {subdivisions!r}", argument="subdivisions")
     if isinstance(max_repairs, bool) or not isinstance(max_repairs, (int, np.integer)) or max_repairs < 0:

@@ -16,6 +16,8 @@ import numpy as np
 
 from kinematics import branch_index, branch_name
 
+from ..io.atomic import atomic_path
+
 if TYPE_CHECKING:
     from ..plan import Plan
 
@@ -32,6 +34,16 @@ def _plt():
     return plt
 
 
+def _save(plt, fig, path) -> str:
+    """Write the figure to the PNG ``path`` atomically and close it."""
+    try:
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, dpi=90, format="png")
+    finally:
+        plt.close(fig)
+    return str(path)
+
+
 def plot_joints(plan: Plan, path: str | os.PathLike) -> str:
     """The 7 joints over time with their position limits (degrees) into the PNG ``path``."""
     plt = _plt()
@@ -46,9 +58,7 @@ def plot_joints(plan: Plan, path: str | os.PathLike) -> str:
     axes[-1].set_xlabel("t [s]")
     axes[0].set_title(f"{arm.name}: joints and position limits (dashed)")
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return str(path)
+    return _save(plt, fig, path)
 
 
 def plot_feasibility(plan: Plan, path: str | os.PathLike, n_psi: int = 360) -> str:
@@ -81,9 +91,7 @@ def plot_feasibility(plan: Plan, path: str | os.PathLike, n_psi: int = 360) -> s
     ax.set_title(f"feasible arm angles of branch {branch_name(jp.branch)}\ngrey = a joint limit is violated")
     ax.legend(loc="upper right")
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return str(path)
+    return _save(plt, fig, path)
 
 
 def plot_rates(plan: Plan, path: str | os.PathLike) -> str:
@@ -107,9 +115,7 @@ def plot_rates(plan: Plan, path: str | os.PathLike) -> str:
     axes[-1].set_xlabel("t [s]")
     axes[0].set_title("joint rates as a fraction of their limits (finite differences of the 1 kHz samples)")
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return str(path)
+    return _save(plt, fig, path)
 
 
 def save_plots(plan: Plan, directory: str | os.PathLike) -> list[str]:

@@ -21,6 +21,8 @@ import numpy as np
 from kinematics import SRSArm
 from kinematics.chain import chain_frames
 
+from ..io.atomic import atomic_path
+
 if TYPE_CHECKING:
     from ..plan import Plan
     from ..timing import Trajectory
@@ -200,6 +202,6 @@ def save_preview(plan: Plan | Trajectory, path: str | os.PathLike, arm: SRSArm |
         if proc is not None:
             proc.terminate()
             proc.wait(timeout=10)
-    with open(path, "w", encoding="utf-8") as fh:
-        fh.write(html)
+    with atomic_path(path) as tmp:
+        tmp.write_text(html, encoding="utf-8")
     return str(path)

@@ -23,6 +23,8 @@ def test_demo_writes_trajectory_preview_and_plots(tmp_path):
         assert (d / "plots" / name).stat().st_size > 10_000
     with open(d / "trajectory.csv") as fh:
         rows = list(csv.reader(fh))
+    assert rows[0][0] == f"# armangle-trajectory-1 rows={len(rows) - 2}"  # the row count, then the header
+    rows = rows[1:]
     assert rows[0][:3] == ["t", "q1", "q2"] and len(rows[0]) == 22 and len(rows) > 1000
     assert "planned" in out.stdout and "[armangle]" in out.stderr  # progress on stderr
 

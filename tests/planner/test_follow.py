@@ -167,3 +167,18 @@ def test_verification_failure_tries_every_branch_then_reports():
     assert err.reason == "verification"
     alive = follow_path(ARM, path).feasible_branches.sum()
     assert str(err).count("jumps") == alive  # every feasible branch was tried and failed the jump check
+
+
+def test_a_symmetric_path_does_not_let_rounding_choose_the_side():
+    """The demo loop is symmetric: at its last sample the first pass's target (psi = 0) lies
+    exactly between two feasible ends. A change of the waypoints at the rounding level
+    (1e-15 m) must not move the elbow to the other side (it did, by 3.9 rad)."""
+    W = demo_waypoints()
+    ref = follow_path(ARM, CartesianPath.from_poses(W))
+    rng = np.random.default_rng(0)
+    for _ in range(3):
+        V = W.copy()
+        V[:, :3, 3] += rng.uniform(-1e-15, 1e-15, (len(W), 3))
+        jp = follow_path(ARM, CartesianPath.from_poses(V))
+        assert np.array_equal(jp.branch, ref.branch)
+        assert np.max(np.abs(jp.chi - ref.chi)) < 1e-6

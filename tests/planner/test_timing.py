@@ -103,7 +103,7 @@ def test_export_round_trip(tmp_path, ext):
         np.testing.assert_array_equal(back.jerk, tr.jerk)
         np.testing.assert_array_equal(back.s, tr.s)
     if ext == ".csv":
-        header = f.read_text().splitlines()[0].split(",")
+        header = f.read_text().splitlines()[1].split(",")  # after the '# armangle-trajectory-1 rows=N' line
         assert header[:2] == ["t", "q1"] and header[-1] == "qdd7" and len(header) == 22
 
 

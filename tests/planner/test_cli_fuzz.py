@@ -1,0 +1,161 @@
+"""Malformed path files and trajectory files: a typed error naming the problem, and through
+the CLI exit 2 with one line on stderr, never a traceback (hypothesis over documents)."""
+
+import json
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from kinematics import iiwa14
+from planner import PathFileError, TrajectoryFileError, plan, read_trajectory
+from planner.cli import main
+from planner.io import load_path_file
+from planner.path import demo_waypoints
+
+GOOD = {
+    "robot": {"preset": "iiwa14"},
+    "waypoints": [{"position": [0.55, -0.3, 0.35], "quaternion": [0, 1, 0, 0]},
+                  {"position": [0.55, 0.25, 0.35], "rpy_deg": [180, 0, 30]}],
+    "options": {"translation_step": 0.01},
+}
+
+json_values = st.recursive(
+    st.none() | st.booleans() | st.integers(-(10**30), 10**30) | st.floats(allow_nan=True) | st.text(max_size=8),
+    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=8), inner, max_size=4),
+    max_leaves=12,
+)
+
+
+def _mutations():
+    """GOOD with one field replaced by a random value, or a random document."""
+    paths = [("robot",), ("robot", "preset"), ("robot", "d1"), ("waypoints",), ("waypoints", 0), ("waypoints", 0, "position"),
+             ("waypoints", 1, "rpy_deg"), ("waypoints", 0, "quaternion"), ("options",), ("options", "speed_scale"),
+             ("options", "max_psi_step_deg"), ("options", "preferred_psi_deg"), ("options", "dt"), ("extra",)]
+    return st.one_of(json_values, st.tuples(st.sampled_from(paths), json_values))
+
+
+def _apply(m):
+    if not isinstance(m, tuple):
+        return m
+    path, value = m
+    doc = json.loads(json.dumps(GOOD))
+    node = doc
+    for key in path[:-1]:
+        node = node[key]
+    node[path[-1]] = value
+    return doc
+
+
+def _run_cli(tmp_path, capsys, text, suffix):
+    f = tmp_path / f"p{suffix}"
+    f.write_bytes(text if isinstance(text, bytes) else text.encode("utf-8", "surrogatepass"))
+    rc = main(["plan", str(f), "-o", str(tmp_path / "t.csv")])
+    err = capsys.readouterr().err.strip().splitlines()
+    return rc, err
+
+
+@settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(m=_mutations())
+def test_malformed_json_documents_give_one_line_and_exit_2(tmp_path, capsys, m):
+    doc = _apply(m)
+    try:
+        text = json.dumps(doc, allow_nan=True)
+    except (TypeError, ValueError):
+        return
+    rc, err = _run_cli(tmp_path, capsys, text, ".json")
+    if rc == 0:  # a valid document (the mutation kept it valid): it planned
+        return
+    assert rc in (2, 3), err
+    progress = [ln for ln in err if ln.startswith("[armangle]")]
+    errors = [ln for ln in err if not ln.startswith("[armangle]")]
+    assert len(errors) == 1 and errors[0].startswith("armangle plan:"), err
+    assert "Traceback" not in "\n".join(err) and "np." not in errors[0]
+    assert len(progress) <= 1
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(text=st.one_of(st.text(max_size=200), st.binary(max_size=200)))
+def test_random_toml_text_and_bytes_give_one_line_and_exit_2(tmp_path, capsys, text):
+    rc, err = _run_cli(tmp_path, capsys, text, ".toml")
+    assert rc == 2 and len(err) == 1 and err[0].startswith("armangle plan:"), err
+
+
+@pytest.mark.parametrize("text, match", [
+    ('{"robot": {"preset": "iiwa14"}, "waypoints": [{"position": [1e400, 0, 0], "quaternion": [0, 1, 0, 0]}, {"position": [0.5, 0.2, 0.5], "quaternion": [0, 1, 0, 0]}]}', "position"),
+    ('{"robot": {"preset": ["iiwa14"]}, "waypoints": []}', "robot.preset"),
+    ('{"robot": {"preset": "iiwa14"}, "waypoints": [{"position": [100000000000000000000000000000000000000000, 0, 0], '
+     '"quaternion": [0, 1, 0, 0]}, {"position": [0.5, 0.2, 0.5], "quaternion": [0, 1, 0, 0]}]}', None),
+    ("null", "must be a table"), ("3", "must be a table"), ("[[1]]", "must be a table"), ('"bort"', "must be a table"),
+    ('{"robot": {"preset": "iiwa14"}, "waypoints": [{"position": [true, false, true], "quaternion": [0, 1, 0, 0]}, {"position": [0.5, 0.2, 0.5], "quaternion": [0, 1, 0, 0]}]}', "position"),
+    ("[" * 100000 + "]" * 100000, "nested too deeply|not valid JSON"),
+])
+def test_named_broken_json_files(tmp_path, text, match):
+    f = tmp_path / "p.json"
+    f.write_text(text)
+    if match is None:  # a valid file whose waypoint is out of bounds: refused when the path is built
+        from planner import CartesianPath, PathError
+
+        with pytest.raises(PathError, match="from the origin"):
+            CartesianPath.from_poses(load_path_file(f)[1])
+        return
+    with pytest.raises(PathFileError, match=match):
+        load_path_file(f)
+
+
+def test_a_bom_and_non_utf8_bytes(tmp_path):
+    f = tmp_path / "p.toml"
+    f.write_bytes(b"\xef\xbb\xbf" + b'[robot]\npreset = "iiwa14"\n[[waypoints]]\nposition=[0.55,-0.3,0.35]\nquaternion=[0,1,0,0]\n'
+                  b'[[waypoints]]\nposition=[0.55,0.25,0.35]\nquaternion=[0,1,0,0]\n')
+    arm, W, kw = load_path_file(f)
+    assert arm.name == "iiwa14" and W.shape == (2, 4, 4)
+    f.write_bytes(b"[robot]\npreset = \"\xff\xfe\"\n")
+    with pytest.raises(PathFileError, match="not UTF-8"):
+        load_path_file(f)
+
+
+@pytest.fixture(scope="module")
+def trajectory():
+    return plan(iiwa14(), demo_waypoints()[:2]).trajectory
+
+
+@pytest.mark.parametrize("ext", [".csv", ".npz", ".json"])
+def test_a_trajectory_file_cut_short_is_refused(tmp_path, trajectory, ext):
+    f = tmp_path / f"t{ext}"
+    trajectory.save(f)
+    data = f.read_bytes()
+    f.write_bytes(data[: len(data) // 3])
+    with pytest.raises(TrajectoryFileError):
+        read_trajectory(f)
+
+
+def test_a_csv_cut_at_a_line_end_is_refused_and_names_the_count(tmp_path, trajectory):
+    f = tmp_path / "t.csv"
+    trajectory.save(f)
+    lines = f.read_text().splitlines()
+    f.write_text("\n".join(lines[: len(lines) // 2]) + "\n")
+    with pytest.raises(TrajectoryFileError, match=rf"holds {len(lines) // 2 - 2} rows but says {len(trajectory.t)}"):
+        read_trajectory(f)
+    bad = lines[:5] + [lines[5].replace(lines[5].split(",")[3], "x", 1)]
+    f.write_text("\n".join(bad) + "\n")
+    with pytest.raises(TrajectoryFileError, match=r"line 6, column q3: not a number"):
+        read_trajectory(f)
+
+
+def test_writes_are_atomic(tmp_path, trajectory, monkeypatch):
+    """A write that fails half way leaves the old file whole and no temporary file behind."""
+    f = tmp_path / "t.csv"
+    trajectory.save(f)
+    before = f.read_bytes()
+    import planner.io.trajectory_file as tf
+
+    def boom(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(tf.np, "column_stack", boom)
+    with pytest.raises(KeyboardInterrupt):
+        trajectory.save(f)
+    assert f.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["t.csv"]
+    np.testing.assert_array_equal(read_trajectory(f).q, trajectory.q)

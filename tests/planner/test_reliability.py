@@ -1,0 +1,80 @@
+"""Bad or extreme input: typed errors naming the argument, bounded work, no silent refusal of
+accepted input (issue: reliability)."""
+
+import numpy as np
+import pytest
+
+from kinematics import InvalidArgumentError, ShapeError, iiwa14
+from planner import CartesianPath, PathError, follow_path, plan, time_parameterize
+from planner.path import demo_waypoints
+
+ARM = iiwa14()
+W = demo_waypoints()
+
+
+@pytest.mark.parametrize("waypoints", [W.astype(np.float32), np.round(W, 6), np.round(W, 7)],
+                         ids=["float32", "6 decimals", "7 decimals"])
+def test_accepted_rotations_are_projected_and_plan(waypoints):
+    """Rotations within the 1e-6 tolerance used to pass validation and then always fail the
+    planner's final FK check (against the unprojected pose): now they are projected once, at
+    the input, and the path verifies against what was projected."""
+    p = plan(ARM, waypoints)
+    R = p.cartesian.waypoints[:, :3, :3]
+    assert np.abs(np.swapaxes(R, 1, 2) @ R - np.eye(3)).max() < 1e-14
+    assert np.abs(p.cartesian.waypoints - np.asarray(waypoints, float)).max() < 2e-6
+    fk = ARM.fk(p.path.q)
+    assert np.abs(fk - p.path.poses).max() < 1e-9
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"translation_step": 1e-9}, r"2\.51e\+09 samples"), ({"rotation_step": 1e-6}, "samples"),
+    ({"translation_step": 0.0}, "translation_step"), ({"rotation_step": np.nan}, "rotation_step"),
+    ({"translation_step": "0.01"}, "translation_step"),
+])
+def test_the_work_asked_for_is_bounded_before_anything_is_allocated(kw, match):
+    with pytest.raises(PathError, match=match):
+        CartesianPath.from_poses(W, **kw)
+
+
+@pytest.mark.parametrize("value", [1e308, 1e38, 5e3, np.inf])
+def test_waypoints_far_from_the_origin_are_refused(value):
+    V = W.copy()
+    V[2, 1, 3] = value
+    with pytest.raises(PathError, match=r"waypoints|NaN or infinity"):
+        CartesianPath.from_poses(V)
+
+
+@pytest.mark.parametrize("bad", [W.astype(complex), "abc", [[1, 2], [3]], W.astype(bool)])
+def test_non_real_waypoints_are_shape_errors(bad):
+    with pytest.raises(PathError, match="waypoints"):
+        CartesianPath.from_poses(bad)
+
+
+def test_a_complex_pose_to_ik_is_a_typed_error():
+    with pytest.raises(ShapeError, match="real numbers"):
+        ARM.ik(ARM.fk(np.zeros(7)).astype(complex), 0.0)
+    with pytest.raises(ShapeError, match="real numbers"):
+        ARM.feasible_arm_angles(ARM.fk(np.zeros(7)).astype(complex))
+
+
+@pytest.mark.parametrize("dt", [1.0, 10.0, 0.051, 1e-6, 0.0])
+def test_dt_outside_its_range_is_refused(dt):
+    """A dt of 1 s or 10 s used to return a 2-sample trajectory whose ``at()`` left the path by 6.7 mm."""
+    jp = follow_path(ARM, CartesianPath.from_poses(W[:2]))
+    with pytest.raises(InvalidArgumentError, match=r"dt must be .* in \[1e-05, 0\.05\]"):
+        time_parameterize(ARM, jp, dt=dt)
+
+
+def test_the_largest_accepted_dt_keeps_the_trajectory_on_the_path():
+    p = plan(ARM, W[:2], dt=0.05)
+    t = np.linspace(0, p.trajectory.duration, 400)
+    q, _, _ = p.trajectory.at(t)
+    s = np.interp(t, p.trajectory.t, p.trajectory.s)
+    dev = np.linalg.norm(ARM.fk(q)[:, :3, 3] - p.cartesian.pose_at(s)[:, :3, 3], axis=1)
+    assert dev.max() < 1e-3  # metres, between samples 50 ms apart (at 1 kHz it is 1e-12)
+
+
+def test_max_repairs_must_be_a_non_negative_integer():
+    jp = follow_path(ARM, CartesianPath.from_poses(W[:2]))
+    with pytest.raises(InvalidArgumentError, match="max_repairs"):
+        time_parameterize(ARM, jp, max_repairs=-1)
