@@ -1,10 +1,23 @@
+"""Test configuration: the hypothesis profiles and shared fixtures.
+
+Profiles (``HYPOTHESIS_PROFILE=...``): ``ci`` (default) runs a fixed, derandomized set of
+examples so that CI is quick and repeatable; ``deep`` draws random seeds (print_blob shows
+how to reproduce a failure) and 20x the examples of every property test, for a run before an
+issue that touches the maths is resolved. ``HYPOTHESIS_SEED=N`` with ``deep`` fixes its seed.
+"""
+
+import os
+
 import pytest
 from hypothesis import settings
 
 import kinematics
 
+from .helpers import DEEP_FACTOR
+
 settings.register_profile("ci", max_examples=150, deadline=None, derandomize=True)
-settings.load_profile("ci")
+settings.register_profile("deep", max_examples=150 * DEEP_FACTOR, deadline=None, derandomize=False, database=None, print_blob=True)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 
 @pytest.fixture

@@ -1,9 +1,19 @@
 """Helpers shared by the tests: angle and pose differences."""
 
+import os
+
 import numpy as np
 
 import kinematics
 from kinematics.rotations import rotation_angle_between
+
+#: How many times more examples the ``deep`` hypothesis profile runs.
+DEEP_FACTOR = 20 if os.environ.get("HYPOTHESIS_PROFILE") == "deep" else 1
+
+
+def examples(n: int) -> int:
+    """``n`` hypothesis examples, times DEEP_FACTOR under the deep profile."""
+    return n * DEEP_FACTOR
 
 
 def angle_diff(a, b):

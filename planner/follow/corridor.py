@@ -46,16 +46,17 @@ class Corridor:
     sample k shifted by ``2 pi j`` (``None`` for branches not propagated); ``dead[b]`` is the
     first sample where branch b's reachable set is empty (-1 if none, -2 if not propagated);
     ``window[b]`` is the chi window (lo, hi) tried at that sample (the dilated previous set);
-    ``run_lo[b][k * R + i]``, ``run_hi[b][k * R + i]`` are run i of sample k in chi (copy 0),
-    flat lists with R runs per sample, ``-inf, inf`` for the whole circle (``None`` for
-    branches not propagated).
+    ``run_lo``, ``run_hi`` (N, 8, R) are the runs of every sample and branch in chi (copy 0),
+    NaN-padded, ``-inf, inf`` for the whole circle. The sets of a branch that dies are dropped
+    (only the branches that reach the end are read back), so the corridor keeps a few hundred
+    bytes per sample and live branch.
     """
 
     sets: list
     dead: np.ndarray
     window: dict
-    run_lo: list
-    run_hi: list
+    run_lo: np.ndarray
+    run_hi: np.ndarray
 
 
 def _chi_runs(run_lo, run_hi, c):
@@ -146,14 +147,13 @@ def propagate(run_lo, run_hi, c, max_step, start=None, rows=range(8)) -> Corrido
     lo_c, hi_c = _chi_runs(run_lo, run_hi, c)
     R = lo_c.shape[-1]
     regular = _regular_steps(lo_c, hi_c).T.tolist() if N > 1 else [[] for _ in range(8)]  # [branch][k]
-    Lr, Hr = [None] * 8, [None] * 8
     sets = [None] * 8
     dead = np.full(8, -2)
     window = {}
     two_pi, step = _TWO_PI, float(max_step)
     for b in rows:
         # flat lists (index k * R + i): far fewer container objects than lists of lists
-        Lb, Hb = Lr[b], Hr[b] = lo_c[:, b].ravel().tolist(), hi_c[:, b].ravel().tolist()
+        Lb, Hb = lo_c[:, b].ravel().tolist(), hi_c[:, b].ravel().tolist()
         L0, H0 = Lb[:R], Hb[:R]
         if L0[0] == -_INF:
             cur = [(-math.pi + c[0], math.pi + c[0], 0, 0)]
@@ -211,8 +211,8 @@ def propagate(run_lo, run_hi, c, max_step, start=None, rows=range(8)) -> Corrido
                 window[b] = win
                 break
             sets_b.append(cur)
-        sets[b] = sets_b
-    return Corridor(sets, dead, window, Lr, Hr)
+        sets[b] = sets_b if dead[b] == -1 else None
+    return Corridor(sets, dead, window, lo_c, hi_c)
 
 
 def backtrack(corridor: Corridor, row: int, target, max_step) -> np.ndarray:
@@ -226,8 +226,8 @@ def backtrack(corridor: Corridor, row: int, target, max_step) -> np.ndarray:
     tl = np.asarray(target, dtype=float).tolist()
     chi = [0.0] * N
     chi[-1] = _nearest_in([(it[0], it[1]) for it in sets[-1]], tl[-1])
-    Lr, Hr = corridor.run_lo[row], corridor.run_hi[row]
-    R = len(Lr) // N
+    Lr, Hr = corridor.run_lo[:, row].ravel().tolist(), corridor.run_hi[:, row].ravel().tolist()
+    R = corridor.run_lo.shape[-1]
     two_pi, step = _TWO_PI, float(max_step)
     for k in range(N - 2, -1, -1):
         x = chi[k + 1]

@@ -45,6 +45,9 @@ __all__ = ["follow_path"]
 
 #: Feasible runs kept per sample and branch.
 MAX_RUNS = 6
+#: Poses per call of the feasible sets (their intermediate arrays take ~10 kB a pose: chunks
+#: keep the peak memory of a long path bounded).
+FEASIBILITY_CHUNK = 2048
 #: Arm angles tried per sample to name the joints that block a branch.
 BLOCKING_SAMPLES = 361
 
@@ -81,9 +84,10 @@ def _samples(arm, path: CartesianPath, opts: FollowOptions) -> _Samples:
     run_lo = np.empty((len(poses), 8, MAX_RUNS))
     run_hi = np.empty((len(poses), 8, MAX_RUNS))
     for flag, ref in ((False, "z"), (True, "x")):
-        m = use_x == flag
-        if np.any(m):
-            run_lo[m], run_hi[m] = arm.feasible_arm_angles(poses[m], ref, margin=opts.joint_margin).runs(MAX_RUNS)
+        rows = np.flatnonzero(use_x == flag)
+        for part in np.array_split(rows, -(-len(rows) // FEASIBILITY_CHUNK)) if len(rows) else ():
+            fa = arm.feasible_arm_angles(poses[part], ref, margin=opts.joint_margin)
+            run_lo[part], run_hi[part] = fa.runs(MAX_RUNS)
     return _Samples(path, poses, use_x, phi, chi_offsets(use_x, phi), run_lo, run_hi)
 
 
@@ -209,8 +213,11 @@ def follow_path(arm: SRSArm, path: CartesianPath, options: FollowOptions | None 
     alive = [r for r in candidates if corridor.dead[r] < 0]
     if not alive:
         raise _infeasible(arm, smp, corridor, candidates, opts.joint_margin)
+    feasible_branches = corridor.dead == -1
+    ranked = _rank(smp, corridor, alive, pref_chi, opts.max_psi_step)
+    del corridor  # its sets (a few hundred bytes a sample and branch) are not needed any more
     failures = []
-    for cand in _rank(smp, corridor, alive, pref_chi, opts.max_psi_step):
+    for cand in ranked:
         chi = optimise(arm, smp, cand, start, opts)
         out = verify(arm, smp, cand.row, chi, opts.q0 if start is not None else None, opts.max_joint_step)
         if out.ok:
@@ -221,5 +228,5 @@ def follow_path(arm: SRSArm, path: CartesianPath, options: FollowOptions | None 
     return JointPath(
         s=path.s.copy(), poses=smp.poses, q=out.q, psi=out.psi, reference=np.where(smp.use_x, "x", "z"),
         branch=BRANCHES[cand.row].copy(), arc_length=path.arc_length.copy(), chi=out.chi,
-        feasible_branches=corridor.dead == -1, cartesian=path,
+        feasible_branches=feasible_branches, cartesian=path,
     )

@@ -8,6 +8,7 @@ from hypothesis import strategies as st
 
 from kinematics import iiwa14
 
+from ..helpers import examples
 from ..strategies import arms, chain_angles
 from .test_feasibility import ARMS, _random_poses
 
@@ -37,7 +38,7 @@ def test_single_equals_batch(name, margin):
     assert used_fast >= 30  # random poses are clean: the fast path decides almost all
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=examples(60), deadline=None)
 @given(arm=arms(), theta=chain_angles(), width=st.floats(0.3, 3.0), seed=st.integers(0, 2**16))
 def test_single_equals_batch_random_geometry(arm, theta, width, seed):
     rng = np.random.default_rng(seed)
@@ -71,7 +72,7 @@ def test_unclean_poses_fall_back_to_the_parity_method():
     _same_sets(single, (lo_b[0], hi_b[0]))
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=examples(40), deadline=None)
 @given(arm=arms(), seed=st.integers(0, 2**16), margin=st.floats(0.0, 0.3))
 def test_event_batch_equals_parity_method(arm, seed, margin):
     """The batch event path (most poses) and the parity path (the fallback) describe the same sets."""

@@ -14,6 +14,8 @@ from planner.cli import main
 from planner.io import load_path_file
 from planner.path import demo_waypoints
 
+from ..helpers import examples
+
 GOOD = {
     "robot": {"preset": "iiwa14"},
     "waypoints": [{"position": [0.55, -0.3, 0.35], "quaternion": [0, 1, 0, 0]},
@@ -56,7 +58,7 @@ def _run_cli(tmp_path, capsys, text, suffix):
     return rc, err
 
 
-@settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=examples(120), deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(m=_mutations())
 def test_malformed_json_documents_give_one_line_and_exit_2(tmp_path, capsys, m):
     doc = _apply(m)
@@ -75,7 +77,7 @@ def test_malformed_json_documents_give_one_line_and_exit_2(tmp_path, capsys, m):
     assert len(progress) <= 1
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=examples(60), deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(text=st.one_of(st.text(max_size=200), st.binary(max_size=200)))
 def test_random_toml_text_and_bytes_give_one_line_and_exit_2(tmp_path, capsys, text):
     rc, err = _run_cli(tmp_path, capsys, text, ".toml")

@@ -11,11 +11,13 @@ from kinematics import iiwa14, wrap_angle
 from kinematics.rotations import rotation_about
 from planner import InfeasiblePathError, TimingError, plan
 
+from ..helpers import examples
+
 ARM = iiwa14()
 
 
 # PLAN_EXAMPLES=300 python -m pytest tests/test_plan_properties.py runs a longer search
-@settings(max_examples=int(os.environ.get("PLAN_EXAMPLES", "12")), deadline=None)
+@settings(max_examples=examples(int(os.environ.get("PLAN_EXAMPLES", "12"))), deadline=None)
 @given(
     q=st.lists(st.floats(-0.85, 0.85), min_size=7, max_size=7),
     d=st.lists(st.floats(-1, 1), min_size=3, max_size=3),

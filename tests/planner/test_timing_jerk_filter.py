@@ -6,6 +6,8 @@ from hypothesis import strategies as st
 
 from planner.timing.jerk_filter import centred_average, cruises, filter_segment, piece_width
 
+from ..helpers import examples
+
 DT = 0.001
 
 
@@ -49,7 +51,7 @@ def test_piece_width_covers_a_step_from_rest():
     assert piece_width(acc, 11, budget, True, False) == 45
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=examples(40), deadline=None)
 @given(
     a1=st.floats(0.5, 6.0), a2=st.floats(0.5, 6.0), cruise=st.floats(0.0, 0.6), v=st.floats(0.3, 1.5),
     jerk=st.floats(10.0, 80.0),

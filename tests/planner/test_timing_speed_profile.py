@@ -7,6 +7,8 @@ from hypothesis import strategies as st
 
 from planner.timing.speed_profile import PhasePlane, acceleration_cap, forward_backward
 
+from ..helpers import examples
+
 
 def _sequential(h, cap, plane, substeps=20):
     """Reference: explicit forward then backward integration with the exact state-dependent
@@ -38,7 +40,7 @@ def _random_plane(rng, P):
     return s, q1, q2
 
 
-@settings(max_examples=10, deadline=None)
+@settings(max_examples=examples(10), deadline=None)
 @given(seed=st.integers(0, 10_000))
 def test_forward_backward_matches_the_sequential_passes(seed):
     rng = np.random.default_rng(seed)
@@ -94,7 +96,7 @@ def test_acceleration_cap_is_where_no_acceleration_is_left():
     assert np.all(below[finite] >= 0) and np.all(above[finite] < 0)
 
 
-@settings(max_examples=10, deadline=None)
+@settings(max_examples=examples(10), deadline=None)
 @given(seed=st.integers(0, 10_000), c=st.floats(0.5, 5.0), slope=st.floats(-2.0, 0.0))
 def test_a_line_of_its_own_bounds_u_at_both_states(seed, c, slope):
     """``u_line`` (|u| <= c + m x, as the timing's jerk share uses) holds on every interval at
