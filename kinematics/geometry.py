@@ -99,6 +99,11 @@ def local_frame(w_hat, use_x) -> tuple:
     n = w_hat * np.sum(w_hat * V, axis=-1, keepdims=True) - V
     k = np.linalg.norm(n, axis=-1)
     n_hat = n / np.where(k > 0, k, 1.0)[..., None]
+    # near the reference's axis (k small) n / k magnifies rounding: take out what is left along
+    # w_hat and normalise again, so that F is a rotation to rounding for every pose (and FK of
+    # IK exact), however ill-conditioned the reference
+    n_hat = n_hat - w_hat * np.sum(n_hat * w_hat, axis=-1, keepdims=True)
+    n_hat = n_hat / np.where(k > 0, np.linalg.norm(n_hat, axis=-1), 1.0)[..., None]
     b_hat = np.cross(w_hat, n_hat)
     return np.stack([w_hat, n_hat, b_hat], axis=-1), k
 

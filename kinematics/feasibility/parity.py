@@ -154,10 +154,20 @@ def _merge_duplicates(P, S, feas_after, n_raw, toggle_rows, ref_mask):
     return P[..., :K], S[..., :K], feas_run[..., :K], count, toggle_rows
 
 
+def _nowhere(geo) -> FeasibleArmAngles:
+    """No arm angle feasible for any branch: one infeasible arc, the whole circle."""
+    shape = geo.status.shape + (8, 1)
+    return FeasibleArmAngles(np.full(shape, -np.pi), np.zeros(shape, bool), np.zeros(shape, bool),
+                             np.ones(shape[:-1], dtype=np.int64), np.where(geo.use_x, "x", "z"), geo.status,
+                             np.full(geo.status.shape, "parity"))
+
+
 def parity_arcs(arm, geo, m) -> FeasibleArmAngles:
     """The parity method for a batch of poses' :class:`~kinematics.geometry.SelfMotionGeometry`
     with the limits shrunk by ``m`` (7,) radians; see the module docstring."""
     js = joint_sinusoids(geo, arm.joint_offset)
+    if any(a.empty for a in joint_arcs(arm, m)):  # a margin wider than half a joint's range
+        return _nowhere(geo)
     P, S, jid = _critical_angles(js, _limit_bounds(arm, m))
     toggle_rows, feas_after, ref_mask, n_raw = _toggle_states(arm, js, P, S, jid, m)
     P, S, feas_run, count, toggle_rows = _merge_duplicates(P, S, feas_after, n_raw, toggle_rows, ref_mask)

@@ -139,6 +139,10 @@ def pose_frame(arm, T, reference) -> tuple:
     if k < SINGULAR_THRESHOLD:
         return Status.SINGULAR_REFERENCE, use_x, None
     nx, ny, nz = nx / k, ny / k, nz / k
+    d = nx * ux + ny * uy + nz * uz  # what rounding left along w_hat (see geometry.local_frame)
+    nx, ny, nz = nx - d * ux, ny - d * uy, nz - d * uz
+    r = math.sqrt(nx * nx + ny * ny + nz * nz)
+    nx, ny, nz = nx / r, ny / r, nz / r
     bx, by, bz = uy * nz - uz * ny, uz * nx - ux * nz, ux * ny - uy * nx
     return Status.OK, use_x, (beta, ca, sa, (ux, uy, uz), (nx, ny, nz), (bx, by, bz))
 

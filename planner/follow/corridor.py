@@ -141,7 +141,7 @@ def propagate(run_lo, run_hi, c, max_step, start=None, rows=range(8)) -> Corrido
     interval); a function call per sample would double the planner's time.
 
     run_lo, run_hi : (N, 8, R) feasible psi runs per sample (own reference; see FeasibleArmAngles.runs)
-    c : (N,) chi offsets; max_step : float (rad); start : None or (row, chi0).
+    c : (N,) chi offsets; max_step : float or (N-1,) per interval (rad); start : None or (row, chi0).
     """
     N = len(c)
     lo_c, hi_c = _chi_runs(run_lo, run_hi, c)
@@ -150,7 +150,8 @@ def propagate(run_lo, run_hi, c, max_step, start=None, rows=range(8)) -> Corrido
     sets = [None] * 8
     dead = np.full(8, -2)
     window = {}
-    two_pi, step = _TWO_PI, float(max_step)
+    two_pi = _TWO_PI
+    steps = np.broadcast_to(np.asarray(max_step, dtype=float), (max(N - 1, 0),)).tolist()
     for b in rows:
         # flat lists (index k * R + i): far fewer container objects than lists of lists
         Lb, Hb = lo_c[:, b].ravel().tolist(), hi_c[:, b].ravel().tolist()
@@ -180,6 +181,7 @@ def propagate(run_lo, run_hi, c, max_step, start=None, rows=range(8)) -> Corrido
         reg_b = regular[b]
         for k in range(1, N):
             base0, base1 = R * (k - 1), R * k
+            step = steps[k - 1]
             if reg_b[k - 1]:
                 nxt = []
                 for lo, hi, i, j in cur:
@@ -228,8 +230,10 @@ def backtrack(corridor: Corridor, row: int, target, max_step) -> np.ndarray:
     chi[-1] = _nearest_in([(it[0], it[1]) for it in sets[-1]], tl[-1])
     Lr, Hr = corridor.run_lo[:, row].ravel().tolist(), corridor.run_hi[:, row].ravel().tolist()
     R = corridor.run_lo.shape[-1]
-    two_pi, step = _TWO_PI, float(max_step)
+    two_pi = _TWO_PI
+    steps = np.broadcast_to(np.asarray(max_step, dtype=float), (max(N - 1, 0),)).tolist()
     for k in range(N - 2, -1, -1):
+        step = steps[k]
         x = chi[k + 1]
         base = R * k
         tk = tl[k]

@@ -65,8 +65,11 @@ def piece_width(acc, n_min, budget, rest_before, rest_after) -> int:
 def centred_average(ext, half) -> np.ndarray:
     """Centred moving average of width ``2 half + 1``: (T,) from ext (T + 2 half,)."""
     n = 2 * half + 1
-    c = np.concatenate(([0.0], np.cumsum(ext)))
-    return (c[n:] - c[:-n]) / n
+    # the running sum reaches ~T (the law runs 0 -> 1 over T samples): in float64 the
+    # difference of two such sums loses ~T eps, which the second and third differences of the
+    # result magnify by 1/dt^2 and 1/dt^3; the extended precision of longdouble keeps it exact
+    c = np.concatenate(([0.0], np.cumsum(ext, dtype=np.longdouble)))
+    return ((c[n:] - c[:-n]) / n).astype(float)
 
 
 def cruises(flat, shortest) -> np.ndarray:

@@ -141,10 +141,11 @@ def _active_line(coef_a, coef_b, xl, xr, pick):
     return coef_b[rows, k], coef_a[rows, k]
 
 
-def forward_backward(h, cap, plane, guess=None, rounds=12, tol=1e-7) -> np.ndarray:
-    """The largest profile x (P,) with ``x <= cap`` and, on each interval,
-    ``x_i+1 <= x_i + 2 h_i U_i(x_i)`` (forward) and ``x_i <= x_i+1 - 2 h_i L_i(x_i+1)``
-    (backward), U and L the bounds of u of both end points of the interval.
+def _passes(h, cap, plane, guess=None, rounds=12, tol=1e-7) -> np.ndarray:
+    """The forward and backward passes: the largest profile x (P,) with ``x <= cap`` and, on
+    each interval, ``x_i+1 <= x_i + 2 h_i U_i(x_i)`` (forward) and
+    ``x_i <= x_i+1 - 2 h_i L_i(x_i+1)`` (backward), U and L the bounds of u of both end
+    points of the interval.
 
     The bounds are piecewise linear in x; each round takes, per interval, the line that is
     active at the profile of the previous round and solves both passes exactly for those
@@ -190,4 +191,46 @@ def forward_backward(h, cap, plane, guess=None, rounds=12, tol=1e-7) -> np.ndarr
         x = new
         if done:
             break
+    return x
+
+
+def _violations(h, x, plane):
+    """(P-1,) how far the interval's u = dx / 2h lies outside [L, U] at its states, relative to
+    max(1, |u|) (0 inside, and on the zero-length steps between the copies of a waypoint)."""
+    moving = h > 0
+    u = np.diff(x) / (2.0 * np.where(moving, h, 1.0))
+    U, L = _interval_bounds(plane, x)
+    return np.where(moving, np.maximum(u - U, L - u) / np.maximum(1.0, np.abs(u)), 0.0)
+
+
+def forward_backward(h, cap, plane, guess=None, rounds=12, tol=1e-7) -> np.ndarray:
+    """The largest profile x (P,) with ``x <= cap`` and, on each interval,
+    ``L(x) <= (x_i+1 - x_i) / 2h <= U(x)`` at both of its states (U, L the bounds of u of both
+    end points of the interval; see :func:`_passes`).
+
+    The passes take each interval's bound at the state where it binds for a rising profile;
+    where the backward pass lowers a state near the acceleration cap (the band of u narrow),
+    the interval before it can end up outside its bounds. Such intervals lower the cap of
+    their higher state to just inside and the passes run again (a few rounds at most), so the
+    bounds hold at both states of every interval.
+
+    Parameters
+    ----------
+    h : (P-1,) grid steps in s (0 between the two copies of a waypoint).
+    cap : (P,) upper bounds of x (0 where the motion is at rest).
+    plane : :class:`PhasePlane` of the grid.
+    guess : (P,) or None
+        Where to take the first round's active lines (e.g. the profile of similar caps);
+        the caps themselves by default.
+    """
+    cap = np.asarray(cap, float)
+    x = _passes(h, cap, plane, guess, rounds, tol)
+    for _ in range(8):
+        over = np.flatnonzero(_violations(h, x, plane) > 1e-9)
+        if not len(over):
+            break
+        cap = cap.copy()
+        hi = np.where(x[over + 1] > x[over], over + 1, over)
+        cap[hi] = np.minimum(cap[hi], 0.999 * x[hi])
+        x = _passes(h, cap, plane, x, rounds, tol)
     return x

@@ -134,3 +134,25 @@ def test_arm_derived_fields_are_declared_and_hidden_from_repr_and_equality():
     assert {"_base_inv", "_tool_inv", "_scalar_maps"} <= names
     assert set(vars(a)) == names  # nothing undeclared
     assert a is not b
+
+
+def test_an_explicit_z_reference_near_the_base_axis_keeps_fk_exact():
+    """|w_hat x z0| = 5e-8 (the deep profile's case): n_hat = n / k magnified rounding, so the
+    local frame was not a rotation and FK(IK) missed by 8.7e-9; now it is exact to rounding."""
+    from kinematics import SRSArm
+
+    arm = SRSArm(d1=0.0, d3=1.0, d4=0.0, d5=0.5, d7=0.0, joint_sign=-np.ones(7), lower=np.full(7, -3.1), upper=np.full(7, 3.1))
+    for theta4 in (6e-8, 1e-3):
+        theta = np.array([0.3, 4.8e-8, 0.2, theta4, 0.1, 0.7, 0.4])
+        pose = arm.fk(arm.from_chain(theta))
+        res = arm.ik(pose, 0.0, "z")
+        fk = arm.fk(res.q[res.valid])
+        assert np.abs(fk - pose).max() < 1e-12
+
+
+def test_a_margin_wider_than_half_a_range_leaves_nothing_feasible_in_every_method():
+    arm = iiwa14(lower=np.full(7, -1.0), upper=np.full(7, 1.0))
+    poses = arm.fk(np.random.default_rng(1).uniform(-0.9, 0.9, (6, 7)))
+    for method in METHODS:
+        fa = arm.feasible_arm_angles(poses, margin=np.array([0.0, 0.0, 1.05, 0.0, 0.0, 0.0, 0.0]), method=method)
+        assert fa.measure().max() == 0.0

@@ -102,3 +102,13 @@ def test_a_cruise_too_short_is_reported_and_the_pieces_merge():
     assert short and short[0][1] > int(flat.sum())
     assert len(set(used.tolist())) == 1  # one piece
     assert np.max(np.abs(np.diff(z, 3) / DT**3)) <= 200.0 * 1.01
+
+
+def test_a_long_slow_law_keeps_its_acceleration_to_rounding():
+    """a1 = a2 = 0.5, v = 1.5: 6000 samples, where the running sums of the moving average
+    reach ~6000 and their difference lost 1.2 ppm of the acceleration in float64."""
+    s0, u, flat = _trapezoid(0.5, 0.0, 0.5, 1.5)
+    budget = np.array([45.0 * DT])
+    n_min = np.full(len(s0), int(np.ceil(np.max(np.abs(u)) / budget[0])) | 1)
+    z, _, _ = filter_segment(s0, u[:, None], flat, n_min, budget)
+    assert np.max(np.abs(np.diff(z, 2) / DT**2)) <= np.max(np.abs(u)) * (1 + 1e-8)

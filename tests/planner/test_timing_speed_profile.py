@@ -12,20 +12,25 @@ from ..helpers import examples
 
 def _sequential(h, cap, plane, substeps=20):
     """Reference: explicit forward then backward integration with the exact state-dependent
-    bounds (each interval in many small steps), the textbook way."""
+    bounds (each interval in many small steps), the textbook way. The number of substeps of an
+    interval grows with the steepest bound line there (explicit Euler is unstable where
+    2 h |b| / n is not small: with 20 fixed substeps it dipped to x = 0.03 where the profile is
+    0.31 and broke the bounds it integrates)."""
     P = len(cap)
     x = cap.astype(float).copy()
+    steep = np.max(np.abs(np.where(np.isfinite(plane.b), plane.b, 0.0)), axis=1)
+    n = [int(min(max(substeps, np.ceil(40 * h[i] * max(steep[i], steep[i + 1]))), 5000)) for i in range(P - 1)]
     for i in range(P - 1):
         xi = x[i]
-        for _ in range(substeps):
+        for _ in range(n[i]):
             u = min(plane.upper(np.array([xi]), slice(i, i + 1))[0], plane.upper(np.array([xi]), slice(i + 1, i + 2))[0])
-            xi = max(xi + 2 * h[i] / substeps * u, 0.0)
+            xi = max(xi + 2 * h[i] / n[i] * u, 0.0)
         x[i + 1] = min(x[i + 1], xi)
     for i in range(P - 1, 0, -1):
         xi = x[i]
-        for _ in range(substeps):
+        for _ in range(n[i - 1]):
             low = max(plane.lower(np.array([xi]), slice(i - 1, i))[0], plane.lower(np.array([xi]), slice(i, i + 1))[0])
-            xi = max(xi - 2 * h[i - 1] / substeps * low, 0.0)
+            xi = max(xi - 2 * h[i - 1] / n[i - 1] * low, 0.0)
         x[i - 1] = min(x[i - 1], xi)
     return x
 
@@ -118,3 +123,25 @@ def test_a_line_of_its_own_bounds_u_at_both_states(seed, c, slope):
     assert np.all(x <= free + 1e-9)
     t = lambda y: np.sum(2 * h / (np.sqrt(y[:-1]) + np.sqrt(y[1:])))  # noqa: E731
     assert t(x) >= t(free) - 1e-12
+
+
+def test_bounds_hold_where_the_cap_forces_the_profile_down():
+    """Seeds the deep profile found (234, 1117, 309, 22): where the backward pass lowers a state
+    near the acceleration cap, the interval before it left its bounds (joint acceleration up to
+    1.024x the limit); the repair rounds keep every interval inside at both states."""
+    for seed in (234, 1117, 309, 22, 2715):
+        rng = np.random.default_rng(seed)
+        P = 300
+        s, q1, q2 = _random_plane(rng, P)
+        amax = np.full(7, 6.0)
+        with np.errstate(divide="ignore"):
+            cap = np.minimum(np.min((1.5 / np.abs(q1)) ** 2, axis=1), 0.95 * acceleration_cap(q1, q2, amax))
+        cap[[0, -1]] = 0.0
+        h = np.diff(s)
+        x = forward_backward(h, cap, PhasePlane(q1, q2, amax))
+        u = np.diff(x) / (2 * h)
+        for rows, xs in ((slice(None, -1), x[:-1]), (slice(1, None), x[1:])):
+            assert np.max(np.abs(q2[rows] * xs[:, None] + q1[rows] * u[:, None]) / amax) < 1.0 + 1e-9
+        line = (np.full(P, 1.0), np.zeros(P))  # the u_line case of seed 148 (|u| reached 1.414)
+        y = forward_backward(h, cap, PhasePlane(q1, q2, amax, u_line=line))
+        assert np.max(np.abs(np.diff(y) / (2 * h))) <= 1.0 + 1e-9
