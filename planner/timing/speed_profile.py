@@ -150,16 +150,7 @@ def _passes(h, cap, plane, guess=None, rounds=12, tol=1e-7) -> np.ndarray:
     The bounds are piecewise linear in x; each round takes, per interval, the line that is
     active at the profile of the previous round and solves both passes exactly for those
     lines (:func:`_min_affine_scan`), so rounds stop once no active line changes (Newton's
-    method on the sequential passes).
-
-    Parameters
-    ----------
-    h : (P-1,) grid steps in s (0 between the two copies of a waypoint).
-    cap : (P,) upper bounds of x (0 where the motion is at rest).
-    plane : :class:`PhasePlane` of the grid.
-    guess : (P,) or None
-        Where to take the first round's active lines (e.g. the profile of similar caps);
-        the caps themselves by default.
+    method on the sequential passes). Arguments as :func:`forward_backward`.
     """
     cap = np.asarray(cap, float)
     # lines of each interval: the 7 of its left point and the 7 of its right point

@@ -35,6 +35,17 @@ def _sequential(h, cap, plane, substeps=20):
     return x
 
 
+def _case(seed, P):
+    """A random plane of P points with its velocity and acceleration caps (rest at both ends)."""
+    rng = np.random.default_rng(seed)
+    s, q1, q2 = _random_plane(rng, P)
+    amax = np.full(7, 6.0)
+    with np.errstate(divide="ignore"):
+        cap = np.minimum(np.min((1.5 / np.abs(q1)) ** 2, axis=1), 0.95 * acceleration_cap(q1, q2, amax))
+    cap[[0, -1]] = 0.0
+    return np.diff(s), q1, q2, amax, cap
+
+
 def _random_plane(rng, P):
     s = np.linspace(0, 1, P)
     freq = rng.uniform(0.5, 3, (1, 7))
@@ -48,15 +59,9 @@ def _random_plane(rng, P):
 @settings(max_examples=examples(10), deadline=None)
 @given(seed=st.integers(0, 10_000))
 def test_forward_backward_matches_the_sequential_passes(seed):
-    rng = np.random.default_rng(seed)
     P = 300  # fine enough that constant u per interval is exact to rounding here
-    s, q1, q2 = _random_plane(rng, P)
-    amax = np.full(7, 6.0)
+    h, q1, q2, amax, cap = _case(seed, P)
     plane = PhasePlane(q1, q2, amax)
-    with np.errstate(divide="ignore"):
-        cap = np.minimum(np.min((1.5 / np.abs(q1)) ** 2, axis=1), 0.95 * acceleration_cap(q1, q2, amax))
-    cap[[0, -1]] = 0.0
-    h = np.diff(s)
     x = forward_backward(h, cap, plane)
     assert np.all(x <= cap + 1e-12) and np.all(x >= 0) and x[0] == 0 and x[-1] == 0
     # every joint acceleration q2 x + q1 u within the limit at both ends of every interval
@@ -106,14 +111,8 @@ def test_acceleration_cap_is_where_no_acceleration_is_left():
 def test_a_line_of_its_own_bounds_u_at_both_states(seed, c, slope):
     """``u_line`` (|u| <= c + m x, as the timing's jerk share uses) holds on every interval at
     both of its states, next to the joint limits; the profile is no faster than without it."""
-    rng = np.random.default_rng(seed)
     P = 200
-    s, q1, q2 = _random_plane(rng, P)
-    amax = np.full(7, 6.0)
-    with np.errstate(divide="ignore"):
-        cap = np.minimum(np.min((1.5 / np.abs(q1)) ** 2, axis=1), 0.95 * acceleration_cap(q1, q2, amax))
-    cap[[0, -1]] = 0.0
-    h = np.diff(s)
+    h, q1, q2, amax, cap = _case(seed, P)
     line = (np.full(P, c), np.full(P, slope))
     x = forward_backward(h, cap, PhasePlane(q1, q2, amax, u_line=line))
     free = forward_backward(h, cap, PhasePlane(q1, q2, amax))
@@ -130,14 +129,8 @@ def test_bounds_hold_where_the_cap_forces_the_profile_down():
     near the acceleration cap, the interval before it left its bounds (joint acceleration up to
     1.024x the limit); the repair rounds keep every interval inside at both states."""
     for seed in (234, 1117, 309, 22, 2715):
-        rng = np.random.default_rng(seed)
         P = 300
-        s, q1, q2 = _random_plane(rng, P)
-        amax = np.full(7, 6.0)
-        with np.errstate(divide="ignore"):
-            cap = np.minimum(np.min((1.5 / np.abs(q1)) ** 2, axis=1), 0.95 * acceleration_cap(q1, q2, amax))
-        cap[[0, -1]] = 0.0
-        h = np.diff(s)
+        h, q1, q2, amax, cap = _case(seed, P)
         x = forward_backward(h, cap, PhasePlane(q1, q2, amax))
         u = np.diff(x) / (2 * h)
         for rows, xs in ((slice(None, -1), x[:-1]), (slice(1, None), x[1:])):
