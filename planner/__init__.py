@@ -8,7 +8,7 @@ options :class:`FollowOptions`, :class:`QPWeights`), :func:`time_parameterize` -
 :mod:`planner.viz`; every error in :mod:`planner.errors`.
 """
 
-from .errors import InfeasiblePathError, PathError, PathFileError, TimingError, TrajectoryFileError
+from .errors import InfeasiblePathError, OutputFileError, PathError, PathFileError, TimingError, TrajectoryFileError
 from .follow import FollowOptions, JointPath, QPWeights, follow_path
 from .path import CartesianPath
 from .plan import Plan, plan
@@ -17,5 +17,5 @@ from .timing import TimingConfig, Trajectory, read_trajectory, time_parameterize
 __all__ = [
     "plan", "Plan", "CartesianPath", "follow_path", "FollowOptions", "JointPath", "QPWeights", "time_parameterize",
     "TimingConfig", "Trajectory", "read_trajectory", "InfeasiblePathError", "PathError", "TimingError",
-    "PathFileError", "TrajectoryFileError",
+    "PathFileError", "TrajectoryFileError", "OutputFileError",
 ]

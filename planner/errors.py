@@ -9,6 +9,7 @@ Each carries the fields a caller needs to act on it, besides its message:
   ``kind``, ``ratio``, ``s``, ``segment``.
 * :class:`PathFileError`: a malformed path file; ``field``.
 * :class:`TrajectoryFileError`: a malformed trajectory file; ``path``.
+* :class:`OutputFileError`: a file that cannot be written (no such folder, no permission); ``path``.
 * :class:`InvalidArgumentError` (from :mod:`kinematics.errors`): a bad option value; ``argument``.
 """
 
@@ -18,7 +19,7 @@ from kinematics.errors import ArmangleError, InvalidArgumentError
 
 __all__ = [
     "ArmangleError", "InvalidArgumentError", "PathError", "InfeasiblePathError", "TimingError",
-    "PathFileError", "TrajectoryFileError",
+    "PathFileError", "TrajectoryFileError", "OutputFileError",
 ]
 
 
@@ -89,6 +90,14 @@ class PathFileError(ArmangleError):
 
 class TrajectoryFileError(ArmangleError):
     """A trajectory file cannot be read or written (``path``: the file)."""
+
+    def __init__(self, message, *, path=None):
+        super().__init__(message)
+        self.path = path
+
+
+class OutputFileError(ArmangleError):
+    """A file cannot be written (``path``: the file); nothing was changed."""
 
     def __init__(self, message, *, path=None):
         super().__init__(message)

@@ -10,19 +10,28 @@ import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 
+from ..errors import OutputFileError
+
 __all__ = ["atomic_path"]
 
 
 @contextlib.contextmanager
 def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     """A temporary path beside ``path`` (same suffix) to write to; renamed onto ``path`` when
-    the block ends without an exception, deleted otherwise. The parent folder must exist."""
+    the block ends without an exception, deleted otherwise. The parent folder must exist
+    (:class:`~planner.errors.OutputFileError` otherwise, as for any file that cannot be written)."""
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
+    except OSError as exc:
+        raise OutputFileError(f"cannot write {path}: {exc.strerror or exc}", path=str(path)) from exc
     os.close(fd)
     tmp = Path(tmp)
     try:
         yield tmp
-        os.replace(tmp, path)
+        try:
+            os.replace(tmp, path)
+        except OSError as exc:
+            raise OutputFileError(f"cannot write {path}: {exc.strerror or exc}", path=str(path)) from exc
     finally:
         tmp.unlink(missing_ok=True)

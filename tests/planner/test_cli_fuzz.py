@@ -161,3 +161,11 @@ def test_writes_are_atomic(tmp_path, trajectory, monkeypatch):
     assert f.read_bytes() == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["t.csv"]
     np.testing.assert_array_equal(read_trajectory(f).q, trajectory.q)
+
+
+def test_writing_into_a_missing_folder_is_a_typed_error(tmp_path, trajectory):
+    from planner import OutputFileError
+
+    with pytest.raises(OutputFileError, match="cannot write") as info:
+        trajectory.save(tmp_path / "nodir" / "t.csv")
+    assert info.value.path.endswith("t.csv")
