@@ -3,7 +3,7 @@
 Profiles (``HYPOTHESIS_PROFILE=...``): ``ci`` (default) runs a fixed, derandomized set of
 examples so that CI is quick and repeatable; ``deep`` draws random seeds (print_blob shows
 how to reproduce a failure) and 20x the examples of every property test, for a run before an
-issue that touches the maths is resolved. ``HYPOTHESIS_SEED=N`` with ``deep`` fixes its seed.
+issue that touches the maths is resolved; pytest's ``--hypothesis-seed=N`` fixes its seed.
 """
 
 import os

@@ -77,6 +77,17 @@ def _second_difference_gram(w):
     return d0, d1, d2
 
 
+#: OSQP iterations allowed: 20000 up to 2000 samples, then fewer in proportion (at least 1000),
+#: so that a densely sampled path's QP (ill-conditioned: its sums are integrals) costs time
+#: linear in its samples; an inexact exit is handled like any other (see solve_arm_angle_qp).
+MAX_ITERATION_WORK = 4e7
+
+
+def _max_iterations(n: int) -> int:
+    """OSQP's iteration cap for a QP of n variables."""
+    return int(min(20000, max(1000, MAX_ITERATION_WORK // max(n, 1))))
+
+
 def _unconstrained_minimiser(P, qv):
     """argmin 1/2 x^T P x + qv^T x for the pentadiagonal P (banded Cholesky), or None if P is not definite."""
     P = P.tocsr()
@@ -144,7 +155,7 @@ def solve_arm_angle_qp(chi_bar, q_bar, J, lo, hi, target, max_step, weights: QPW
         sol = qpsolvers.solve_qp(
             P, qv, G=G, h=h, lb=lb, ub=ub, solver="osqp",
             initvals=None if x0 is None else np.clip(x0, lb, ub),
-            eps_abs=1e-9, eps_rel=1e-9, max_iter=20000, polish=False, verbose=False,
+            eps_abs=1e-9, eps_rel=1e-9, max_iter=_max_iterations(N), polish=False, verbose=False,
         )
     if sol is None or not np.all(np.isfinite(sol)):
         return chi_bar.copy()

@@ -22,6 +22,8 @@ __all__ = ["PathGrid"]
 _INNER = (1.0 / 3.0, 2.0 / 3.0)
 #: Maps q at fractions 0, 1/3, 2/3, 1 of an interval to the coefficients of its cubic in the
 #: fraction (constant, linear, quadratic, cubic).
+#: The most knot intervals a segment's grid takes from the path's samples.
+MAX_KNOT_INTERVALS = 512
 _CUBIC_FIT = np.linalg.inv(np.vander(np.array([0.0, *_INNER, 1.0]), 4, increasing=True))
 
 
@@ -31,7 +33,10 @@ class PathGrid:
 
     The grid points of segment w are the path's samples in it (the knots of the arm-angle
     spline), each knot interval cut into ``subdivisions`` equal parts (more where the segment
-    has fewer than ``min_intervals`` of them). On each grid interval q(s) is the cubic
+    has fewer than ``min_intervals`` of them); a segment sampled more densely than
+    ``max_intervals`` knot intervals keeps every k-th knot only, so that the grid, and with it
+    the timing, does not depend on how finely the user sampled the path (derivatives from
+    cubics over tiny intervals also lose precision, as rounding / h^3). On each grid interval q(s) is the cubic
     through q at its ends and at two inner points (IK there too): inside a knot interval the
     arm angle is one cubic, so q is smooth and its third derivative nearly constant, while at
     the knots the spline's third derivative jumps; fitting per interval keeps those jumps
@@ -41,11 +46,13 @@ class PathGrid:
     (P, 7) the larger third derivative of both sides; ``start[w]``, ``count[w]`` the points of
     segment w; ``h`` (P-1,) steps (0 across a waypoint); :meth:`at` the derivatives anywhere."""
 
-    def __init__(self, arm, joint_path, subdivisions=1, min_intervals=64):
+    def __init__(self, arm, joint_path, subdivisions=1, min_intervals=64, max_intervals=MAX_KNOT_INTERVALS):
         n_seg = len(joint_path.cartesian.waypoints) - 1
         parts, counts = [], []
         for w in range(n_seg):
             inside = joint_path.s[(joint_path.s > w + 1e-12) & (joint_path.s < w + 1 - 1e-12)]
+            if len(inside) >= max_intervals:  # a densely sampled segment: every k-th knot
+                inside = inside[math.ceil(len(inside) / max_intervals) - 1 :: math.ceil(len(inside) / max_intervals)]
             knots = np.concatenate(([w], inside, [w + 1.0]))
             m = max(subdivisions, math.ceil(min_intervals / (len(knots) - 1)))
             frac = np.arange(m) / m
