@@ -27,7 +27,10 @@ from .validation import as_joints, poses_and_angles
 if TYPE_CHECKING:
     from .arm import SRSArm
 
-__all__ = ["self_motion_derivative", "self_motion_derivatives", "self_motion_rates"]
+__all__ = ["self_motion_derivative", "self_motion_derivatives", "self_motion_rates", "RATES_CHUNK"]
+
+#: :func:`self_motion_rates` of a longer (N, 7) batch runs in chunks of this many (bounded memory).
+RATES_CHUNK = 4096
 
 
 def self_motion_derivative(arm: SRSArm, pose: ArrayLike, psi: ArrayLike, reference: str = "auto", order: int = 1) -> np.ndarray:
@@ -84,6 +87,8 @@ def self_motion_rates(arm: SRSArm, q: ArrayLike) -> np.ndarray:
     the pose only). Inf or NaN where the shoulder or wrist is singular.
     """
     q = as_joints(q, "q")
+    if q.ndim == 2 and len(q) > RATES_CHUNK:  # the chain frames take ~1.8 kB a joint vector
+        return np.concatenate([self_motion_rates(arm, part) for part in np.array_split(q, -(-len(q) // RATES_CHUNK))])
     F = chain_frames(arm, arm.to_chain(q))
     z = F[..., :, :3, 2]  # (..., 7, 3): z axis of frames 1..7
     w = F[..., 4, :3, 3] - np.array([0.0, 0.0, arm.d1])

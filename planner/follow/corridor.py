@@ -46,10 +46,10 @@ class Corridor:
     sample k shifted by ``2 pi j`` (``None`` for branches not propagated); ``dead[b]`` is the
     first sample where branch b's reachable set is empty (-1 if none, -2 if not propagated);
     ``window[b]`` is the chi window (lo, hi) tried at that sample (the dilated previous set);
-    ``run_lo``, ``run_hi`` (N, 8, R) are the runs of every sample and branch in chi (copy 0),
-    NaN-padded, ``-inf, inf`` for the whole circle. The sets of a branch that dies are dropped
-    (only the branches that reach the end are read back), so the corridor keeps a few hundred
-    bytes per sample and live branch.
+    ``run_lo``, ``run_hi`` (N, 8, R) and ``c`` (N,) are the runs of every sample and branch in
+    psi, as given to :func:`propagate` (not copies; :meth:`chi_runs` gives one branch's in
+    chi). The sets of a branch that dies are dropped (only the branches that reach the end are
+    read back), so the corridor keeps about two hundred bytes per sample and live branch.
     """
 
     sets: list
@@ -57,6 +57,12 @@ class Corridor:
     window: dict
     run_lo: np.ndarray
     run_hi: np.ndarray
+    c: np.ndarray
+
+    def chi_runs(self, row: int) -> tuple:
+        """Runs (N, R) of branch ``row`` in chi (copy 0): NaN-padded, (-inf, inf) for the whole circle."""
+        lo, hi = _chi_runs(self.run_lo[:, row : row + 1], self.run_hi[:, row : row + 1], self.c)
+        return lo[:, 0], hi[:, 0]
 
 
 def _chi_runs(run_lo, run_hi, c):
@@ -141,7 +147,7 @@ def propagate(run_lo, run_hi, c, max_step, start=None, rows=range(8)) -> Corrido
     interval); a function call per sample would double the planner's time.
 
     run_lo, run_hi : (N, 8, R) feasible psi runs per sample (own reference; see FeasibleArmAngles.runs)
-    c : (N,) chi offsets; max_step : float or (N-1,) per interval (rad); start : None or (row, chi0).
+    c : (N,) chi offsets; max_step : float (rad); start : None or (row, chi0).
     """
     N = len(c)
     lo_c, hi_c = _chi_runs(run_lo, run_hi, c)
@@ -150,8 +156,7 @@ def propagate(run_lo, run_hi, c, max_step, start=None, rows=range(8)) -> Corrido
     sets = [None] * 8
     dead = np.full(8, -2)
     window = {}
-    two_pi = _TWO_PI
-    steps = np.broadcast_to(np.asarray(max_step, dtype=float), (max(N - 1, 0),)).tolist()
+    two_pi, step = _TWO_PI, float(max_step)
     for b in rows:
         # flat lists (index k * R + i): far fewer container objects than lists of lists
         Lb, Hb = lo_c[:, b].ravel().tolist(), hi_c[:, b].ravel().tolist()
@@ -181,7 +186,6 @@ def propagate(run_lo, run_hi, c, max_step, start=None, rows=range(8)) -> Corrido
         reg_b = regular[b]
         for k in range(1, N):
             base0, base1 = R * (k - 1), R * k
-            step = steps[k - 1]
             if reg_b[k - 1]:
                 nxt = []
                 for lo, hi, i, j in cur:
@@ -214,7 +218,7 @@ def propagate(run_lo, run_hi, c, max_step, start=None, rows=range(8)) -> Corrido
                 break
             sets_b.append(cur)
         sets[b] = sets_b if dead[b] == -1 else None
-    return Corridor(sets, dead, window, lo_c, hi_c)
+    return Corridor(sets, dead, window, run_lo, run_hi, c)
 
 
 def backtrack(corridor: Corridor, row: int, target, max_step) -> np.ndarray:
@@ -228,12 +232,11 @@ def backtrack(corridor: Corridor, row: int, target, max_step) -> np.ndarray:
     tl = np.asarray(target, dtype=float).tolist()
     chi = [0.0] * N
     chi[-1] = _nearest_in([(it[0], it[1]) for it in sets[-1]], tl[-1])
-    Lr, Hr = corridor.run_lo[:, row].ravel().tolist(), corridor.run_hi[:, row].ravel().tolist()
-    R = corridor.run_lo.shape[-1]
-    two_pi = _TWO_PI
-    steps = np.broadcast_to(np.asarray(max_step, dtype=float), (max(N - 1, 0),)).tolist()
+    lo_c, hi_c = corridor.chi_runs(row)
+    Lr, Hr = lo_c.ravel().tolist(), hi_c.ravel().tolist()
+    R = lo_c.shape[-1]
+    two_pi, step = _TWO_PI, float(max_step)
     for k in range(N - 2, -1, -1):
-        step = steps[k]
         x = chi[k + 1]
         base = R * k
         tk = tl[k]

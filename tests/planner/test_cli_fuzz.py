@@ -2,6 +2,7 @@
 the CLI exit 2 with one line on stderr, never a traceback (hypothesis over documents)."""
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -73,7 +74,9 @@ def test_malformed_json_documents_give_one_line_and_exit_2(tmp_path, capsys, m):
     progress = [ln for ln in err if ln.startswith("[armangle]")]
     errors = [ln for ln in err if not ln.startswith("[armangle]")]
     assert len(errors) == 1 and errors[0].startswith("armangle plan:"), err
-    assert "Traceback" not in "\n".join(err) and "np." not in errors[0]
+    # no traceback and no NumPy repr (the message may echo the document's own text, "np." too)
+    assert "Traceback (most recent call last)" not in "\n".join(err)
+    assert not re.search(r"np\.(float|int|bool|str)\w*\(", errors[0]), errors[0]
     assert len(progress) <= 1
 
 
