@@ -42,7 +42,9 @@ class FollowOptions:
     preferred_psi : float, (M,) per waypoint, or None
         Elbow preference as psi_z (radians), interpolated along s; pulls the QP and the branch cost.
     max_psi_step : float
-        Largest change of the (continuous) arm angle between samples, radians, > 0.
+        Largest change of the (continuous) arm angle between samples at the default sampling,
+        radians, > 0 (per unit of path length: a path sampled twice as finely allows half of it
+        per sample).
     joint_margin : float
         The corridor keeps every joint this far (radians, >= 0) inside its limits.
     max_joint_step : float

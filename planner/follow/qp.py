@@ -4,20 +4,23 @@ Variables: ``delta_k = chi_k - chi_bar_k`` around a feasible guess chi_bar (from
 
 Objective (radians squared):
 
-* joint motion ``sum_k || (q_bar_{k+1} - q_bar_k) + J_{k+1} delta_{k+1} - J_k delta_k ||^2``, the
-  joint step between samples linearised with the self-motion derivative ``J_k = dq/dpsi``;
-* ``w_smooth * sum_k (chi_{k+1} - 2 chi_k + chi_{k-1})^2``;
-* ``w_pull * sum_k (chi_k - target_k)^2`` (a preferred arm angle, or the corridor's middle).
+* joint motion ``sum_k || (q_bar_{k+1} - q_bar_k) + J_{k+1} delta_{k+1} - J_k delta_k ||^2 / rho_k``,
+  the joint step between samples linearised with the self-motion derivative ``J_k = dq/dpsi``;
+* ``w_smooth * sum_k (chi_{k+1} - 2 chi_k + chi_{k-1})^2 / rho^3``;
+* ``w_pull * sum_k rho (chi_k - target_k)^2`` (a preferred arm angle, or the corridor's middle).
 
-These are sums over the samples, so the chosen arm angle depends on how finely the path is
-sampled (weighing them as integrals removes that, but makes the problem ill-conditioned for
-OSQP's ADMM at fine sampling; see the README's open points).
+``rho`` is each interval's length relative to the default sampling (1 there,
+:attr:`planner.CartesianPath.step_ratio`): the sums are then the integrals of dq/ds, d2chi/ds2
+and chi - target over the path, which do not change as the sampling gets finer.
 
 Constraints: ``lo_k <= chi_k <= hi_k`` (the feasible run around the guess, shrunk by a margin
-where it can be) and ``|chi_{k+1} - chi_k| <= max_step``. Built sparse (scipy.sparse) and solved
-by OSQP through qpsolvers. The Hessian is pentadiagonal, so the minimiser without constraints
-costs one banded Cholesky solve; clipped to the box it is OSQP's warm start, which cuts ADMM's
-iterations on this ill-conditioned (smoothness-dominated) problem from hundreds to tens.
+where it can be) and ``|chi_{k+1} - chi_k| <= max_step``. The Hessian is pentadiagonal, so the
+minimiser without constraints costs one banded Cholesky solve: it is the answer where no
+constraint is active; where only bounds bind, a primal active set on the same banded solve
+finds the exact optimum in a few rounds; otherwise OSQP (through qpsolvers, the problem built
+sparse) solves it, warm-started from the clipped minimiser. ADMM alone needs thousands of
+iterations on the integral weights of a finely sampled path, where the smoothness term
+outweighs the pull by (1 / rho)^4.
 """
 
 from __future__ import annotations
@@ -64,14 +67,16 @@ def _difference(n, order):
     return D
 
 
-def _second_difference_gram(n):
-    """Diagonals 0, 1, 2 of D2^T D2 for the (n-2, n) second-difference matrix D2."""
-    d0 = np.full(n, 6.0)
-    d0[[0, -1]] = 1.0
-    d0[[1, -2]] = 5.0
-    d1 = np.full(n - 1, -4.0)
-    d1[[0, -1]] = -2.0
-    d2 = np.ones(n - 2)
+def _second_difference_gram(w):
+    """Diagonals 0, 1, 2 of D2^T diag(w) D2 for the (n-2, n) second-difference matrix D2 and
+    row weights w (n-2,) (rows (1, -2, 1); with w = 1 the bands (1, -4, 6, -4, 1))."""
+    n = len(w) + 2
+    d0, d1, d2 = np.zeros(n), np.zeros(n - 1), w.copy()
+    d0[:-2] += w
+    d0[1:-1] += 4.0 * w
+    d0[2:] += w
+    d1[:-1] -= 2.0 * w
+    d1[1:] -= 2.0 * w
     return d0, d1, d2
 
 
@@ -84,6 +89,52 @@ MAX_ITERATION_WORK = 4e7
 def _max_iterations(n: int) -> int:
     """OSQP's iteration cap for a QP of n variables."""
     return int(min(20000, max(1000, MAX_ITERATION_WORK // max(n, 1))))
+
+
+def _sub_bands(d0, d1, d2, free):
+    """Upper banded storage (3, n) of P[free][:, free] for the pentadiagonal P of diagonals
+    d0 (N,), d1 (N-1,), d2 (N-2,) and sorted indices ``free`` (n,)."""
+    n = len(free)
+    ab = np.zeros((3, n))
+    ab[2] = d0[free]
+    if n > 1:
+        gap = np.diff(free)
+        a = free[:-1]
+        ab[1, 1:] = np.where(gap == 1, d1[np.minimum(a, len(d1) - 1)], np.where(gap == 2, d2[np.minimum(a, len(d2) - 1)], 0.0))
+    if n > 2:
+        gap2 = free[2:] - free[:-2]
+        ab[0, 2:] = np.where(gap2 == 2, d2[np.minimum(free[:-2], len(d2) - 1)], 0.0)
+    return ab
+
+
+def _box_active_set(P, bands, qv, lb, ub, max_rounds=60):
+    """argmin 1/2 x'Px + qv'x with lb <= x <= ub for the pentadiagonal SPD P (diagonals
+    ``bands`` = (d0, d1, d2)), or None: a primal active set on the banded Cholesky. Each round
+    solves on the free variables, fixes every variable that leaves its box at its bound, and
+    frees the fixed ones whose multipliers have the wrong sign, until the KKT conditions hold
+    (where the bounds bind, as at fine sampling, ADMM needs thousands of iterations)."""
+    n = len(qv)
+    x = np.zeros(n)
+    fixed = np.zeros(n, dtype=np.int8)  # 0 free, -1 at lb, +1 at ub
+    for _ in range(max_rounds):
+        x = np.where(fixed < 0, lb, np.where(fixed > 0, ub, x))
+        free = np.flatnonzero(fixed == 0)
+        if len(free):
+            rhs = -(qv + P @ np.where(fixed != 0, x, 0.0))[free]
+            try:
+                x[free] = solveh_banded(_sub_bands(*bands, free), rhs)
+            except (LinAlgError, ValueError):
+                return None
+        low, high = (x < lb - 1e-12) & (fixed == 0), (x > ub + 1e-12) & (fixed == 0)
+        if np.any(low | high):
+            fixed[low], fixed[high] = -1, 1
+            continue
+        g = P @ x + qv  # the multipliers: >= 0 at a lower bound, <= 0 at an upper bound
+        release = np.where(fixed < 0, -g, np.where(fixed > 0, g, 0.0)) > 1e-12 * max(1.0, float(np.abs(g).max()))
+        if not np.any(release):
+            return np.clip(x, lb, ub)
+        fixed[release] = 0
+    return None
 
 
 def _unconstrained_minimiser(P, qv):
@@ -99,43 +150,47 @@ def _unconstrained_minimiser(P, qv):
     return x if np.all(np.isfinite(x)) else None
 
 
-def solve_arm_angle_qp(chi_bar, q_bar, J, lo, hi, target, max_step, weights: QPWeights) -> np.ndarray:
+def solve_arm_angle_qp(chi_bar, q_bar, J, lo, hi, target, max_step, weights: QPWeights, rho=None) -> np.ndarray:
     """Return the optimised chi (N,), radians.
 
     ``chi_bar`` (N,) the feasible guess; ``q_bar`` (N, 7) joints at chi_bar; ``J`` (N, 7)
     dq/dpsi there; ``lo``, ``hi`` (N,) bounds of chi; ``target`` (N,); ``max_step`` (scalar or
-    (N-1,)) the bound on |chi_{k+1} - chi_k|. Where no constraint is active the banded solve is
-    the exact minimiser and OSQP is not called; else falls back to ``chi_bar`` if OSQP does not
-    solve it to the step bound (the box is enforced by clipping).
+    (N-1,)) the bound on |chi_{k+1} - chi_k|; ``rho`` (N-1,) the intervals' lengths relative to
+    the default sampling (ones if None; see the module docstring). Falls back to ``chi_bar`` if
+    OSQP does not solve it to the step bound (the box is enforced by clipping).
     """
     N = len(chi_bar)
     if N < 3:
         return chi_bar.copy()
+    rho = np.ones(N - 1) if rho is None else np.asarray(rho, dtype=float)
+    wj = 1.0 / rho  # per interval: the joint-motion term
+    ws = 1.0 / (0.5 * (rho[:-1] + rho[1:])) ** 3  # per second difference
+    wp = np.concatenate(([rho[0]], 0.5 * (rho[:-1] + rho[1:]), [rho[-1]]))  # per sample
     dq = np.diff(q_bar, axis=0)  # (N-1, 7)
     dq = wrap_angle(dq)
-    # the joint-motion term ||dq_k + J_{k+1} d_{k+1} - J_k d_k||^2 is tridiagonal in delta:
-    # A^T A has diagonal |J_k|^2 (twice inside the path) and off-diagonal -J_k . J_{k+1}
+    # the joint-motion term ||dq_k + J_{k+1} d_{k+1} - J_k d_k||^2 / rho_k is tridiagonal in
+    # delta: A^T A has diagonal |J_k|^2 (twice inside the path) and off-diagonal -J_k . J_{k+1}
     JJ = np.einsum("ij,ij->i", J, J)
     diag0 = np.zeros(N)
-    diag0[:-1] += JJ[:-1]
-    diag0[1:] += JJ[1:]
-    diag1 = -np.einsum("ij,ij->i", J[:-1], J[1:])
+    diag0[:-1] += wj * JJ[:-1]
+    diag0[1:] += wj * JJ[1:]
+    diag1 = -wj * np.einsum("ij,ij->i", J[:-1], J[1:])
     Jdq_next = np.einsum("ij,ij->i", J[1:], dq)  # J_{k+1} . dq_k
     Jdq_this = np.einsum("ij,ij->i", J[:-1], dq)  # J_k . dq_k
     At_dq = np.zeros(N)
-    At_dq[1:] += Jdq_next
-    At_dq[:-1] -= Jdq_this
-    # smoothness: D2^T D2 is pentadiagonal with rows (1, -4, 6, -4, 1) away from the ends
-    d2_0, d2_1, d2_2 = _second_difference_gram(N)
+    At_dq[1:] += wj * Jdq_next
+    At_dq[:-1] -= wj * Jdq_this
+    # smoothness: D2^T W D2 is pentadiagonal (rows (1, -4, 6, -4, 1) away from the ends for W = 1)
+    d2_0, d2_1, d2_2 = _second_difference_gram(ws)
     s, p = weights.smooth, weights.pull
-    bands = [2.0 * (diag0 + s * d2_0 + p), 2.0 * (diag1 + s * d2_1), 2.0 * s * d2_2]
+    bands = [2.0 * (diag0 + s * d2_0 + p * wp), 2.0 * (diag1 + s * d2_1), 2.0 * s * d2_2]
     P = sp.diags([bands[2], bands[1], bands[0], bands[1], bands[2]], [-2, -1, 0, 1, 2], format="csc")
-    D2x = chi_bar[2:] - 2.0 * chi_bar[1:-1] + chi_bar[:-2]
+    D2x = ws * (chi_bar[2:] - 2.0 * chi_bar[1:-1] + chi_bar[:-2])
     D2tD2x = np.zeros(N)
     D2tD2x[:-2] += D2x
     D2tD2x[1:-1] -= 2.0 * D2x
     D2tD2x[2:] += D2x
-    qv = 2.0 * (At_dq + s * D2tD2x + p * (chi_bar - target))
+    qv = 2.0 * (At_dq + s * D2tD2x + p * wp * (chi_bar - target))
     step = np.diff(chi_bar)
     D1 = _difference(N, 1)
     G = sp.vstack([D1, -D1]).tocsc()
@@ -144,20 +199,20 @@ def solve_arm_angle_qp(chi_bar, q_bar, J, lo, hi, target, max_step, weights: QPW
     x0 = _unconstrained_minimiser(P, qv)
     if x0 is not None and np.all((x0 >= lb) & (x0 <= ub)) and np.all(np.abs(np.diff(chi_bar + x0)) <= max_step):
         return chi_bar + x0  # no constraint is active: the banded solve is the exact minimiser
-    sol = _osqp(P, qv, G, h, lb, ub, None if x0 is None else np.clip(x0, lb, ub), N)
+    xa = _box_active_set(P, bands, qv, lb, ub)
+    if xa is not None and np.all(np.abs(np.diff(chi_bar + xa)) <= max_step + 1e-12):
+        return np.clip(chi_bar + xa, lo, hi)  # only bounds are active: the active set's exact minimiser
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # an inexact OSQP exit is handled below
+        sol = qpsolvers.solve_qp(
+            P, qv, G=G, h=h, lb=lb, ub=ub, solver="osqp",
+            initvals=None if x0 is None else np.clip(x0, lb, ub),
+            eps_abs=1e-9, eps_rel=1e-9, max_iter=_max_iterations(N), polish=False, verbose=False,
+        )
     if sol is None or not np.all(np.isfinite(sol)):
         return chi_bar.copy()
     # keep the solution only if it satisfies the step bound (the box is enforced by clipping)
     if np.max(np.abs(np.diff(chi_bar + sol)) - max_step) > 1e-6:  # max_step: scalar or per interval
         return chi_bar.copy()
-    return np.clip(chi_bar + sol, lo, hi)
-
-
-def _osqp(P, qv, G, h, lb, ub, x0, n):
-    """OSQP through qpsolvers (an inexact exit returns its last iterate, checked by the caller)."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # an inexact OSQP exit is handled by the caller
-        return qpsolvers.solve_qp(
-            P, qv, G=G, h=h, lb=lb, ub=ub, solver="osqp", initvals=x0,
-            eps_abs=1e-9, eps_rel=1e-9, max_iter=_max_iterations(n), polish=False, verbose=False,
-        )
+    chi = chi_bar + sol
+    return np.clip(chi, lo, hi)

@@ -54,7 +54,8 @@ class Outcome:
 
 def optimise(arm, samples, cand: Candidate, start, options) -> np.ndarray:
     """chi (N,) chosen by the QP on the candidate's branch, re-linearised ``options.relinearize``
-    times, the start (row, chi0) fixed where given."""
+    times, the start (row, chi0) fixed where given; the QP's sums weighed by the path's
+    :attr:`~planner.CartesianPath.step_ratio` (integrals over the path)."""
     shrink = np.minimum(RUN_END_MARGIN, 0.25 * (cand.hi - cand.lo))
     qlo = np.minimum(cand.lo + shrink, cand.chi_bar)
     qhi = np.maximum(cand.hi - shrink, cand.chi_bar)
@@ -62,11 +63,13 @@ def optimise(arm, samples, cand: Candidate, start, options) -> np.ndarray:
     if start is not None:
         qlo[0] = qhi[0] = chi[0] = start[1]
     signs = BRANCHES[cand.row]
+    rho = samples.path.step_ratio
+    steps = options.max_psi_step * rho
     for _ in range(options.relinearize):
         q_bar = branch_joints(arm, samples.poses, wrap_angle(chi - samples.c), samples.use_x, signs)
         J = self_motion_rates(arm, q_bar)  # dq/dpsi at the current guess
         J = np.where(np.isfinite(J), J, 0.0)
-        new = solve_arm_angle_qp(chi, q_bar, J, qlo, qhi, cand.target, options.max_psi_step, options.weights)
+        new = solve_arm_angle_qp(chi, q_bar, J, qlo, qhi, cand.target, steps, options.weights, rho)
         done = np.max(np.abs(new - chi)) < 1e-10
         chi = new
         if done:

@@ -174,6 +174,16 @@ class CartesianPath:
         seg = np.minimum(np.floor(flat).astype(int), len(self.waypoints) - 2)
         return _interpolate(self.waypoints, self._rotvec, seg, flat - seg).reshape(s.shape + (4, 4))
 
+    @cached_property
+    def step_ratio(self) -> np.ndarray:
+        """(N-1,) each sample interval's length relative to the same segment sampled at the
+        default steps (1 there; 0.1 for a path sampled ten times finer). The planner weighs its
+        sums by it, so that its choice of the arm angle converges as the sampling gets finer."""
+        _, dist, ang, _ = _segments(self.waypoints)
+        n_default = np.maximum(1, np.ceil(np.maximum(dist / DEFAULT_TRANSLATION_STEP, ang / DEFAULT_ROTATION_STEP) - 1e-9))
+        n = np.diff(self.sample_of_waypoint)
+        return np.repeat(n_default / n, n)
+
     @property
     def segment_lengths(self) -> np.ndarray:
         """(M - 1,) translation length of each segment, metres."""

@@ -41,3 +41,37 @@ def test_banded_qp_matches_dense_construction():
     assert np.max(np.abs(np.diff(chi))) <= 0.05 + 1e-6
     assert abs(obj(chi) - obj(ref)) <= 1e-6 * max(1.0, abs(obj(ref)))
     np.testing.assert_allclose(chi, ref, atol=1e-4)
+
+
+def test_weighted_qp_with_binding_bounds_matches_the_dense_construction():
+    """rho = 0.25 (a path sampled four times finer than the default): the sums are integrals
+    (joint motion / rho, smoothness / rho^3, pull * rho) and the bounds bind, so the banded
+    active set decides; against the same QP built densely and solved by OSQP."""
+    rng = np.random.default_rng(5)
+    N = 60
+    chi_bar = np.cumsum(rng.uniform(-0.005, 0.005, N))
+    q_bar = np.cumsum(rng.normal(0, 0.005, (N, 7)), axis=0)
+    J = rng.normal(0, 0.5, (N, 7))
+    lo, hi = chi_bar - 0.02, chi_bar + 0.02
+    target = chi_bar + 0.3 * np.sin(np.linspace(0, 5, N))
+    rho = np.full(N - 1, 0.25)
+    w = QPWeights(smooth=0.01, pull=20.0)  # a strong pull towards a target beyond the bounds
+    chi = solve_arm_angle_qp(chi_bar, q_bar, J, lo, hi, target, 0.05 * rho, w, rho)
+    A = np.zeros((7 * (N - 1), N))
+    for k in range(N - 1):
+        A[7 * k: 7 * k + 7, k] = -J[k] / np.sqrt(rho[k])
+        A[7 * k: 7 * k + 7, k + 1] = J[k + 1] / np.sqrt(rho[k])
+    dq = (np.diff(q_bar, axis=0) / np.sqrt(rho)[:, None]).reshape(-1)
+    D2 = np.diff(np.eye(N), 2, axis=0) / np.sqrt(0.25**3)
+    Wp = np.diag(np.concatenate(([rho[0]], 0.5 * (rho[:-1] + rho[1:]), [rho[-1]])))
+    P = 2 * (A.T @ A + w.smooth * D2.T @ D2 + w.pull * Wp)
+    q = 2 * (A.T @ dq + w.smooth * D2.T @ (D2 @ chi_bar) + w.pull * Wp @ (chi_bar - target))
+    D1 = np.diff(np.eye(N), axis=0)
+    G = np.vstack([D1, -D1])
+    h = np.concatenate([0.05 * rho - D1 @ chi_bar, 0.05 * rho + D1 @ chi_bar])
+    x = qpsolvers.solve_qp(sp.csc_matrix(P), q, G=sp.csc_matrix(G), h=h, lb=lo - chi_bar, ub=hi - chi_bar,
+                           solver="osqp", eps_abs=1e-11, eps_rel=1e-11, max_iter=400000, polish=True)
+    obj = lambda c: 0.5 * (c - chi_bar) @ P @ (c - chi_bar) + q @ (c - chi_bar)  # noqa: E731
+    assert np.sum(np.isclose(chi, lo) | np.isclose(chi, hi)) > 5  # the bounds bind
+    assert obj(chi) <= obj(chi_bar + x) + 1e-9 * max(1.0, abs(obj(chi_bar + x)))
+    np.testing.assert_allclose(chi, chi_bar + x, atol=1e-6)

@@ -79,3 +79,20 @@ def test_max_repairs_must_be_a_non_negative_integer():
     with pytest.raises(InvalidArgumentError, match="max_repairs"):
         time_parameterize(ARM, jp, max_repairs=-1)
 
+
+
+def test_the_duration_converges_as_the_sampling_gets_finer():
+    """The same 0.1 m line used to take 0.59 s at 5 mm steps, 2.1 s at 0.1 mm and 5.1 s at 3 um:
+    the QP's sums grew or shrank with the number of samples (now integrals over the path, with
+    max_psi_step per default sample) and the timing's grid followed the user's samples (now at
+    most 512 knot intervals a segment)."""
+    q = np.array([0.2, 0.6, 0.1, -1.2, 0.3, 0.9, 0.1])
+    T0 = ARM.fk(q)
+    T1 = T0.copy()
+    T1[:3, 3] += [0.0, 0.1, 0.0]
+    durations = []
+    for step in (5e-3, 1e-3, 1e-4, 1e-5):
+        jp = follow_path(ARM, CartesianPath.from_poses(np.stack([T0, T1]), translation_step=step))
+        durations.append(time_parameterize(ARM, jp).duration)
+    assert max(durations) <= 1.15 * min(durations), durations
+
