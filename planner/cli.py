@@ -218,8 +218,8 @@ def main(argv=None) -> int:
     where = f"armangle {args.command}"
     try:
         return args.func(args)
-    except InfeasiblePathError as exc:
-        print(f"{where}: infeasible path: {exc}", file=sys.stderr)
+    except InfeasiblePathError as exc:  # the summary line (the per-branch detail is on the error)
+        print(f"{where}: infeasible path: {str(exc).splitlines()[0]}", file=sys.stderr)
         return 3
     except ArmangleError as exc:
         prefix = f"{args.path_file}: " if isinstance(exc, PathFileError) else ""

@@ -72,12 +72,7 @@ def _samples(arm, path: CartesianPath, opts: FollowOptions) -> _Samples:
     geo = self_motion_geometry(arm, arm.flange_pose(poses), "z")
     bad = np.flatnonzero((geo.status != Status.OK) & (geo.status != Status.SINGULAR_REFERENCE))
     if len(bad):
-        k = int(bad[0])
-        raise InfeasiblePathError(
-            f"sample {k} (s = {path.s[k]:.4f}, on the segment from waypoint {path.waypoint_of(k)}) is not "
-            f"reachable: {Status.MESSAGES[int(geo.status[k])]}",
-            sample=k, s=float(path.s[k]), waypoint=path.waypoint_of(k), reason="unreachable",
-        )
+        raise _unreachable(arm, path, geo, bad)
     w_hat = geo.w / geo.w_norm[:, None]
     use_x = choose_references(np.hypot(w_hat[:, 0], w_hat[:, 1]), opts.switch_to_x, opts.switch_to_z)
     phi = geometry_offset(geo)  # Eq. (36), from the geometry at hand (arm.reference_offset recomputes it)
@@ -91,6 +86,34 @@ def _samples(arm, path: CartesianPath, opts: FollowOptions) -> _Samples:
     return _Samples(path, poses, use_x, phi, chi_offsets(use_x, phi), run_lo, run_hi)
 
 
+def _unreachable(arm, path: CartesianPath, geo, bad) -> InfeasiblePathError:
+    """The refusal of a path that leaves the arm's reach: the first waypoint out of reach if a
+    waypoint itself is, else the first sample; with its distance from the shoulder (m) and the
+    arm's reach, and a hint when the numbers suggest millimetres given for metres."""
+    out = np.flatnonzero(np.isin(path.sample_of_waypoint, bad))
+    k = int(path.sample_of_waypoint[out[0]]) if len(out) else int(bad[0])
+    where = (f"waypoint {int(out[0])} at {_xyz(path.poses[k, :3, 3])} m" if len(out) else
+             f"sample {k} (s = {path.s[k]:.4f}, on the segment from waypoint {path.waypoint_of(k)}) at "
+             f"{_xyz(path.poses[k, :3, 3])} m")
+    if int(geo.status[k]) != Status.UNREACHABLE:
+        why = Status.MESSAGES[int(geo.status[k])]
+    else:
+        near = float(np.hypot(arm.d3 - arm.d5, arm.d4))
+        far = float(np.hypot(arm.d3 + arm.d5, arm.d4))
+        dist = float(geo.w_norm[k])
+        why = (f"its wrist centre would be {dist:.3f} m from the shoulder, and the {arm.name} reaches "
+               f"{near:.3f} to {far:.3f} m")
+        if dist > 10 * far:
+            why += " (positions are metres: were millimetres given?)"
+    return InfeasiblePathError(f"{where} is not reachable: {why}", sample=k, s=float(path.s[k]),
+                               waypoint=int(out[0]) if len(out) else path.waypoint_of(k), reason="unreachable")
+
+
+def _xyz(p) -> str:
+    """A position as '(x, y, z)' with millimetre resolution."""
+    return "(" + ", ".join(f"{float(v):.3f}" for v in p) + ")"
+
+
 def _start(arm, smp: _Samples, opts: FollowOptions):
     """Stage 2: (fixed row or None, start (row, chi0) or None), checking q0 against the path."""
     fixed_row = opts.branch
@@ -102,7 +125,8 @@ def _start(arm, smp: _Samples, opts: FollowOptions):
     dr = np.linalg.norm(T0[:3, :3] - smp.poses[0, :3, :3])
     if dp > 1e-6 or dr > 1e-6:
         raise InfeasiblePathError(
-            f"q0 does not reproduce the first pose (position error {dp:.3g} m, rotation error {dr:.3g})",
+            f"q0 does not reproduce the first pose (position error {dp:.3g} m, rotation matrix difference "
+            f"{dr:.3g}, Frobenius norm; both must be within 1e-6)",
             sample=0, s=0.0, waypoint=0, reason="start configuration",
         )
     if not arm.within_limits(q0):
@@ -143,13 +167,17 @@ def _infeasible(arm, smp: _Samples, corridor, candidates, margin) -> InfeasibleP
         kb = int(corridor.dead[r])
         win = corridor.window.get(r, (-np.inf, np.inf))
         blocking[tuple(int(v) for v in BRANCHES[r])] = _blocking_joints(arm, smp, kb, win, r, margin)
-    lines = "; ".join(
-        f"branch {branch_name(b)} stops at sample {int(corridor.dead[branch_index(b)])}, blocked by joint(s) {j}"
+    best = max(candidates, key=lambda r: int(corridor.dead[r]))
+    joints = lambda js: ", ".join(f"q{j}" for j in js) or "no single joint"  # noqa: E731
+    detail = "\n".join(
+        f"  branch {branch_name(b)} stops at sample {int(corridor.dead[branch_index(b)])}: blocked by {joints(j)}"
         for b, j in blocking.items()
     )
     return InfeasiblePathError(
-        f"no branch continues beyond sample {k} (s = {path.s[k]:.4f}, on the segment from waypoint "
-        f"{path.waypoint_of(k)}) within the joint limits (margin {margin} rad): {lines}",
+        f"no branch follows the path beyond sample {k} (s = {path.s[k]:.4f}, on the segment from waypoint "
+        f"{path.waypoint_of(k)}) within the joint limits (margin {margin:g} rad): the furthest, "
+        f"{branch_name(best)}, is blocked there by {joints(blocking[tuple(int(v) for v in BRANCHES[best])])}"
+        + (f"\n{detail}" if len(candidates) > 1 else ""),
         sample=k, s=float(path.s[k]), waypoint=path.waypoint_of(k), blocking=blocking, reason="joint limits",
     )
 

@@ -40,7 +40,8 @@ class FollowOptions:
     q0 : (7,) robot joint values or None
         Start configuration; must reproduce the first pose (1e-6 m / rad).
     preferred_psi : float, (M,) per waypoint, or None
-        Elbow preference as psi_z (radians), interpolated along s; pulls the QP and the branch cost.
+        Elbow preference as psi_z (radians, in [-pi, pi]), interpolated along s; pulls the QP and
+        the branch cost.
     max_psi_step : float
         Largest change of the (continuous) arm angle between samples at the default sampling,
         radians, > 0 (per unit of path length: a path sampled twice as finely allows half of it
@@ -109,6 +110,12 @@ class FollowOptions:
             raise InvalidArgumentError(
                 f"preferred_psi must be a finite scalar or one value per waypoint ({n_waypoints}), radians; "
                 f"got {self.preferred_psi!r}", argument="preferred_psi",
+            )
+        if np.any(np.abs(pz) > np.pi + 1e-9):
+            worst = float(pz[np.argmax(np.abs(pz))])
+            raise InvalidArgumentError(
+                f"preferred_psi must lie in [-pi, pi] radians, got {worst:g} (degrees given? {worst:g} deg = "
+                f"{np.deg2rad(worst):.4f} rad)", argument="preferred_psi",
             )
         return pz
 

@@ -14,7 +14,8 @@
 
     [[waypoints]]                # two or more, world = robot base frame
     position = [0.55, -0.30, 0.35]   # metres
-    quaternion = [0, 1, 0, 0]        # (w, x, y, z); or rpy_deg = [180, 0, 0] (roll, pitch, yaw, XYZ fixed axes)
+    quaternion = [0, 1, 0, 0]        # (w, x, y, z), norm within 1e-3 of 1 (normalised); or
+                                     # rpy_deg = [180, 0, 0]: R = Rz(yaw) Ry(pitch) Rx(roll), fixed axes X, Y, Z
 
     [options]                    # all optional
     translation_step = 0.005     # metres between samples
@@ -44,6 +45,7 @@ from kinematics.errors import ArmangleError
 from kinematics.presets import ACCELERATION_PER_VELOCITY, JERK_PER_ACCELERATION, PRESETS
 
 from ..errors import PathFileError
+from ..path.cartesian import QUATERNION_TOLERANCE
 
 __all__ = ["PathFileError", "load_path_file", "rpy_to_matrix"]
 
@@ -164,8 +166,10 @@ def _waypoints(items):
             raise PathFileError(f"{where}: give exactly one of quaternion (w, x, y, z) or rpy_deg")
         if "quaternion" in w:
             q = _vector(w["quaternion"], 4, f"{where}.quaternion")
-            if abs(np.linalg.norm(q) - 1.0) > 1e-6:
-                raise PathFileError(f"{where}.quaternion must have unit norm, got norm {np.linalg.norm(q):.6g}")
+            if abs(np.linalg.norm(q) - 1.0) > QUATERNION_TOLERANCE:
+                raise PathFileError(f"{where}.quaternion must have unit norm (within {QUATERNION_TOLERANCE:g}, then "
+                                    f"normalised), got norm {np.linalg.norm(q):.6g}", field=f"{where}.quaternion")
+            q = q / np.linalg.norm(q)
             T[:3, :3] = Rotation.from_quat(q, scalar_first=True).as_matrix()
         else:
             T[:3, :3] = rpy_to_matrix(np.deg2rad(_vector(w["rpy_deg"], 3, f"{where}.rpy_deg")))

@@ -32,6 +32,8 @@ DEFAULT_TRANSLATION_STEP = 0.005
 DEFAULT_ROTATION_STEP = np.deg2rad(0.5)
 #: Consecutive waypoints closer than this in translation (m) and rotation (rad) are duplicates.
 DUPLICATE_TOLERANCE = 1e-9
+#: Quaternions whose norm is within this of 1 (copied with 4 decimals, say) are normalised.
+QUATERNION_TOLERANCE = 1e-3
 #: The most samples a path may have (a bound on the memory and time asked for).
 MAX_SAMPLES = 1_000_000
 #: Waypoint positions must lie within this distance of the world origin, metres.
@@ -145,7 +147,8 @@ class CartesianPath:
 
     @classmethod
     def from_positions_quaternions(cls, positions: ArrayLike, quaternions: ArrayLike, **kw) -> CartesianPath:
-        """Path through positions (M, 3) metres and unit quaternions (M, 4), (w, x, y, z)."""
+        """Path through positions (M, 3) metres and unit quaternions (M, 4), (w, x, y, z); a norm
+        within ``QUATERNION_TOLERANCE`` of 1 is normalised, a farther one refused."""
         P = as_float_array(positions, "positions")
         Q = as_float_array(quaternions, "quaternions")
         if P.ndim != 2 or P.shape[1] != 3 or Q.shape != (P.shape[0], 4):
@@ -154,8 +157,12 @@ class CartesianPath:
             if not np.all(np.isfinite(a)):
                 raise PathError(f"{name} contain NaN or infinity")
         norms = np.linalg.norm(Q, axis=1)
-        if np.any(np.abs(norms - 1.0) > 1e-6):
-            raise PathError(f"quaternions must have unit norm (w, x, y, z); norms {norms}")
+        off = np.flatnonzero(np.abs(norms - 1.0) > QUATERNION_TOLERANCE)
+        if len(off):
+            i = int(off[0])
+            raise PathError(f"quaternions[{i}] must have unit norm (w, x, y, z), got norm {norms[i]:.6g} "
+                            f"(accepted: within {QUATERNION_TOLERANCE:g} of 1, then normalised)")
+        Q = Q / norms[:, None]
         T = np.tile(np.eye(4), (len(P), 1, 1))
         T[:, :3, :3] = Rotation.from_quat(Q, scalar_first=True).as_matrix()
         T[:, :3, 3] = P

@@ -100,13 +100,17 @@ def test_a_timing_config_changes_the_timing():
     assert np.max(np.abs(np.diff(gentle.q, axis=0)) / gentle.dt / ARM.max_velocity) <= 0.51
 
 
+def err_path_samples(W):
+    return CartesianPath.from_poses(W).s
+
+
 def test_infeasible_path_error_carries_its_fields():
     W = demo_waypoints()[:2].copy()
     W[1, :3, 3] = [1.5, 0.0, 0.3]  # out of reach
     with pytest.raises(InfeasiblePathError) as info:
         plan(ARM, W)
     err = info.value
-    assert err.reason == "unreachable" and err.waypoint == 0 and 0 < err.sample and 0 < err.s < 1
+    assert err.reason == "unreachable" and err.waypoint == 1 and err.sample == len(err_path_samples(W)) - 1 and err.s == 1.0
 
 
 def test_timing_error_carries_its_fields():

@@ -56,7 +56,7 @@ def test_plan_infeasible_path_reports(tmp_path):
     f = tmp_path / "far.json"
     f.write_text('{"robot": {"preset": "iiwa14"}, "waypoints": [{"position": [0.5, 0, 0.5], "quaternion": [0, 1, 0, 0]}, {"position": [1.8, 0, 0.5], "quaternion": [0, 1, 0, 0]}]}')
     out = _run("plan", str(f), "-o", str(tmp_path / "t.csv"))
-    assert out.returncode == 3 and "not reachable" in out.stderr and "waypoint 0" in out.stderr
+    assert out.returncode == 3 and "waypoint 1 at (1.800, 0.000, 0.500) m is not reachable" in out.stderr
 
 
 def test_ik_and_preview_commands(tmp_path):

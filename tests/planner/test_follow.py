@@ -68,7 +68,7 @@ def test_only_some_branches_follow_the_arc():
     assert err.reason == "joint limits" and err.sample is not None and err.waypoint is not None
     assert tuple(BRANCHES[blocked]) in err.blocking
     assert err.blocking[tuple(BRANCHES[blocked])] == [1]  # joint 1 reaches its limit behind the robot
-    assert "joint(s) [1]" in str(err) and "waypoint" in str(err)
+    assert "blocked there by q1" in str(err) and "waypoint" in str(err)  # joints named q1..q7
 
 
 def test_wrist_through_z0_axis_is_followed_continuously():
@@ -91,8 +91,13 @@ def test_unreachable_path_names_waypoint():
     with pytest.raises(InfeasiblePathError) as info:
         follow_path(ARM, CartesianPath.from_poses(np.stack([T0, T1, T2])))
     err = info.value
-    assert err.reason == "unreachable" and err.waypoint == 0
-    assert "not reachable" in str(err) and "waypoint 0" in str(err)
+    assert err.reason == "unreachable" and err.waypoint == 1  # the waypoint out of reach is named
+    assert "waypoint 1 at (1.600, 0.000, 0.400) m is not reachable" in str(err)
+    assert "m from the shoulder, and the iiwa14 reaches 0.020 to 0.820 m" in str(err)
+    T3 = T0.copy()
+    T3[:3, 3] = [550.0, 250.0, 350.0]  # millimetres given for metres
+    with pytest.raises(InfeasiblePathError, match="were millimetres given"):
+        follow_path(ARM, CartesianPath.from_poses(np.stack([T0, T3])))
 
 
 def test_start_configuration_fixes_branch_and_psi():

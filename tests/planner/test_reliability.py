@@ -96,3 +96,18 @@ def test_the_duration_converges_as_the_sampling_gets_finer():
         durations.append(time_parameterize(ARM, jp).duration)
     assert max(durations) <= 1.15 * min(durations), durations
 
+
+
+def test_preferred_psi_in_degrees_is_refused_with_a_hint():
+    with pytest.raises(InvalidArgumentError, match=r"\[-pi, pi\] radians, got 90 \(degrees given\? 90 deg = 1.5708 rad\)"):
+        plan(ARM, W[:2], preferred_psi=90)
+
+
+def test_near_unit_quaternions_are_normalised_and_far_ones_refused():
+    from scipy.spatial.transform import Rotation
+
+    quats = np.round(Rotation.from_matrix(W[:, :3, :3]).as_quat(scalar_first=True), 4)  # 4 decimals
+    p = CartesianPath.from_positions_quaternions(W[:, :3, 3], quats)
+    assert np.abs(p.waypoints[:, :3, :3] - W[:, :3, :3]).max() < 1e-3
+    with pytest.raises(PathError, match=r"quaternions\[0\] must have unit norm .* got norm 1.01"):
+        CartesianPath.from_positions_quaternions(W[:, :3, 3], quats * 1.01)
