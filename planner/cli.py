@@ -4,7 +4,8 @@
   trajectory CSV, the HTML preview and the plots into DIR (default ``armangle-demo``).
 * ``armangle plan PATH_FILE -o traj.csv [--html preview.html] [--plots DIR]``: plan a path
   file (see :mod:`planner.io.path_file`); the output format follows the extension (.csv, .npz, .json).
-* ``armangle ik``: the 8 IK solutions of a pose (default: the paper's Eq. 48 at psi = 0).
+* ``armangle ik``: the 8 IK solutions of a pose and each branch's feasible arm angles (default:
+  the robot's own example pose, the paper's Eq. 48 for the paper arm, at psi = 0).
 * ``armangle preview traj.csv [--robot iiwa14] [--html out.html | --live]``: preview a
   trajectory file.
 
@@ -67,24 +68,51 @@ def _check_dir_target(option: str, target) -> None:
         raise _OutputError(f"{option} {target}: its parent folder {t.parent} does not exist")
 
 
+#: A configuration of each built-in arm whose pose is ``armangle ik``'s default (the paper arm's is its Eq. 48).
+EXAMPLE_JOINTS = {"iiwa14": (0.0, 0.6, 0.0, -1.3, 0.0, 0.9, 0.0), "iiwa7": (0.0, 0.6, 0.0, -1.3, 0.0, 0.9, 0.0)}
+
+
+def _intervals(arm, pose, reference) -> list:
+    """Per IK row, its feasible arm angles as text ('[a, b] deg' pieces)."""
+    fa = arm.feasible_arm_angles(pose, reference)
+    rows = []
+    for i in range(8):
+        iv = fa.intervals((), i).intervals
+        rows.append(", ".join(f"[{np.rad2deg(a):.1f}, {np.rad2deg(b):.1f}]" for a, b in iv) or "none")
+    return rows
+
+
 def _cmd_ik(args) -> int:
-    """``armangle ik``: the 8 solutions of a pose at an arm angle."""
+    """``armangle ik``: the 8 solutions of a pose at an arm angle, and each branch's feasible arm angles."""
     arm = preset(args.robot)
     if args.pose is None:
-        pose = paper_case_pose()
+        pose = paper_case_pose() if args.robot == "paper" else arm.fk(np.array(EXAMPLE_JOINTS[args.robot]))
+        source = "the paper's Eq. (48)" if args.robot == "paper" else f"the {arm.name} at q = {EXAMPLE_JOINTS[args.robot]} rad"
     else:
         pose = np.array(args.pose, dtype=float).reshape(4, 4)
+        source = "--pose"
         if args.project:
             pose = kinematics.nearest_pose(pose)
+            source += " (projected onto SE(3))"
+    if args.psi is None:  # the example's own arm angle (0 for the paper's case and for --pose)
+        example = args.pose is None and args.robot != "paper"
+        args.psi = float(np.rad2deg(arm.arm_angle(np.array(EXAMPLE_JOINTS[args.robot]), args.reference))) if example else 0.0
     res = arm.ik(pose, np.deg2rad(args.psi), reference=args.reference)
-    print(f"robot {arm.name}; psi = {args.psi:g} deg about the {res.reference} reference (requested {args.reference})")
+    feasible = _intervals(arm, pose, "x" if str(res.reference) == "x" else "auto")
+    print(f"robot {arm.name}; pose ({source}), world <- TCP, metres:")
+    for row in pose:
+        print("  " + "  ".join(f"{v:9.4f}" for v in row))
+    print(f"psi = {args.psi:g} deg about the {res.reference} reference (requested {args.reference})")
     header = "  ".join(f"{'q' + str(j + 1):>8}" for j in range(7))
-    print(f"row  shoulder elbow wrist  {header}  valid  in-limits")
+    print(f"row  shoulder elbow wrist  {header}  in-limits  feasible psi (deg) of the branch")
     for i in range(8):
         sh, el, wr = (("+" if s > 0 else "-") for s in res.branches[i])
         qs = "  ".join(f"{v:8.2f}" for v in np.rad2deg(res.q[i]))
-        print(f"{i + 1:>3}  {sh:>8} {el:>5} {wr:>5}  {qs}  {'yes' if res.valid[i] else 'no':>5}  {'yes' if res.within_limits[i] else 'no':>9}")
+        print(f"{i + 1:>3}  {sh:>8} {el:>5} {wr:>5}  {qs}  {'yes' if res.within_limits[i] else 'no':>9}  {feasible[i]}")
     print("joint values in degrees, robot convention; branch signs are the chain's (theta2, theta4, theta6)")
+    if not np.any(res.within_limits):
+        print(f"no solution is within the joint limits at psi = {args.psi:g} deg: choose --psi inside a branch's "
+              "feasible interval above")
     return 0
 
 
@@ -195,9 +223,10 @@ def build_parser() -> argparse.ArgumentParser:
     pl.set_defaults(func=_cmd_plan)
     ik = sub.add_parser("ik", help="print the 8 IK solutions of a pose at an arm angle")
     ik.add_argument("--robot", default="paper", choices=sorted(PRESETS), help="built-in arm (default: paper)")
-    ik.add_argument("--pose", nargs=16, type=float, metavar="T", help="world <- TCP pose, 16 numbers row-major, metres (default: Eq. 48)")
+    ik.add_argument("--pose", nargs=16, type=float, metavar="T", help="world <- TCP pose, 16 numbers row-major, metres (default: the robot's example pose)")
     ik.add_argument("--project", action="store_true", help="project a rounded --pose onto SE(3) first")
-    ik.add_argument("--psi", type=float, default=0.0, help="arm angle in degrees (default 0)")
+    ik.add_argument("--psi", type=float, default=None,
+                    help="arm angle in degrees (default: 0, or the example configuration's own for an iiwa)")
     ik.add_argument("--reference", default="auto", choices=["z", "x", "auto"], help="reference of psi (default auto)")
     ik.set_defaults(func=_cmd_ik)
     pv = sub.add_parser("preview", help="preview a trajectory file")
