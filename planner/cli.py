@@ -223,7 +223,8 @@ def build_parser() -> argparse.ArgumentParser:
     pl.set_defaults(func=_cmd_plan)
     ik = sub.add_parser("ik", help="print the 8 IK solutions of a pose at an arm angle")
     ik.add_argument("--robot", default="paper", choices=sorted(PRESETS), help="built-in arm (default: paper)")
-    ik.add_argument("--pose", nargs=16, type=float, metavar="T", help="world <- TCP pose, 16 numbers row-major, metres (default: the robot's example pose)")
+    ik.add_argument("--pose", nargs=16, type=float, metavar="T",
+                    help="world <- TCP pose, 16 numbers row-major, metres (default: the robot's example pose)")
     ik.add_argument("--project", action="store_true", help="project a rounded --pose onto SE(3) first")
     ik.add_argument("--psi", type=float, default=None,
                     help="arm angle in degrees (default: 0, or the example configuration's own for an iiwa)")
