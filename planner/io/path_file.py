@@ -11,6 +11,7 @@
     # d7 = 0.126
     # a preset may override: lower_deg, upper_deg, max_velocity_deg, max_acceleration_deg, max_jerk_deg
     # tool_xyz = [0, 0, 0.1]     # flange <- TCP translation, metres (optional)
+    # tool_rpy_deg = [0, 0, 45]  # flange <- TCP rotation (optional; or tool_quaternion = [w, x, y, z])
 
     [[waypoints]]                # two or more, world = robot base frame
     position = [0.55, -0.30, 0.35]   # metres
@@ -26,6 +27,8 @@
     joint_margin_deg = 0.57
     max_psi_step_deg = 2.86
     dt = 0.001                   # seconds
+    q0_deg = [0, 30, 0, -60, 0, 60, 0]   # the robot's joints at the start (optional; the path's
+                                         # first pose must be theirs)
 
 Every unknown or ill-typed field is reported by name (:class:`PathFileError`).
 """
@@ -50,10 +53,11 @@ from ..path.cartesian import QUATERNION_TOLERANCE
 __all__ = ["PathFileError", "load_path_file", "rpy_to_matrix"]
 
 _ROBOT_KEYS = {"preset", "d1", "d3", "d4", "d5", "d7", "lower_deg", "upper_deg", "max_velocity_deg",
-               "max_acceleration_deg", "max_jerk_deg", "joint_sign", "joint_offset_deg", "tool_xyz", "name"}
+               "max_acceleration_deg", "max_jerk_deg", "joint_sign", "joint_offset_deg", "tool_xyz", "tool_rpy_deg",
+               "tool_quaternion", "name"}
 _WAYPOINT_KEYS = {"position", "quaternion", "rpy_deg"}
 _OPTION_KEYS = {"translation_step", "rotation_step_deg", "speed_scale", "cartesian_speed", "preferred_psi_deg",
-                "joint_margin_deg", "max_psi_step_deg", "dt"}
+                "joint_margin_deg", "max_psi_step_deg", "dt", "q0_deg"}
 
 
 def rpy_to_matrix(rpy) -> np.ndarray:
@@ -103,6 +107,16 @@ def _unknown(d, allowed, where):
                             field=bad[0])
 
 
+def _rotation(value, field) -> np.ndarray:
+    """The rotation matrix of a (w, x, y, z) quaternion whose norm is within QUATERNION_TOLERANCE of 1."""
+    q = _vector(value, 4, field)
+    norm = np.linalg.norm(q)
+    if abs(norm - 1.0) > QUATERNION_TOLERANCE:
+        raise PathFileError(f"{field} must have unit norm (within {QUATERNION_TOLERANCE:g}, then normalised), "
+                            f"got norm {norm:.6g}", field=field)
+    return Rotation.from_quat(q / norm, scalar_first=True).as_matrix()
+
+
 def _robot(d):
     """The arm of the ``[robot]`` table."""
     if not isinstance(d, dict):
@@ -115,9 +129,16 @@ def _robot(d):
         if field in d:
             v = _vector(d[field], 7, f"robot.{field}")
             kw[key] = np.deg2rad(v) if scale else v
-    if "tool_xyz" in d:
+    if "tool_rpy_deg" in d and "tool_quaternion" in d:
+        raise PathFileError("robot: give at most one of tool_rpy_deg or tool_quaternion", field="robot.tool_quaternion")
+    if any(k in d for k in ("tool_xyz", "tool_rpy_deg", "tool_quaternion")):
         T = np.eye(4)
-        T[:3, 3] = _vector(d["tool_xyz"], 3, "robot.tool_xyz")
+        if "tool_xyz" in d:
+            T[:3, 3] = _vector(d["tool_xyz"], 3, "robot.tool_xyz")
+        if "tool_rpy_deg" in d:
+            T[:3, :3] = rpy_to_matrix(np.deg2rad(_vector(d["tool_rpy_deg"], 3, "robot.tool_rpy_deg")))
+        if "tool_quaternion" in d:
+            T[:3, :3] = _rotation(d["tool_quaternion"], "robot.tool_quaternion")
         kw["tool"] = T
     if "name" in d:
         if not isinstance(d["name"], str):
@@ -165,12 +186,7 @@ def _waypoints(items):
         if ("quaternion" in w) == ("rpy_deg" in w):
             raise PathFileError(f"{where}: give exactly one of quaternion (w, x, y, z) or rpy_deg")
         if "quaternion" in w:
-            q = _vector(w["quaternion"], 4, f"{where}.quaternion")
-            if abs(np.linalg.norm(q) - 1.0) > QUATERNION_TOLERANCE:
-                raise PathFileError(f"{where}.quaternion must have unit norm (within {QUATERNION_TOLERANCE:g}, then "
-                                    f"normalised), got norm {np.linalg.norm(q):.6g}", field=f"{where}.quaternion")
-            q = q / np.linalg.norm(q)
-            T[:3, :3] = Rotation.from_quat(q, scalar_first=True).as_matrix()
+            T[:3, :3] = _rotation(w["quaternion"], f"{where}.quaternion")
         else:
             T[:3, :3] = rpy_to_matrix(np.deg2rad(_vector(w["rpy_deg"], 3, f"{where}.rpy_deg")))
         out.append(T)
@@ -189,6 +205,8 @@ def _options(d, n_waypoints):
                              ("dt", "dt", 1.0)):
         if field in d:
             plan_kw[key] = _number(d[field], f"options.{field}") * conv
+    if "q0_deg" in d:  # the robot's joints at the start, its own joint values
+        plan_kw["q0"] = np.deg2rad(_vector(d["q0_deg"], 7, "options.q0_deg"))
     if "preferred_psi_deg" in d:
         v = d["preferred_psi_deg"]
         if isinstance(v, list):

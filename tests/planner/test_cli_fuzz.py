@@ -172,3 +172,31 @@ def test_writing_into_a_missing_folder_is_a_typed_error(tmp_path, trajectory):
     with pytest.raises(OutputFileError, match="cannot write") as info:
         trajectory.save(tmp_path / "nodir" / "t.csv")
     assert info.value.path.endswith("t.csv")
+
+
+def test_a_start_configuration_and_a_tool_rotation_in_a_path_file(tmp_path):
+    arm = iiwa14()
+    q0 = np.deg2rad([10, 40, 0, -70, 0, 50, 20])
+    tool = np.eye(4)
+    tool[:3, 3] = [0.0, 0.0, 0.1]
+    from planner.io import rpy_to_matrix
+
+    tool[:3, :3] = rpy_to_matrix(np.deg2rad([0.0, 0.0, 45.0]))
+    T0 = arm.with_(tool=tool).fk(q0)
+    from scipy.spatial.transform import Rotation
+
+    quat = Rotation.from_matrix(T0[:3, :3]).as_quat(scalar_first=True).tolist()
+    doc = {"robot": {"preset": "iiwa14", "tool_xyz": [0, 0, 0.1], "tool_rpy_deg": [0, 0, 45]},
+           "waypoints": [{"position": T0[:3, 3].tolist(), "quaternion": quat},
+                         {"position": (T0[:3, 3] + [0.0, 0.05, 0.0]).tolist(), "quaternion": quat}],
+           "options": {"q0_deg": np.rad2deg(q0).tolist()}}
+    f = tmp_path / "p.json"
+    f.write_text(json.dumps(doc))
+    arm_f, W, kw = load_path_file(f)
+    np.testing.assert_allclose(arm_f.tool, tool, atol=1e-12)
+    p = plan(arm_f, W, **kw)
+    np.testing.assert_allclose(p.path.q[0], q0, atol=1e-9)  # it starts at the robot's joints
+    doc["robot"]["tool_quaternion"] = [1, 0, 0, 0]
+    f.write_text(json.dumps(doc))
+    with pytest.raises(PathFileError, match="at most one of tool_rpy_deg or tool_quaternion"):
+        load_path_file(f)
