@@ -18,6 +18,7 @@ infeasible path, 130 interrupted; never a traceback.
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 import time
 from pathlib import Path
@@ -186,11 +187,19 @@ def _cmd_preview(args) -> int:
     if args.live:
         url = preview(tr, arm=arm)
         print(f"live preview at {url} (Ctrl-C to stop)", flush=True)
+
+        def _stop(signum, frame):  # SIGTERM stops it as cleanly as Ctrl-C (else the server outlives us)
+            raise KeyboardInterrupt
+
+        previous = signal.signal(signal.SIGTERM, _stop)
         try:
             while True:
                 time.sleep(1)
         except KeyboardInterrupt:
+            pass
+        finally:
             stop_preview(url)
+            signal.signal(signal.SIGTERM, previous)
         return 0
     save_preview(tr, html, arm=arm)
     print(f"wrote {html}")

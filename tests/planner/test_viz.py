@@ -136,3 +136,28 @@ def test_live_preview_serves_on_localhost(small_plan):
             assert resp.status == 200 and b"<" in resp.read(200)
     finally:
         stop_preview(url)
+
+
+def test_a_live_preview_ended_by_sigterm_leaves_no_server_behind(tmp_path, small_plan):
+    import signal
+    import sys
+    import urllib.error
+    import urllib.request
+
+    f = tmp_path / "t.csv"
+    small_plan.trajectory.save(f)
+    proc = subprocess.Popen([sys.executable, "-m", "planner.cli", "preview", str(f), "--live"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        line = proc.stdout.readline()
+        assert "live preview at http://127.0.0.1:" in line, proc.stderr.read()
+        url = line.split(" at ")[1].split()[0]
+        with urllib.request.urlopen(url, timeout=20) as resp:
+            assert resp.status == 200
+        proc.send_signal(signal.SIGTERM)
+        assert proc.wait(timeout=30) == 0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    with pytest.raises((urllib.error.URLError, ConnectionError, OSError)):  # the server is gone too
+        urllib.request.urlopen(url, timeout=5)
