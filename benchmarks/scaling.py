@@ -21,6 +21,7 @@ import numpy as np
 sys.path[:] = [p for p in sys.path if Path(p).resolve() != Path(__file__).resolve().parent]
 from kinematics import iiwa14  # noqa: E402
 from planner import CartesianPath, follow_path, time_parameterize  # noqa: E402
+
 try:
     from planner.path import demo_waypoints  # noqa: E402
 except ImportError:  # the layout before 0.2 (to measure the same sizes on an older tree)
