@@ -237,13 +237,12 @@ def follow_path(arm: SRSArm, path: CartesianPath, options: FollowOptions | None 
     pref_chi = _preferred_chi(smp, opts)
     fixed_row, start = _start(arm, smp, opts)
     candidates = [fixed_row] if fixed_row is not None else list(range(8))
-    steps = opts.max_psi_step * path.step_ratio  # per interval: max_psi_step per default sample
-    corridor = propagate(smp.run_lo, smp.run_hi, smp.c, steps, start, rows=candidates)
+    corridor = propagate(smp.run_lo, smp.run_hi, smp.c, opts.max_psi_step, start, rows=candidates)
     alive = [r for r in candidates if corridor.dead[r] < 0]
     if not alive:
         raise _infeasible(arm, smp, corridor, candidates, opts.joint_margin)
     feasible_branches = corridor.dead == -1
-    ranked = _rank(smp, corridor, alive, pref_chi, steps)
+    ranked = _rank(smp, corridor, alive, pref_chi, opts.max_psi_step)
     del corridor  # its sets (a few hundred bytes a sample and branch) are not needed any more
     failures = []
     for cand in ranked:

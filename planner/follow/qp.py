@@ -91,6 +91,10 @@ def _max_iterations(n: int) -> int:
     return int(min(20000, max(1000, MAX_ITERATION_WORK // max(n, 1))))
 
 
+#: The active set's rounds times variables at most (each round is one banded solve).
+ACTIVE_SET_WORK = 5e6
+
+
 def _sub_bands(d0, d1, d2, free):
     """Upper banded storage (3, n) of P[free][:, free] for the pentadiagonal P of diagonals
     d0 (N,), d1 (N-1,), d2 (N-2,) and sorted indices ``free`` (n,)."""
@@ -107,13 +111,16 @@ def _sub_bands(d0, d1, d2, free):
     return ab
 
 
-def _box_active_set(P, bands, qv, lb, ub, max_rounds=60):
+def _box_active_set(P, bands, qv, lb, ub, max_rounds=None):
     """argmin 1/2 x'Px + qv'x with lb <= x <= ub for the pentadiagonal SPD P (diagonals
     ``bands`` = (d0, d1, d2)), or None: a primal active set on the banded Cholesky. Each round
     solves on the free variables, fixes every variable that leaves its box at its bound, and
     frees the fixed ones whose multipliers have the wrong sign, until the KKT conditions hold
-    (where the bounds bind, as at fine sampling, ADMM needs thousands of iterations)."""
+    (where the bounds bind, as at fine sampling, ADMM needs thousands of iterations). Rounds:
+    at most ``max(60, ACTIVE_SET_WORK / n)`` (about n / 30 were needed on densely sampled paths;
+    beyond, OSQP takes over)."""
     n = len(qv)
+    max_rounds = max(60, int(ACTIVE_SET_WORK // max(n, 1))) if max_rounds is None else max_rounds
     x = np.zeros(n)
     fixed = np.zeros(n, dtype=np.int8)  # 0 free, -1 at lb, +1 at ub
     for _ in range(max_rounds):

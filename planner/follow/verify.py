@@ -9,6 +9,8 @@ import numpy as np
 
 from kinematics.angles import wrap_angle
 from kinematics.branches import BRANCHES
+from kinematics.ik import continue_through_singular
+from kinematics.ik.singular import SINGULAR_SINE
 from kinematics.self_motion import self_motion_rates
 
 from .joint_path import branch_joints
@@ -19,6 +21,8 @@ __all__ = ["FK_TOLERANCE", "Candidate", "Outcome", "optimise", "verify"]
 #: FK of the returned joints must reproduce every sample pose to this (metres, and the
 #: rotation matrix entries).
 FK_TOLERANCE = 1e-9
+#: An exactly singular end sample is matched to the path this fraction of the way to its neighbour.
+INSIDE_FRACTION = 1e-6
 #: The QP keeps chi this far (radians) inside the ends of its feasible run, where it can.
 RUN_END_MARGIN = 0.02
 
@@ -64,17 +68,38 @@ def optimise(arm, samples, cand: Candidate, start, options) -> np.ndarray:
         qlo[0] = qhi[0] = chi[0] = start[1]
     signs = BRANCHES[cand.row]
     rho = samples.path.step_ratio
-    steps = options.max_psi_step * rho
     for _ in range(options.relinearize):
         q_bar = branch_joints(arm, samples.poses, wrap_angle(chi - samples.c), samples.use_x, signs)
         J = self_motion_rates(arm, q_bar)  # dq/dpsi at the current guess
         J = np.where(np.isfinite(J), J, 0.0)
-        new = solve_arm_angle_qp(chi, q_bar, J, qlo, qhi, cand.target, steps, options.weights, rho)
+        new = solve_arm_angle_qp(chi, q_bar, J, qlo, qhi, cand.target, options.max_psi_step, options.weights, rho)
         done = np.max(np.abs(new - chi)) < 1e-10
         chi = new
         if done:
             break
     return chi
+
+
+def _ends_from_inside(arm, samples, q, chi, row) -> np.ndarray:
+    """q (N, 7) with an exactly singular first (last) sample's coupled joints matched to the path
+    just after (before) it, as the timing's samples meet them, instead of to the next sample."""
+    N = len(q)
+    sines = np.abs(np.sin(arm.to_chain(q[[0, -1]])[:, [1, 5]]))
+    if N < 2 or not np.any(sines < SINGULAR_SINE):
+        return q
+    q = q.copy()
+    s = samples.path.s
+    for end, other in ((0, 1), (N - 1, N - 2)):
+        if not np.any(sines[0 if end == 0 else 1] < SINGULAR_SINE):
+            continue
+        f = INSIDE_FRACTION
+        s_in = s[end] + f * (s[other] - s[end])
+        chi_in = chi[end] + f * (chi[other] - chi[end])
+        use_x = samples.use_x[end:end + 1]
+        q_in = branch_joints(arm, samples.path.pose_at(np.array([s_in])), wrap_angle(chi_in - samples.c[end:end + 1]),
+                             use_x, BRANCHES[row])
+        q[end] = continue_through_singular(arm, np.stack([q[end], q_in[0]]))[0]
+    return q
 
 
 def verify(arm, samples, row, chi, q0, max_joint_step) -> Outcome:
@@ -84,6 +109,8 @@ def verify(arm, samples, row, chi, q0, max_joint_step) -> Outcome:
     q = branch_joints(arm, samples.poses, psi, samples.use_x, BRANCHES[row])
     if q0 is not None:
         q[0] = q0
+    else:
+        q = _ends_from_inside(arm, samples, q, chi, row)
     inside = arm.within_limits(q)
     if not inside.all():
         return Outcome(q, psi, chi, f"joint limits violated at sample {int(np.flatnonzero(~inside)[0])}")
