@@ -69,3 +69,24 @@ def test_ik_and_preview_commands(tmp_path):
     assert (tmp_path / "v.html").stat().st_size > 100_000
     bad = _run("preview", str(tmp_path / "missing.csv"))
     assert bad.returncode == 2
+
+
+def test_ctrl_c_ends_a_plan_with_one_line_and_exit_130(tmp_path):
+    import signal
+    import time
+
+    f = tmp_path / "long.toml"
+    f.write_text('[robot]\npreset = "iiwa14"\n[[waypoints]]\nposition = [0.55, -0.30, 0.35]\nquaternion = [0, 1, 0, 0]\n'
+                 '[[waypoints]]\nposition = [0.55, 0.25, 0.35]\nquaternion = [0, 1, 0, 0]\n'
+                 '[options]\ntranslation_step = 0.00001\n')  # 55k samples: long enough to interrupt
+    proc = subprocess.Popen([sys.executable, "-m", "planner.cli", "plan", str(f), "-o", str(tmp_path / "t.csv")],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(4.0)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    if proc.returncode == 0:  # finished before the signal: nothing to check
+        return
+    assert proc.returncode == 130, err
+    lines = [ln for ln in err.splitlines() if not ln.startswith("[armangle]")]
+    assert lines == ["armangle plan: interrupted"], err
+    assert not (tmp_path / "t.csv").exists()

@@ -111,3 +111,25 @@ def test_near_unit_quaternions_are_normalised_and_far_ones_refused():
     assert np.abs(p.waypoints[:, :3, :3] - W[:, :3, :3]).max() < 1e-3
     with pytest.raises(PathError, match=r"quaternions\[0\] must have unit norm .* got norm 1.01"):
         CartesianPath.from_positions_quaternions(W[:, :3, 3], quats * 1.01)
+
+
+def test_a_path_from_an_exactly_singular_start_times_from_the_planned_first_sample():
+    """The deep profile's case: q2 = q4 = 0 at the start. The planner matched the coupled
+    q1/q3 to its next sample, the timing's first 1 ms samples met them from inside the path:
+    'leaves the limits of joint 1 at t = 0'. Now both start from the same joints."""
+    from kinematics import rotation_about
+
+    q = np.array([0, 0, 0, 0, 0, -0.5, 0.5]) * ARM.upper
+    T0 = ARM.fk(q)
+    T1 = T0.copy()
+    T1[:3, 3] += [0.0, 0.0625, 0.0]
+    T1[:3, :3] = rotation_about(np.array([0.0, 1.0, 0.0]), 0.5) @ T0[:3, :3]
+    p = plan(ARM, np.stack([T0, T1]), translation_step=0.01, rotation_step=np.deg2rad(1))
+    assert np.abs(p.path.q[0] - p.trajectory.q[0]).max() < 1e-3
+    assert np.all(ARM.within_limits(p.trajectory.q))
+
+
+def test_within_limits_wants_joint_vectors():
+    with pytest.raises(ShapeError, match=r"q must have shape \(\.\.\., 7\)"):
+        ARM.within_limits(np.zeros(6))
+    assert ARM.within_limits(np.zeros((3, 7))).shape == (3,)
