@@ -46,7 +46,8 @@ def require_finite(arr: np.ndarray, name: str) -> None:
     """Raise :class:`NonFiniteError` naming ``name`` and the first bad index unless all finite."""
     if not np.all(np.isfinite(arr)):
         bad = np.argwhere(~np.isfinite(arr))
-        raise NonFiniteError(f"{name} contains NaN or infinity (first at index {tuple(int(i) for i in bad[0])})")
+        where = f" (first at index {tuple(int(i) for i in bad[0])})" if arr.ndim else ""
+        raise NonFiniteError(f"{name} contains NaN or infinity{where}" if arr.ndim else f"{name} is NaN or infinite")
 
 
 def _orthonormality(R: np.ndarray):

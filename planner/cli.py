@@ -137,7 +137,8 @@ def _summary(p, t0):
     print(
         f"planned {jp.n_samples} samples on branch {branch_name(jp.branch)}; "
         f"{int((jp.reference == 'x').sum())} samples on the x reference; "
-        f"trajectory {tr.duration:.3f} s at {1 / tr.dt:.0f} Hz ({len(tr.t)} samples); {time.perf_counter() - t0:.2f} s"
+        f"trajectory {tr.duration:.3f} s long at {1 / tr.dt:.0f} Hz ({len(tr.t)} samples); "
+        f"planned in {time.perf_counter() - t0:.2f} s"
     )
 
 
