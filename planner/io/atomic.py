@@ -15,6 +15,16 @@ from ..errors import OutputFileError
 __all__ = ["atomic_path"]
 
 
+def _mode(path: Path) -> int:
+    """The existing file's permissions, or those a new file gets (0666 less the umask)."""
+    try:
+        return path.stat().st_mode & 0o7777
+    except OSError:
+        umask = os.umask(0)
+        os.umask(umask)
+        return 0o666 & ~umask
+
+
 @contextlib.contextmanager
 def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     """A temporary path beside ``path`` (same suffix) to write to; renamed onto ``path`` when
@@ -30,6 +40,7 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     try:
         yield tmp
         try:
+            os.chmod(tmp, _mode(path))  # mkstemp makes 0600: give it the mode a plain open() would
             os.replace(tmp, path)
         except OSError as exc:
             raise OutputFileError(f"cannot write {path}: {exc.strerror or exc}", path=str(path)) from exc

@@ -1,9 +1,10 @@
 """PNG plots of a plan (matplotlib, Agg backend; no display needed).
 
-* :func:`plot_joints`: the 7 joints over time with their position limits (degrees).
+* :func:`plot_joints`: the 7 joints over time with their position limits (degrees) and the waypoints.
 * :func:`plot_feasibility`: the chosen branch's feasibility map, psi over the path parameter s:
   infeasible arm angles shaded, the chosen psi(s) drawn over it, reference switches marked.
-* :func:`plot_rates`: velocity, acceleration and jerk of every joint as a fraction of its limit.
+* :func:`plot_rates`: velocity, acceleration and jerk of every joint in deg/s, deg/s^2, deg/s^3 and
+  as a fraction of its limit; waypoints marked.
 """
 
 from __future__ import annotations
@@ -44,19 +45,39 @@ def _save(plt, fig, path) -> str:
     return str(path)
 
 
+def _waypoint_times(tr) -> list:
+    """(time, waypoint index) of each inner waypoint the trajectory rests at (from its s)."""
+    s = np.asarray(tr.s)
+    if not np.all(np.isfinite(s)) or len(s) < 2:
+        return []
+    out = []
+    for w in range(1, int(np.floor(s[-1] + 1e-9))):
+        k = int(np.searchsorted(s, w - 1e-12))
+        if k < len(s):
+            out.append((float(tr.t[k]), w))
+    return out
+
+
 def plot_joints(plan: Plan, path: str | os.PathLike) -> str:
-    """The 7 joints over time with their position limits (degrees) into the PNG ``path``."""
+    """The 7 joints over time with their position limits (degrees) and the waypoints into the PNG ``path``."""
     plt = _plt()
     arm, tr = plan.arm, plan.trajectory
     fig, axes = plt.subplots(7, 1, figsize=(8, 11), sharex=True)
+    marks = _waypoint_times(tr)
     for j, ax in enumerate(axes):
-        ax.plot(tr.t, np.rad2deg(tr.q[:, j]), color="C0", lw=1.5)
-        for lim in (arm.lower[j], arm.upper[j]):
-            ax.axhline(np.rad2deg(lim), color="C3", lw=1, ls="--")
+        ax.plot(tr.t, np.rad2deg(tr.q[:, j]), color="C0", lw=1.5, label="joint")
+        for k, lim in enumerate((arm.lower[j], arm.upper[j])):
+            ax.axhline(np.rad2deg(lim), color="C3", lw=1, ls="--", label="position limit" if k == 0 else None)
+        for i, (t, _) in enumerate(marks):
+            ax.axvline(t, color="0.5", lw=0.8, ls=":", label="waypoint" if i == 0 else None)
         ax.set_ylabel(f"q{j + 1} [deg]")
         ax.grid(alpha=0.3)
+    for t, w in marks:
+        axes[0].annotate(f"w{w}", (t, 1.0), xycoords=("data", "axes fraction"), xytext=(2, 2),
+                         textcoords="offset points", fontsize=7, color="0.4")
     axes[-1].set_xlabel("t [s]")
-    axes[0].set_title(f"{arm.name}: joints and position limits (dashed)")
+    axes[0].set_title(f"{arm.name}: joints, position limits and waypoints", pad=14)
+    axes[0].legend(loc="lower right", fontsize=7, ncol=3)
     fig.tight_layout()
     return _save(plt, fig, path)
 
@@ -95,26 +116,38 @@ def plot_feasibility(plan: Plan, path: str | os.PathLike, n_psi: int = 360) -> s
 
 
 def plot_rates(plan: Plan, path: str | os.PathLike) -> str:
-    """Velocity, acceleration and jerk of every joint as a fraction of its limit into the PNG ``path``."""
+    """Velocity, acceleration and jerk of every joint into the PNG ``path``: in deg/s, deg/s^2 and
+    deg/s^3 (left) and as a fraction of each joint's limit (right), from finite differences of
+    the samples, with the waypoints marked."""
     plt = _plt()
     arm, tr = plan.arm, plan.trajectory
     dt = tr.dt
-    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
-    for ax, k, lim, name in zip(
-        axes, (1, 2, 3), (arm.max_velocity, arm.max_acceleration, arm.max_jerk), ("velocity", "acceleration", "jerk")
-    ):
-        fd = np.diff(tr.q, k, axis=0) / dt**k / lim
+    fig, axes = plt.subplots(3, 2, figsize=(13, 8), sharex=True)
+    marks = _waypoint_times(tr)
+    kinds = (("velocity", "deg/s", arm.max_velocity), ("acceleration", "deg/s²", arm.max_acceleration),
+             ("jerk", "deg/s³", arm.max_jerk))
+    for k, (name, unit, lim) in enumerate(kinds, start=1):
+        fd = np.diff(tr.q, k, axis=0) / dt**k
         tt = tr.t[: len(fd)]
+        physical, share = axes[k - 1]
         for j in range(7):
-            ax.plot(tt, fd[:, j], lw=1, label=f"q{j + 1}")
-        ax.axhline(1, color="C3", ls="--", lw=1)
-        ax.axhline(-1, color="C3", ls="--", lw=1)
-        ax.set_ylabel(f"{name} / limit")
-        ax.grid(alpha=0.3)
-    axes[0].legend(ncol=7, fontsize=7, loc="upper right")
-    axes[-1].set_xlabel("t [s]")
-    axes[0].set_title("joint rates as a fraction of their limits (finite differences of the 1 kHz samples)")
-    fig.tight_layout()
+            physical.plot(tt, np.rad2deg(fd[:, j]), lw=1, color=f"C{j}", label=f"q{j + 1}")
+            share.plot(tt, fd[:, j] / lim[j], lw=1, color=f"C{j}")
+        for ax in (physical, share):
+            for t, _ in marks:
+                ax.axvline(t, color="0.5", lw=0.8, ls=":")
+            ax.grid(alpha=0.3)
+        share.axhline(1, color="C3", ls="--", lw=1)
+        share.axhline(-1, color="C3", ls="--", lw=1)
+        physical.set_ylabel(f"{name} [{unit}]")
+        share.set_ylabel(f"{name} / limit")
+    axes[0, 0].set_title("joint rates (finite differences of the samples)")
+    axes[0, 1].set_title("as a fraction of each joint's limit (dashed: the limit)")
+    for ax in axes[-1]:
+        ax.set_xlabel("t [s]")
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=7, fontsize=9, frameon=False)
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
     return _save(plt, fig, path)
 
 

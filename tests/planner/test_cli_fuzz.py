@@ -200,3 +200,17 @@ def test_a_start_configuration_and_a_tool_rotation_in_a_path_file(tmp_path):
     f.write_text(json.dumps(doc))
     with pytest.raises(PathFileError, match="at most one of tool_rpy_deg or tool_quaternion"):
         load_path_file(f)
+
+
+def test_written_files_get_the_usual_permissions(tmp_path, trajectory):
+    import os
+    import stat
+
+    f = tmp_path / "t.csv"
+    trajectory.save(f)
+    umask = os.umask(0)
+    os.umask(umask)
+    assert stat.S_IMODE(f.stat().st_mode) == 0o666 & ~umask  # not mkstemp's 0600
+    os.chmod(f, 0o640)
+    trajectory.save(f)  # replacing keeps the file's own mode
+    assert stat.S_IMODE(f.stat().st_mode) == 0o640
