@@ -147,7 +147,7 @@ def propagate(run_lo, run_hi, c, max_step, start=None, rows=range(8)) -> Corrido
     interval); a function call per sample would double the planner's time.
 
     run_lo, run_hi : (N, 8, R) feasible psi runs per sample (own reference; see FeasibleArmAngles.runs)
-    c : (N,) chi offsets; max_step : float or (N-1,) per interval (rad); start : None or (row, chi0).
+    c : (N,) chi offsets; max_step : float (rad); start : None or (row, chi0).
     """
     N = len(c)
     lo_c, hi_c = _chi_runs(run_lo, run_hi, c)
@@ -156,8 +156,7 @@ def propagate(run_lo, run_hi, c, max_step, start=None, rows=range(8)) -> Corrido
     sets = [None] * 8
     dead = np.full(8, -2)
     window = {}
-    two_pi = _TWO_PI
-    steps = np.broadcast_to(np.asarray(max_step, dtype=float), (max(N - 1, 0),)).tolist()
+    two_pi, step = _TWO_PI, float(max_step)
     for b in rows:
         # flat lists (index k * R + i): far fewer container objects than lists of lists
         Lb, Hb = lo_c[:, b].ravel().tolist(), hi_c[:, b].ravel().tolist()
@@ -187,7 +186,6 @@ def propagate(run_lo, run_hi, c, max_step, start=None, rows=range(8)) -> Corrido
         reg_b = regular[b]
         for k in range(1, N):
             base0, base1 = R * (k - 1), R * k
-            step = steps[k - 1]
             if reg_b[k - 1]:
                 nxt = []
                 for lo, hi, i, j in cur:
@@ -225,7 +223,7 @@ def propagate(run_lo, run_hi, c, max_step, start=None, rows=range(8)) -> Corrido
 
 def backtrack(corridor: Corridor, row: int, target, max_step) -> np.ndarray:
     """A chi path (N,) through the reachable sets of branch ``row``, pulled to ``target`` (N,);
-    ``max_step`` a float or (N-1,) per interval (rad).
+    ``max_step`` in rad.
 
     Long by design: one backwards pass of plain-float interval arithmetic (the hot loop of
     the planner; a function call per sample and set would double its cost).
@@ -238,10 +236,8 @@ def backtrack(corridor: Corridor, row: int, target, max_step) -> np.ndarray:
     lo_c, hi_c = corridor.chi_runs(row)
     Lr, Hr = lo_c.ravel().tolist(), hi_c.ravel().tolist()
     R = lo_c.shape[-1]
-    two_pi = _TWO_PI
-    steps = np.broadcast_to(np.asarray(max_step, dtype=float), (max(N - 1, 0),)).tolist()
+    two_pi, step = _TWO_PI, float(max_step)
     for k in range(N - 2, -1, -1):
-        step = steps[k]
         x = chi[k + 1]
         base = R * k
         tk = tl[k]
