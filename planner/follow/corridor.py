@@ -147,7 +147,8 @@ def propagate(run_lo, run_hi, c, max_step, start=None, rows=range(8)) -> Corrido
     interval); a function call per sample would double the planner's time.
 
     run_lo, run_hi : (N, 8, R) feasible psi runs per sample (own reference; see FeasibleArmAngles.runs)
-    c : (N,) chi offsets; max_step : float (rad); start : None or (row, chi0).
+    c : (N,) chi offsets; max_step : float (rad); start : None or (rows, chi0), the branch
+    rows that start at chi0 (several where the start configuration is singular).
     """
     N = len(c)
     lo_c, hi_c = _chi_runs(run_lo, run_hi, c)
@@ -166,9 +167,9 @@ def propagate(run_lo, run_hi, c, max_step, start=None, rows=range(8)) -> Corrido
         else:
             cur = [(lo, hi, i, 0) for i, (lo, hi) in enumerate(zip(L0, H0)) if lo == lo]
         if start is not None:
-            row, chi0 = start
+            start_rows, chi0 = start
             cur = []
-            if b == row:
+            if b in start_rows:
                 if L0[0] == -_INF:
                     cur = [(chi0, chi0, 0, 0)]
                 else:

@@ -32,6 +32,7 @@ from kinematics.arm_angle import geometry_offset
 from kinematics.branches import BRANCHES, branch_index, branch_name
 from kinematics.errors import InvalidArgumentError, Status
 from kinematics.geometry import self_motion_geometry
+from kinematics.ik.singular import SINGULAR_SINE
 
 from ..errors import InfeasiblePathError
 from ..path import CartesianPath
@@ -50,6 +51,13 @@ MAX_RUNS = 6
 FEASIBILITY_CHUNK = 2048
 #: Arm angles tried per sample to name the joints that block a branch.
 BLOCKING_SAMPLES = 361
+#: Where the joints of every candidate step beyond the jump threshold between two samples,
+#: those intervals (and their neighbours) are cut into this many and the path planned again ...
+REFINE_PARTS = 4
+#: ... at most this many times, and never below this fraction of the default sampling step
+#: (1/256 of 5 mm and 0.5 degrees: 0.02 mm and 0.002 degrees).
+MAX_REFINEMENTS = 4
+MIN_STEP_RATIO = 1.0 / 256
 
 
 @dataclass(frozen=True)
@@ -115,10 +123,12 @@ def _xyz(p) -> str:
 
 
 def _start(arm, smp: _Samples, opts: FollowOptions):
-    """Stage 2: (fixed row or None, start (row, chi0) or None), checking q0 against the path."""
-    fixed_row = opts.branch
+    """Stage 2: (candidate rows or None for all, start (rows, chi0) or None), checking q0
+    against the path. A q0 with an exactly singular shoulder (wrist) lies on both shoulder
+    (wrist) branches: the path may leave it on either, so both are candidates."""
+    fixed = None if opts.branch is None else [opts.branch]
     if opts.q0 is None:
-        return fixed_row, None
+        return fixed, None
     q0 = opts.q0
     T0 = arm.fk(q0)
     dp = np.linalg.norm(T0[:3, 3] - smp.poses[0, :3, 3])
@@ -131,14 +141,26 @@ def _start(arm, smp: _Samples, opts: FollowOptions):
         )
     if not arm.within_limits(q0):
         raise InfeasiblePathError("q0 is outside the joint limits", sample=0, s=0.0, waypoint=0, reason="start configuration")
-    row0 = branch_index(arm.branch(q0))
-    if fixed_row is not None and fixed_row != row0:
+    rows = _start_rows(arm, q0)
+    if fixed is not None and fixed[0] not in rows:
         raise InfeasiblePathError(
-            f"q0 is on branch {branch_name(row0)}, not the requested {branch_name(fixed_row)}",
+            f"q0 is on branch {' or '.join(branch_name(r) for r in rows)}, not the requested {branch_name(fixed[0])}",
             sample=0, s=0.0, waypoint=0, reason="start configuration",
         )
+    rows = fixed if fixed is not None else rows
     psi0 = float(arm.arm_angle(q0, "x" if smp.use_x[0] else "z"))
-    return row0, (row0, psi0 + smp.c[0])
+    return rows, (rows, psi0 + smp.c[0])
+
+
+def _start_rows(arm, q0) -> list:
+    """The branch rows a start configuration lies on: one, or two (four) where the shoulder
+    and/or the wrist is exactly singular (|sin| below SINGULAR_SINE: either sign is q0's)."""
+    theta = arm.to_chain(q0)
+    signs = [np.array(arm.branch(q0))]
+    for axis, joint in ((0, 1), (2, 5)):
+        if abs(np.sin(theta[joint])) < SINGULAR_SINE:
+            signs += [np.where(np.arange(3) == axis, -b, b) for b in signs]
+    return sorted({branch_index(b) for b in signs})
 
 
 def _blocking_joints(arm, smp: _Samples, k, window, row, margin):
@@ -182,11 +204,13 @@ def _infeasible(arm, smp: _Samples, corridor, candidates, margin) -> InfeasibleP
     )
 
 
-def _rank(smp: _Samples, corridor, alive, pref_chi, max_step) -> list:
+def _rank(smp: _Samples, corridor, alive, pref_chi, max_step, start=None) -> list:
     """Stage 4: a :class:`Candidate` per branch that can follow the path, cheapest first."""
     N = len(smp.c)
     ranked = []
     for r in alive:
+        if pref_chi is None and start is not None:
+            pref_chi = np.full(N, start[1])
         target = pref_chi if pref_chi is not None else np.zeros(N) + smp.c  # first pass: nearest to psi = 0
         chi_bar = backtrack(corridor, r, target, max_step)
         lo, hi = bounds_around(smp.run_lo, smp.run_hi, smp.c, chi_bar, r)
@@ -233,26 +257,47 @@ def follow_path(arm: SRSArm, path: CartesianPath, options: FollowOptions | None 
     opts = FollowOptions.build(options, **overrides)
     if not isinstance(path, CartesianPath):
         raise InvalidArgumentError(f"path must be a CartesianPath, got {type(path).__name__}", argument="path")
+    for _ in range(MAX_REFINEMENTS):
+        result = _follow(arm, path, opts)
+        if isinstance(result, JointPath):
+            return result
+        error, fast = result
+        fast = fast[path.step_ratio[fast] > MIN_STEP_RATIO * REFINE_PARTS * (1 - 1e-9)]
+        if not len(fast):
+            raise error
+        near = np.unique(np.clip(np.concatenate([fast - 1, fast, fast + 1]), 0, path.n_samples - 2))
+        path = path.refined(near[path.step_ratio[near] > MIN_STEP_RATIO * REFINE_PARTS * (1 - 1e-9)], REFINE_PARTS)
+    result = _follow(arm, path, opts)
+    if isinstance(result, JointPath):
+        return result
+    raise result[0]
+
+
+def _follow(arm, path: CartesianPath, opts: FollowOptions):
+    """One attempt at the path as sampled: the JointPath, or (the error, the sample intervals
+    where the best candidates' joints stepped beyond the jump threshold)."""
     smp = _samples(arm, path, opts)
     pref_chi = _preferred_chi(smp, opts)
-    fixed_row, start = _start(arm, smp, opts)
-    candidates = [fixed_row] if fixed_row is not None else list(range(8))
+    fixed_rows, start = _start(arm, smp, opts)
+    candidates = fixed_rows if fixed_rows is not None else list(range(8))
     corridor = propagate(smp.run_lo, smp.run_hi, smp.c, opts.max_psi_step, start, rows=candidates)
     alive = [r for r in candidates if corridor.dead[r] < 0]
     if not alive:
         raise _infeasible(arm, smp, corridor, candidates, opts.joint_margin)
     feasible_branches = corridor.dead == -1
-    ranked = _rank(smp, corridor, alive, pref_chi, opts.max_psi_step)
+    ranked = _rank(smp, corridor, alive, pref_chi, opts.max_psi_step, start)
     del corridor  # its sets (a few hundred bytes a sample and branch) are not needed any more
-    failures = []
+    failures, fast = [], []
     for cand in ranked:
         chi = optimise(arm, smp, cand, start, opts)
         out = verify(arm, smp, cand.row, chi, opts.q0 if start is not None else None, opts.max_joint_step)
         if out.ok:
             break
         failures.append(f"branch {branch_name(cand.row)}: {out.failure}")
+        fast.append(out.fast)
     else:
-        raise InfeasiblePathError("no planned path passed verification: " + "; ".join(failures), reason="verification")
+        error = InfeasiblePathError("no planned path passed verification: " + "; ".join(failures), reason="verification")
+        return error, np.unique(np.concatenate(fast)).astype(np.int64)
     return JointPath(
         s=path.s.copy(), poses=smp.poses, q=out.q, psi=out.psi, reference=np.where(smp.use_x, "x", "z"),
         branch=BRANCHES[cand.row].copy(), arc_length=path.arc_length.copy(), chi=out.chi,

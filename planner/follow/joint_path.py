@@ -81,14 +81,20 @@ class JointPath:
     def configuration_at(self, arm: SRSArm, s: ArrayLike) -> np.ndarray:
         """Joint values (..., 7) at path parameters s (...): IK of the Cartesian path's pose at s
         with the arm angle interpolated smoothly (a cubic spline of chi over s) on this path's
-        branch, so the TCP is exactly on the path between samples too."""
+        branch, so the TCP is exactly on the path between samples too. At a sample's own s the
+        planned joints ``q`` are returned (the same split of a singular shoulder or wrist)."""
         s = np.clip(np.asarray(s, dtype=float), self.s[0], self.s[-1])
         spline = self._chi_spline
         k = np.clip(np.searchsorted(self.s, s, side="right") - 1, 0, self.n_samples - 1)
         psi = spline(s) - self.chi_offset[k]
         use_x = self.reference[k] == "x"
-        poses = self.cartesian.pose_at(s)
-        if s.ndim == 1:
-            return branch_joints(arm, poses, psi, use_x, self.branch)
-        flat = branch_joints(arm, poses.reshape(-1, 4, 4), psi.ravel(), use_x.ravel(), self.branch)
-        return flat.reshape(s.shape + (7,))
+        poses = self.cartesian.pose_at(s).reshape(-1, 4, 4)
+        q = arm.ik_branch(poses, psi.ravel(), self.branch, "z")
+        x = use_x.ravel()
+        if np.any(x):
+            q[x] = arm.ik_branch(poses[x], psi.ravel()[x], self.branch, "x")
+        if s.ndim == 1:  # a sequence: continuous through exactly singular entries, as the planner's samples
+            q = continue_through_singular(arm, q)
+        at_sample = (self.s[k] == s).ravel()  # the planned samples themselves (singular splits included)
+        q[at_sample] = self.q[k.ravel()[at_sample]]
+        return q.reshape(s.shape + (7,))

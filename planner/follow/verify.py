@@ -3,7 +3,7 @@ joint path must pass before it is returned."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -22,9 +22,11 @@ __all__ = ["FK_TOLERANCE", "Candidate", "Outcome", "optimise", "verify"]
 #: rotation matrix entries).
 FK_TOLERANCE = 1e-9
 #: An exactly singular end sample is matched to the path this fraction of the way to its neighbour.
-INSIDE_FRACTION = 1e-6
+INSIDE_FRACTION = 1e-12
 #: The QP keeps chi this far (radians) inside the ends of its feasible run, where it can.
 RUN_END_MARGIN = 0.02
+#: Halvings of a QP step tried before a round is given up.
+LINE_SEARCH = 6
 
 
 @dataclass(frozen=True)
@@ -42,13 +44,15 @@ class Candidate:
 
 @dataclass(frozen=True)
 class Outcome:
-    """What :func:`verify` found: ``q`` (N, 7), ``psi`` (N,), ``chi`` (N,), and ``failure`` (a
-    sentence, "" if the path passed)."""
+    """What :func:`verify` found: ``q`` (N, 7), ``psi`` (N,), ``chi`` (N,), ``failure`` (a
+    sentence, "" if the path passed) and ``fast``, the sample intervals (indices k of samples
+    k, k + 1) where a joint steps more than the jump threshold."""
 
     q: np.ndarray
     psi: np.ndarray
     chi: np.ndarray
     failure: str = ""
+    fast: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
 
     @property
     def ok(self) -> bool:
@@ -56,10 +60,22 @@ class Outcome:
         return not self.failure
 
 
+def _true_cost(samples, chi, q, target, weights, rho) -> float:
+    """The QP's objective at chi (N,) with the true joints q (N, 7) (not the linearisation)."""
+    dq = wrap_angle(np.diff(q, axis=0))
+    cost = float(np.sum(np.einsum("ij,ij->i", dq, dq) / rho))
+    if len(chi) > 2:
+        ws = 1.0 / (0.5 * (rho[:-1] + rho[1:])) ** 3
+        cost += weights.smooth * float(np.sum(ws * np.diff(chi, 2) ** 2))
+    wp = np.concatenate(([rho[0]], 0.5 * (rho[:-1] + rho[1:]), [rho[-1]]))
+    return cost + weights.pull * float(np.sum(wp * (chi - target) ** 2))
+
+
 def optimise(arm, samples, cand: Candidate, start, options) -> np.ndarray:
-    """chi (N,) chosen by the QP on the candidate's branch, re-linearised ``options.relinearize``
-    times, the start (row, chi0) fixed where given; the QP's sums weighed by the path's
-    :attr:`~planner.CartesianPath.step_ratio` (integrals over the path)."""
+    """chi (N,) chosen by the QP on the candidate's branch, re-linearised at most
+    ``options.relinearize`` times (sequential QP: each step is kept only as far as it lowers the
+    true objective, halving it up to ``LINE_SEARCH`` times), the start (row, chi0) fixed where
+    given; the QP's sums weighed by the path's :attr:`~planner.CartesianPath.step_ratio`."""
     shrink = np.minimum(RUN_END_MARGIN, 0.25 * (cand.hi - cand.lo))
     qlo = np.minimum(cand.lo + shrink, cand.chi_bar)
     qhi = np.maximum(cand.hi - shrink, cand.chi_bar)
@@ -68,14 +84,32 @@ def optimise(arm, samples, cand: Candidate, start, options) -> np.ndarray:
         qlo[0] = qhi[0] = chi[0] = start[1]
     signs = BRANCHES[cand.row]
     rho = samples.path.step_ratio
+    q0 = options.q0 if start is not None else None
+
+    def joints(x):
+        """Joints (N, 7) at chi x; the start configuration itself at sample 0 when given."""
+        q = branch_joints(arm, samples.poses, wrap_angle(x - samples.c), samples.use_x, signs)
+        if q0 is not None:
+            q[0] = q0
+        return q
+
+    q_bar = joints(chi)
+    f = _true_cost(samples, chi, q_bar, cand.target, options.weights, rho)
     for _ in range(options.relinearize):
-        q_bar = branch_joints(arm, samples.poses, wrap_angle(chi - samples.c), samples.use_x, signs)
         J = self_motion_rates(arm, q_bar)  # dq/dpsi at the current guess
         J = np.where(np.isfinite(J), J, 0.0)
-        new = solve_arm_angle_qp(chi, q_bar, J, qlo, qhi, cand.target, options.max_psi_step, options.weights, rho)
-        done = np.max(np.abs(new - chi)) < 1e-10
-        chi = new
-        if done:
+        step = solve_arm_angle_qp(chi, q_bar, J, qlo, qhi, cand.target, options.max_psi_step, options.weights, rho) - chi
+        for _ in range(LINE_SEARCH):
+            trial = chi + step
+            q_t = joints(trial)
+            f_t = _true_cost(samples, trial, q_t, cand.target, options.weights, rho)
+            if f_t <= f:
+                break
+            step = 0.5 * step
+        else:
+            break  # no step lowers the objective: chi is (locally) optimal
+        chi, q_bar, f = trial, q_t, f_t
+        if np.max(np.abs(step)) < 1e-10:
             break
     return chi
 
@@ -117,7 +151,8 @@ def verify(arm, samples, row, chi, q0, max_joint_step) -> Outcome:
     steps = np.abs(wrap_angle(np.diff(q, axis=0)))
     if steps.size and steps.max() > max_joint_step:
         k, j = np.unravel_index(np.argmax(steps), steps.shape)
-        return Outcome(q, psi, chi, f"joint {j + 1} jumps {steps[k, j]:.3f} rad between samples {k} and {k + 1}")
+        fast = np.flatnonzero(steps.max(axis=1) > max_joint_step)
+        return Outcome(q, psi, chi, f"joint {j + 1} jumps {steps[k, j]:.3f} rad between samples {k} and {k + 1}", fast)
     fk = arm.fk(q)
     poses = samples.poses
     err = max(np.abs(fk[:, :3, 3] - poses[:, :3, 3]).max(), np.abs(fk[:, :3, :3] - poses[:, :3, :3]).max())

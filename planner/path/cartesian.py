@@ -184,12 +184,39 @@ class CartesianPath:
     @cached_property
     def step_ratio(self) -> np.ndarray:
         """(N-1,) each sample interval's length relative to the same segment sampled at the
-        default steps (1 there; 0.1 for a path sampled ten times finer). The planner weighs its
-        sums by it, so that its choice of the arm angle converges as the sampling gets finer."""
+        default steps (1 there; 0.1 for a path sampled ten times finer, or for an interval
+        :meth:`refined` into ten). The planner weighs its sums by it, so that its choice of the
+        arm angle converges as the sampling gets finer."""
         _, dist, ang, _ = _segments(self.waypoints)
         n_default = np.maximum(1, np.ceil(np.maximum(dist / DEFAULT_TRANSLATION_STEP, ang / DEFAULT_ROTATION_STEP) - 1e-9))
-        n = np.diff(self.sample_of_waypoint)
-        return np.repeat(n_default / n, n)
+        seg = np.minimum(np.floor(self.s[:-1]).astype(np.int64), len(dist) - 1)
+        return np.diff(self.s) * n_default[seg]
+
+    def refined(self, intervals: ArrayLike, parts: int) -> CartesianPath:
+        """This path with each sample interval ``intervals`` (indices into the N-1 intervals)
+        cut into ``parts`` equal pieces in s (new samples on the same segments and slerps);
+        the waypoints and the other samples are unchanged."""
+        idx = np.unique(np.asarray(intervals, dtype=np.int64))
+        if len(idx) == 0 or parts < 2:
+            return self
+        if idx[0] < 0 or idx[-1] >= self.n_samples - 1:
+            raise PathError(f"interval indices must lie in [0, {self.n_samples - 2}], got {idx[0]}..{idx[-1]}")
+        u = np.arange(1, parts) / parts
+        new_s = (self.s[idx, None] + u * (self.s[idx + 1] - self.s[idx])[:, None]).ravel()
+        s = np.concatenate([self.s, new_s])
+        order = np.argsort(s, kind="stable")
+        s = s[order]
+        poses = np.concatenate([self.poses, self.pose_at(new_s)])[order]
+        _, dist, ang, _ = _segments(self.waypoints)
+        seg = np.minimum(np.floor(s).astype(np.int64), len(dist) - 1)
+        frac = s - seg
+        starts_t = np.concatenate(([0.0], np.cumsum(dist)))
+        starts_r = np.concatenate(([0.0], np.cumsum(ang)))
+        where = np.searchsorted(s, np.arange(len(self.waypoints)).astype(float))
+        return CartesianPath(
+            waypoints=self.waypoints, poses=poses, s=s, arc_length=starts_t[seg] + frac * dist[seg],
+            rotation_length=starts_r[seg] + frac * ang[seg], sample_of_waypoint=where,
+        )
 
     @property
     def segment_lengths(self) -> np.ndarray:
