@@ -17,9 +17,10 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _util import best_of, dls_ik  # noqa: E402
+from _util import best_of  # noqa: E402
 
 from kinematics import iiwa14  # noqa: E402
+from kinematics.numerical import dls_ik  # noqa: E402
 from kinematics.rotations import rotation_angle_between  # noqa: E402
 
 
@@ -46,7 +47,7 @@ def main(argv=None):
     t = time.perf_counter()
     conv, iters = 0, 0
     for i in range(n_dls):
-        _, it, ok = dls_ik(arm, poses[i], seeds[i])
+        _, it, ok = dls_ik(arm, poses[i], seeds[i], tol=1e-10, max_iter=200)
         conv += ok
         iters += it
     dls = (time.perf_counter() - t) / n_dls

@@ -6,7 +6,11 @@
     squares seeded from the previous sample, joint limits clamped, a jump threshold.
 
 Success: every sample reached (1e-6 m / rad), every joint within limits, no joint step above
-0.2 rad. Also prints the planning time of a 1000-sample path (IK, ranges, corridor and QP).
+0.2 rad. Then issue 14's "from q0" suites: straight lines from a start configuration q0
+(generic, near-singular and exactly singular shoulders and wrists), armangle with either
+preference against a greedy numerical follower (:func:`kinematics.numerical.greedy_follow`:
+damped least squares seeded from the previous sample, 0.01 rad inside the limits), with the
+cases only one of them follows. Also prints the planning time of a 1000-sample path.
 
 Run: python benchmarks/planner.py [--quick]
 """
@@ -29,6 +33,7 @@ _util = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(_util)
 
 from kinematics import branch_index, iiwa14, wrap_angle  # noqa: E402
+from kinematics.numerical import dls_ik, greedy_follow  # noqa: E402
 from kinematics.rotations import rotation_about  # noqa: E402
 from planner import CartesianPath, InfeasiblePathError, follow_path  # noqa: E402
 from planner.path import demo_waypoints  # noqa: E402
@@ -71,10 +76,70 @@ def greedy_dls(arm, q0, path):
     q = q0.copy()
     for T in path.poses[1:]:
         q_prev = q
-        q, _, ok = _util.dls_ik(arm, T, q, damping=0.05, tol=1e-6, max_iter=100, clamp=True)
+        q, _, ok = dls_ik(arm, T, q, damping=0.05, tol=1e-6, max_iter=100, clamp=True)
         if not ok or np.abs(q - q_prev).max() > JUMP:
             return False
     return True
+
+
+def lines_from_q0(arm, n, seed=14, singular=None):
+    """Issue 14's suite: straight lines from q0 uniform in 80% of the limits (0.1-0.3 m,
+    10-60 degrees, 5 mm / 0.5 degree samples); ``singular``: None, or the joints (0-based)
+    set to 0 (exactly singular) or to +-10^U(-4, -1.3) rad ("near")."""
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < n:
+        q0 = rng.uniform(0.8 * arm.lower, 0.8 * arm.upper)
+        if singular is not None:
+            joints, how = singular
+            for j in joints:
+                q0[j] = 0.0 if how == "exact" else rng.choice([-1.0, 1.0]) * 10 ** rng.uniform(-4, -1.3)
+        T0 = arm.fk(q0)
+        T1 = T0.copy()
+        d = rng.normal(size=3)
+        T1[:3, 3] += d / np.linalg.norm(d) * rng.uniform(0.1, 0.3)
+        ax = rng.normal(size=3)
+        T1[:3, :3] = rotation_about(ax / np.linalg.norm(ax), np.deg2rad(rng.uniform(10, 60))) @ T0[:3, :3]
+        path = CartesianPath.from_poses(np.stack([T0, T1]), translation_step=0.005, rotation_step=np.deg2rad(0.5))
+        if np.all(arm.ik(path.poses, 0.0, "auto").status == 0):
+            out.append((q0, path))
+    return out
+
+
+def _switches_branch(arm, q) -> bool:
+    """True if a joint sequence changes the sign of sin q2 or sin q6 (crosses a singularity)."""
+    sines = np.sin(arm.to_chain(q)[:, [1, 5]])
+    signs = np.sign(sines[np.abs(sines).min(axis=1) > 1e-9])
+    return bool(np.any(signs[1:] != signs[:-1]))
+
+
+def from_q0_suite(arm, n, label, singular=None):
+    """armangle from q0 (both preferences) against the greedy DLS on the same lines."""
+    lines = lines_from_q0(arm, n, singular=singular)
+    t = {"greedy": 0.0, "start": 0.0, "middle": 0.0}
+    ok = {k: np.zeros(n, bool) for k in t}
+    switch = np.zeros(n, bool)
+    for i, (q0, path) in enumerate(lines):
+        t0 = time.perf_counter()
+        g = greedy_follow(arm, path.poses, q0, max_joint_step=JUMP, margin=0.01)
+        t["greedy"] += time.perf_counter() - t0
+        ok["greedy"][i] = g.ok
+        switch[i] = g.ok and _switches_branch(arm, g.q)
+        for prefer in ("start", "middle"):
+            t0 = time.perf_counter()
+            try:
+                follow_path(arm, path, q0=q0, prefer=prefer)
+                ok[prefer][i] = True
+            except InfeasiblePathError:
+                pass
+            t[prefer] += time.perf_counter() - t0
+    only_g = ok["greedy"] & ~ok["start"]
+    print(f"from q0, {label}: {n} seeded lines (0.1-0.3 m, 10-60 deg, q0 in 80% of the limits)")
+    for k, name in (("start", "armangle (default: hold q0's arm angle)"), ("middle", "armangle, prefer='middle'"),
+                    ("greedy", "greedy DLS (previous-sample seed)")):
+        print(f"  {name:<42}: {ok[k].sum():3d}/{n} ({100 * ok[k].mean():5.1f}%), {1e3 * t[k] / n:7.1f} ms per path")
+    print(f"  greedy only: {only_g.sum()} ({(only_g & switch).sum()} of them cross a shoulder/wrist singularity, "
+          f"{(only_g & ~switch).sum()} on one branch); armangle only: {(ok['start'] & ~ok['greedy']).sum()}")
 
 
 def main(argv=None):
@@ -104,6 +169,11 @@ def main(argv=None):
     base = res["greedy DLS"][1] / n
     for name, (ok, t) in res.items():
         print(f"  {name:<16}: success {ok:3d}/{n} ({100 * ok / n:5.1f}%), {1e3 * t / n:8.1f} ms per path ({t / n / base:5.2f}x the DLS time)")
+    m = 30 if args.quick else 100
+    from_q0_suite(arm, m, "generic")
+    from_q0_suite(arm, m // 2, "q2 and q6 near 0 (1e-4 to 0.05 rad)", singular=((1, 5), "near"))
+    from_q0_suite(arm, m // 2, "q2 = 0 exactly", singular=((1,), "exact"))
+    from_q0_suite(arm, m // 2, "q6 = 0 exactly", singular=((5,), "exact"))
     long = CartesianPath.from_poses(demo_waypoints(), translation_step=0.0025)
     t = min(_time(lambda: follow_path(arm, long)) for _ in range(3))
     print(f"planning time of a {long.n_samples}-sample path (demo path at 2.5 mm): {1e3 * t:.0f} ms (target <= 100 ms)")

@@ -14,10 +14,20 @@
 4. :func:`_rank`: the branches that can follow the path, by cost ``-mean margin of the
    guess to the ends of its feasible run + mean distance to the preferred arm angle`` (the
    second term only when a preference is given).
-5. :func:`planner.follow.verify.optimise` (the QP, :mod:`planner.follow.qp`) and
-   :func:`planner.follow.verify.verify` (IK at every sample; every joint inside its limits,
-   no joint step above ``max_joint_step``, FK equal to the sample pose), in order of cost:
-   the first branch that verifies is returned; if none does, the error lists what failed.
+5. :func:`planner.follow.verify.optimise` (the QP, :mod:`planner.follow.qp`, as a sequential
+   QP on the true joint motion) and :func:`planner.follow.verify.verify` (IK at every sample;
+   every joint inside its limits, no joint step above ``max_joint_step``, FK equal to the
+   sample pose), in order of cost: the first branch that verifies is returned.
+6. If none does and some joint stepped beyond ``max_joint_step``, the intervals where it did
+   (and their neighbours) are cut into ``REFINE_PARTS`` and stages 1-5 run again, at most
+   ``MAX_REFINEMENTS`` times and down to ``MIN_STEP_RATIO`` of the default step: a path is
+   refused for a jump only where the joints jump at that resolution. The returned
+   :class:`JointPath` then has the inserted samples too (its ``s`` and ``cartesian``).
+
+With a start configuration q0 and no ``preferred_psi``, the arm angle is held near q0's
+(the QP's pull and the branch cost); a q0 with an exactly singular shoulder or wrist is on
+two (four) branches, and the first step leaves it the way the damped least squares step
+from q0 does (:func:`kinematics.numerical.dls_ik`).
 """
 
 from __future__ import annotations
@@ -27,12 +37,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from kinematics import SRSArm
-from kinematics.angles import TWO_PI
+from kinematics.angles import TWO_PI, wrap_angle
 from kinematics.arm_angle import geometry_offset
 from kinematics.branches import BRANCHES, branch_index, branch_name
 from kinematics.errors import InvalidArgumentError, Status
 from kinematics.geometry import self_motion_geometry
+from kinematics.ik import continue_through_singular
 from kinematics.ik.singular import SINGULAR_SINE
+from kinematics.numerical import dls_ik, greedy_follow
 
 from ..errors import InfeasiblePathError
 from ..path import CartesianPath
@@ -58,6 +70,8 @@ REFINE_PARTS = 4
 #: (1/256 of 5 mm and 0.5 degrees: 0.02 mm and 0.002 degrees).
 MAX_REFINEMENTS = 4
 MIN_STEP_RATIO = 1.0 / 256
+#: Arm angles tried for the first step away from a singular start configuration.
+LEAVING_SAMPLES = 801
 
 
 @dataclass(frozen=True)
@@ -204,25 +218,57 @@ def _infeasible(arm, smp: _Samples, corridor, candidates, margin) -> InfeasibleP
     )
 
 
-def _rank(smp: _Samples, corridor, alive, pref_chi, max_step, start=None) -> list:
-    """Stage 4: a :class:`Candidate` per branch that can follow the path, cheapest first."""
+def _rank(arm, smp: _Samples, corridor, alive, pref_chi, opts: FollowOptions, start=None) -> list:
+    """Stage 4: a :class:`Candidate` per branch that can follow the path, cheapest first.
+
+    With a start configuration and no preference the arm angle is held at the start's (from
+    a singular start: at the one it leaves by, :func:`_leaving_chi`)."""
     N = len(smp.c)
+    singular_start = start is not None and len(_start_rows(arm, opts.q0)) > 1 and N > 1
+    hold = start is not None and opts.prefer != "middle"
     ranked = []
     for r in alive:
-        if pref_chi is None and start is not None:
-            pref_chi = np.full(N, start[1])
-        target = pref_chi if pref_chi is not None else np.zeros(N) + smp.c  # first pass: nearest to psi = 0
-        chi_bar = backtrack(corridor, r, target, max_step)
+        pref = pref_chi
+        if pref is None and hold:
+            pref = np.full(N, start[1])
+            if singular_start:
+                pref[1:] = _leaving_chi(arm, smp, r, start[1], opts.q0, opts.max_psi_step)
+        target = pref if pref is not None else np.zeros(N) + smp.c  # first pass: nearest to psi = 0
+        chi_bar = backtrack(corridor, r, target, opts.max_psi_step)
         lo, hi = bounds_around(smp.run_lo, smp.run_hi, smp.c, chi_bar, r)
-        if pref_chi is None:  # then pull towards the middle of each sample's feasible run
+        if pref is None:  # then pull towards the middle of each sample's feasible run
             target = np.where(np.isfinite(hi - lo) & (hi - lo < TWO_PI * 1.5), 0.5 * (lo + hi), chi_bar)
         margin = np.minimum(chi_bar - lo, hi - chi_bar)
         cost = -np.mean(np.minimum(margin, np.pi))
-        if pref_chi is not None:
-            cost += np.mean(np.abs(chi_bar - pref_chi))
-        ranked.append(Candidate(float(cost), r, chi_bar, lo, hi, target))
+        if pref is not None:
+            cost += np.mean(np.abs(chi_bar - pref))
+        fixed = 0 if start is None else (2 if singular_start else 1)
+        ranked.append(Candidate(float(cost), r, chi_bar, lo, hi, target, fixed))
     ranked.sort(key=lambda cand: round(cand.cost / TIE))  # equal costs (to TIE): the lower row first
     return ranked
+
+
+def _leaving_chi(arm, smp: _Samples, row, chi0, q0, max_step) -> float:
+    """The chi of sample 1 by which a continuous path on branch ``row`` leaves the singular
+    start q0 (within max_step of chi0). At a singular shoulder or wrist the coupled pair's
+    split fixes that direction, in a neighbourhood too narrow for a grid: the damped least
+    squares step from q0 to sample 1 finds it when it lands on ``row``; otherwise the arm
+    angle on a grid whose joints are nearest q0 (largest joint difference)."""
+    ref = "x" if smp.use_x[1] else "z"
+    q1, _, ok = dls_ik(arm, smp.poses[1], q0)
+    if ok and branch_index(arm.branch(q1)) == row:
+        chi1 = float(arm.arm_angle(q1, ref)) + smp.c[1]
+        chi1 += TWO_PI * round((chi0 - chi1) / TWO_PI)
+        if abs(chi1 - chi0) <= max_step:
+            return chi1
+    chi = chi0 + np.linspace(-max_step, max_step, LEAVING_SAMPLES)
+    poses = np.broadcast_to(smp.poses[1], (len(chi), 4, 4))
+    q = arm.ik_branch(poses, chi - smp.c[1], row, ref)
+    theta = arm.to_chain(q)
+    for k in np.flatnonzero(np.abs(np.sin(theta[:, [1, 5]])).min(axis=1) < SINGULAR_SINE):
+        q[k] = continue_through_singular(arm, np.stack([q0, q[k]]))[1]  # still singular: continue q0's split
+    step = np.abs(wrap_angle(q - q0)).max(axis=1)
+    return float(chi[np.argmin(np.where(np.isfinite(step), step, np.inf))])
 
 
 def _preferred_chi(smp: _Samples, opts: FollowOptions):
@@ -247,30 +293,79 @@ def follow_path(arm: SRSArm, path: CartesianPath, options: FollowOptions | None 
         The options (see :class:`~planner.follow.FollowOptions`); defaults if None.
     **overrides
         Fields of :class:`~planner.follow.FollowOptions` given by name (``branch``, ``q0``,
-        ``preferred_psi``, ``max_psi_step``, ``joint_margin``, ``max_joint_step``, ``weights``,
+        ``preferred_psi``, ``prefer``, ``max_psi_step``, ``joint_margin``, ``max_joint_step``, ``weights``,
         ``relinearize``, ``switch_to_x``, ``switch_to_z``).
 
-    Returns the :class:`JointPath`. Raises :class:`~planner.errors.InfeasiblePathError` (with the
+    Returns the :class:`JointPath` (with the samples inserted where the joints moved too fast
+    between the path's own, see the module docstring). Raises :class:`~planner.errors.InfeasiblePathError` (with the
     sample, s, waypoint and the blocking joints per branch) if no branch follows the path, and
     :class:`~kinematics.errors.InvalidArgumentError` for a bad option.
     """
     opts = FollowOptions.build(options, **overrides)
     if not isinstance(path, CartesianPath):
         raise InvalidArgumentError(f"path must be a CartesianPath, got {type(path).__name__}", argument="path")
-    for _ in range(MAX_REFINEMENTS):
-        result = _follow(arm, path, opts)
+    given = path
+    for attempt in range(MAX_REFINEMENTS + 1):
+        try:
+            result = _follow(arm, path, opts)
+        except InfeasiblePathError as exc:
+            if opts.q0 is None or exc.reason != "joint limits":
+                raise
+            result = (exc, np.zeros(0, dtype=np.int64))  # the corridor's refusal: the greedy may still try
         if isinstance(result, JointPath):
             return result
         error, fast = result
-        fast = fast[path.step_ratio[fast] > MIN_STEP_RATIO * REFINE_PARTS * (1 - 1e-9)]
-        if not len(fast):
-            raise error
+        coarse = MIN_STEP_RATIO * REFINE_PARTS * (1 - 1e-9)
+        fast = fast[path.step_ratio[fast] > coarse]
+        if not len(fast) or attempt == MAX_REFINEMENTS:
+            break
         near = np.unique(np.clip(np.concatenate([fast - 1, fast, fast + 1]), 0, path.n_samples - 2))
-        path = path.refined(near[path.step_ratio[near] > MIN_STEP_RATIO * REFINE_PARTS * (1 - 1e-9)], REFINE_PARTS)
-    result = _follow(arm, path, opts)
-    if isinstance(result, JointPath):
-        return result
-    raise result[0]
+        path = path.refined(near[path.step_ratio[near] > coarse], REFINE_PARTS)
+    if opts.q0 is not None:
+        seeded = _from_greedy(arm, given, opts)
+        if seeded is not None:
+            return seeded
+    raise error
+
+
+def _from_greedy(arm, path: CartesianPath, opts: FollowOptions) -> JointPath | None:
+    """The last resort from a start configuration: the arm angles of the greedy numerical
+    follower (:func:`kinematics.numerical.greedy_follow`, damped least squares from q0, each
+    sample seeded from the last) as the QP's first guess, or as they are if the QP's result
+    does not verify; verified like any other. None if the greedy path fails, changes branch
+    (passes through a shoulder or wrist singularity) or does not verify."""
+    g = greedy_follow(arm, path.poses, opts.q0, max_joint_step=opts.max_joint_step, margin=opts.joint_margin)
+    if not g.ok:
+        return None
+    theta = arm.to_chain(g.q)
+    regular = np.abs(np.sin(theta[:, [1, 5]])).min(axis=1) >= SINGULAR_SINE
+    rows = {branch_index(b) for b in arm.branch(g.q[regular])}
+    if len(rows) != 1 or (opts.branch is not None and opts.branch not in rows):
+        return None
+    row = rows.pop()
+    smp = _samples(arm, path, opts)
+    psi = np.where(smp.use_x, arm.arm_angle(g.q, "x"), arm.arm_angle(g.q, "z"))
+    chi = np.unwrap(psi + smp.c)
+    lo, hi = bounds_around(smp.run_lo, smp.run_hi, smp.c, chi, row)
+    start = ([row], chi[0])
+    cand = Candidate(0.0, row, chi, np.minimum(lo, chi), np.maximum(hi, chi), chi, 1)
+    out = verify(arm, smp, row, optimise(arm, smp, cand, start, opts), opts.q0, opts.max_joint_step)
+    if not out.ok:
+        out = verify(arm, smp, row, chi, opts.q0, opts.max_joint_step)
+    if not out.ok:
+        return None
+    feasible = propagate(smp.run_lo, smp.run_hi, smp.c, opts.max_psi_step).dead == -1
+    feasible[row] = True
+    return _joint_path(path, smp, out, row, feasible)
+
+
+def _joint_path(path: CartesianPath, smp: _Samples, out, row: int, feasible_branches) -> JointPath:
+    """The :class:`JointPath` of a verified outcome on branch ``row``."""
+    return JointPath(
+        s=path.s.copy(), poses=smp.poses, q=out.q, psi=out.psi, reference=np.where(smp.use_x, "x", "z"),
+        branch=BRANCHES[row].copy(), arc_length=path.arc_length.copy(), chi=out.chi,
+        feasible_branches=feasible_branches, cartesian=path,
+    )
 
 
 def _follow(arm, path: CartesianPath, opts: FollowOptions):
@@ -285,7 +380,7 @@ def _follow(arm, path: CartesianPath, opts: FollowOptions):
     if not alive:
         raise _infeasible(arm, smp, corridor, candidates, opts.joint_margin)
     feasible_branches = corridor.dead == -1
-    ranked = _rank(smp, corridor, alive, pref_chi, opts.max_psi_step, start)
+    ranked = _rank(arm, smp, corridor, alive, pref_chi, opts, start)
     del corridor  # its sets (a few hundred bytes a sample and branch) are not needed any more
     failures, fast = [], []
     for cand in ranked:
@@ -298,8 +393,4 @@ def _follow(arm, path: CartesianPath, opts: FollowOptions):
     else:
         error = InfeasiblePathError("no planned path passed verification: " + "; ".join(failures), reason="verification")
         return error, np.unique(np.concatenate(fast)).astype(np.int64)
-    return JointPath(
-        s=path.s.copy(), poses=smp.poses, q=out.q, psi=out.psi, reference=np.where(smp.use_x, "x", "z"),
-        branch=BRANCHES[cand.row].copy(), arc_length=path.arc_length.copy(), chi=out.chi,
-        feasible_branches=feasible_branches, cartesian=path,
-    )
+    return _joint_path(path, smp, out, cand.row, feasible_branches)

@@ -18,11 +18,13 @@ from ..path import CartesianPath
 __all__ = ["JointPath", "branch_joints"]
 
 
-def branch_joints(arm: SRSArm, poses: np.ndarray, psi: np.ndarray, use_x: np.ndarray, branch: ArrayLike) -> np.ndarray:
+def branch_joints(arm: SRSArm, poses: np.ndarray, psi: np.ndarray, use_x: np.ndarray, branch: ArrayLike,
+                  first: np.ndarray | None = None) -> np.ndarray:
     """Joint values (N, 7) of one branch along a path: IK of poses (N, 4, 4) at arm angles
     psi (N,), about x0 where ``use_x`` (N,) else z0, made continuous through exactly singular
     samples (:func:`kinematics.ik.continue_through_singular`). ``branch``: a (shoulder,
-    elbow, wrist) sign triple or a row index."""
+    elbow, wrist) sign triple or a row index; ``first`` (7,): the joints of sample 0 (a start
+    configuration), which the samples after it continue from."""
     q = np.empty((len(psi), 7))
     for flag, ref in ((False, "z"), (True, "x")):
         m = use_x == flag
@@ -30,7 +32,10 @@ def branch_joints(arm: SRSArm, poses: np.ndarray, psi: np.ndarray, use_x: np.nda
             q = arm.ik_branch(poses, psi, branch, ref)
         elif np.any(m):
             q[m] = arm.ik_branch(poses[m], psi[m], branch, ref)
-    return continue_through_singular(arm, q)
+    if first is None:
+        return continue_through_singular(arm, q)
+    q[0] = first  # doubled, so that continuity never moves it
+    return continue_through_singular(arm, np.concatenate([q[:1], q]))[1:]
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,10 @@ from kinematics.validation import as_joints
 from .qp import QPWeights
 from .references import SWITCH_TO_X, SWITCH_TO_Z
 
-__all__ = ["FollowOptions"]
+__all__ = ["FollowOptions", "PREFER"]
+
+#: The values of :attr:`FollowOptions.prefer`.
+PREFER = ("auto", "start", "middle")
 
 
 def _positive(name, value, allow_zero=False) -> float:
@@ -41,11 +44,14 @@ class FollowOptions:
         Start configuration; must reproduce the first pose (1e-6 m / rad).
     preferred_psi : float, (M,) per waypoint, or None
         Elbow preference as psi_z (radians, in [-pi, pi]), interpolated along s; pulls the QP and
-        the branch cost.
+        the branch cost. None: with q0, stay near q0's arm angle; without, keep the arm angle
+        in the middle of its feasible range.
+    prefer : "auto", "start" or "middle"
+        Without ``preferred_psi``, where the arm angle is pulled: "start" holds q0's arm angle
+        (needs q0), "middle" keeps it in the middle of its feasible range; "auto" is "start"
+        with q0 and "middle" without (``benchmarks/planner.py`` compares the two from q0).
     max_psi_step : float
-        Largest change of the (continuous) arm angle between samples at the default sampling,
-        radians, > 0 (per unit of path length: a path sampled twice as finely allows half of it
-        per sample).
+        Largest change of the (continuous) arm angle between consecutive samples, radians, > 0.
     joint_margin : float
         The corridor keeps every joint this far (radians, >= 0) inside its limits.
     max_joint_step : float
@@ -62,6 +68,7 @@ class FollowOptions:
     branch: object = None
     q0: np.ndarray | None = None
     preferred_psi: object = None
+    prefer: str = "auto"
     max_psi_step: float = 0.05
     joint_margin: float = 0.01
     max_joint_step: float = 0.2
@@ -83,6 +90,10 @@ class FollowOptions:
             if q0.shape != (7,):
                 raise InvalidArgumentError(f"q0 must have shape (7,), got {q0.shape}", argument="q0")
             set_("q0", q0)
+        if self.prefer not in PREFER:
+            raise InvalidArgumentError(f"prefer must be one of {', '.join(PREFER)}, got {self.prefer!r}", argument="prefer")
+        if self.prefer == "start" and self.q0 is None:
+            raise InvalidArgumentError('prefer="start" needs a start configuration q0', argument="prefer")
         for name in ("max_psi_step", "max_joint_step", "switch_to_x", "switch_to_z"):
             set_(name, _positive(name, getattr(self, name)))
         set_("joint_margin", _positive("joint_margin", self.joint_margin, allow_zero=True))

@@ -32,7 +32,9 @@ LINE_SEARCH = 6
 @dataclass(frozen=True)
 class Candidate:
     """A branch that the corridor can follow: its row, the corridor's chi path (N,), the bounds
-    (N,) of chi around it and the target (N,) the QP pulls to, radians; ``cost`` its rank."""
+    (N,) of chi around it and the target (N,) the QP pulls to, radians; ``cost`` its rank;
+    ``fixed`` the leading samples whose chi the QP keeps (the start; and the step that leaves
+    a singular start)."""
 
     cost: float
     row: int
@@ -40,6 +42,7 @@ class Candidate:
     lo: np.ndarray
     hi: np.ndarray
     target: np.ndarray
+    fixed: int = 0
 
 
 @dataclass(frozen=True)
@@ -81,17 +84,15 @@ def optimise(arm, samples, cand: Candidate, start, options) -> np.ndarray:
     qhi = np.maximum(cand.hi - shrink, cand.chi_bar)
     chi = cand.chi_bar.copy()
     if start is not None:
-        qlo[0] = qhi[0] = chi[0] = start[1]
+        chi[0] = start[1]
+    qlo[: cand.fixed] = qhi[: cand.fixed] = chi[: cand.fixed]
     signs = BRANCHES[cand.row]
     rho = samples.path.step_ratio
     q0 = options.q0 if start is not None else None
 
     def joints(x):
         """Joints (N, 7) at chi x; the start configuration itself at sample 0 when given."""
-        q = branch_joints(arm, samples.poses, wrap_angle(x - samples.c), samples.use_x, signs)
-        if q0 is not None:
-            q[0] = q0
-        return q
+        return branch_joints(arm, samples.poses, wrap_angle(x - samples.c), samples.use_x, signs, first=q0)
 
     q_bar = joints(chi)
     f = _true_cost(samples, chi, q_bar, cand.target, options.weights, rho)
@@ -140,10 +141,8 @@ def verify(arm, samples, row, chi, q0, max_joint_step) -> Outcome:
     """IK on branch ``row`` at chi (N,) and the checks: every joint inside its limits, no joint
     step above ``max_joint_step`` radians, FK equal to every sample pose to ``FK_TOLERANCE``."""
     psi = wrap_angle(chi - samples.c)
-    q = branch_joints(arm, samples.poses, psi, samples.use_x, BRANCHES[row])
-    if q0 is not None:
-        q[0] = q0
-    else:
+    q = branch_joints(arm, samples.poses, psi, samples.use_x, BRANCHES[row], first=q0)
+    if q0 is None:
         q = _ends_from_inside(arm, samples, q, chi, row)
     inside = arm.within_limits(q)
     if not inside.all():

@@ -193,7 +193,7 @@ class CartesianPath:
         return np.diff(self.s) * n_default[seg]
 
     def refined(self, intervals: ArrayLike, parts: int) -> CartesianPath:
-        """This path with each sample interval ``intervals`` (indices into the N-1 intervals)
+        """The path with each sample interval ``intervals`` (indices into the N-1 intervals)
         cut into ``parts`` equal pieces in s (new samples on the same segments and slerps);
         the waypoints and the other samples are unchanged."""
         idx = np.unique(np.asarray(intervals, dtype=np.int64))

@@ -1,0 +1,96 @@
+"""Numerical IK by damped least squares: the greedy baseline that analytical following is
+measured against, and the first step away from a singular start.
+
+:func:`dls_ik` moves joint values towards one pose with damped least squares on the arm's
+Jacobian; :func:`greedy_follow` follows a sequence of poses from a start configuration, each
+sample seeded from the previous one (what numerical path following does: MoveIt's
+computeCartesianPath, rtb's ``ik_LM`` in a loop, pinocchio's CLIK). Robot joint values in
+radians, poses world <- TCP (4, 4) in metres.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+from scipy.spatial.transform import Rotation
+
+from .angles import wrap_angle
+from .arm import SRSArm
+from .errors import InvalidArgumentError
+from .validation import as_joints, as_pose
+
+__all__ = ["dls_ik", "greedy_follow", "GreedyResult"]
+
+
+def _twist_error(target: np.ndarray, T: np.ndarray) -> np.ndarray:
+    """(6,) [position error (m); rotation error (rad)], world frame: the rotation error is
+    ``sin(angle) axis`` of ``R = target_R T_R^T`` (cheap, and zero exactly where R = I) for
+    angles below 90 degrees, the rotation vector beyond (where the sine would stall)."""
+    R = target[:3, :3] @ T[:3, :3].T
+    if np.trace(R) > 1.0:  # angle < 90 degrees
+        rot = 0.5 * np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    else:
+        rot = Rotation.from_matrix(R).as_rotvec()
+    return np.concatenate([target[:3, 3] - T[:3, 3], rot])
+
+
+def dls_ik(arm: SRSArm, pose: ArrayLike, seed: ArrayLike, damping: float = 1e-3, tol: float = 1e-12,
+           max_iter: int = 50, clamp: bool = False) -> tuple:
+    """Joint values reaching ``pose`` (4, 4) from ``seed`` (7,) by damped least squares.
+
+    Each iteration solves ``dq = J^T (J J^T + damping^2 I)^-1 e`` for the TCP error e
+    (metres; radians); with ``clamp`` the joints are clamped to the limits after each step.
+    Returns ``(q (7,), iterations, converged)``, converged when ``|e| < tol``.
+    """
+    T = as_pose(pose, "pose")
+    q = as_joints(seed, "seed").astype(float).copy()
+    if T.shape != (4, 4) or q.shape != (7,):
+        raise InvalidArgumentError(f"pose must be (4, 4) and seed (7,), got {T.shape} and {q.shape}", argument="pose")
+    lam2 = float(damping) ** 2
+    for it in range(max_iter):
+        e = _twist_error(T, arm.fk(q))
+        if np.linalg.norm(e) < tol:
+            return q, it, True
+        J = arm.jacobian(q)
+        q = q + J.T @ np.linalg.solve(J @ J.T + lam2 * np.eye(6), e)
+        if clamp:
+            q = np.clip(q, arm.lower, arm.upper)
+    return q, max_iter, bool(np.linalg.norm(_twist_error(T, arm.fk(q))) < tol)
+
+
+@dataclass(frozen=True)
+class GreedyResult:
+    """What :func:`greedy_follow` did: ``q`` (N, 7) (the samples reached; fewer than N where
+    it stopped), ``ok`` (every sample reached within the limits and the jump threshold) and
+    ``reason`` (why not, "" if ok)."""
+
+    q: np.ndarray
+    ok: bool
+    reason: str = ""
+
+
+def greedy_follow(arm: SRSArm, poses: ArrayLike, q0: ArrayLike, max_joint_step: float = 0.2, margin: float = 0.0,
+                  tol: float = 1e-10, damping: float = 1e-3, max_iter: int = 50) -> GreedyResult:
+    """Follow poses (N, 4, 4) from q0 (7,) with :func:`dls_ik`, each sample seeded from the last.
+
+    Succeeds when every sample converges (``tol``), stays ``margin`` radians inside the joint
+    limits and no joint steps more than ``max_joint_step`` radians between samples.
+    """
+    P = as_pose(poses, "poses")
+    q = as_joints(q0, "q0").astype(float)
+    if P.ndim != 3 or q.shape != (7,):
+        raise InvalidArgumentError(f"poses must be (N, 4, 4) and q0 (7,), got {P.shape} and {q.shape}", argument="poses")
+    out = [q]
+    for k in range(1, len(P)):
+        q, _, ok = dls_ik(arm, P[k], q, damping=damping, tol=tol, max_iter=max_iter)
+        step = float(np.abs(wrap_angle(q - out[-1])).max())
+        if not ok:
+            return GreedyResult(np.array(out), False, f"sample {k} not reached")
+        if step > max_joint_step:
+            return GreedyResult(np.array(out), False, f"a joint steps {step:.3f} rad into sample {k}")
+        if not arm.within_limits(q, margin):
+            return GreedyResult(np.array(out), False, f"sample {k} leaves the joint limits")
+        out.append(q)
+    return GreedyResult(np.array(out), True)
