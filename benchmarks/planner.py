@@ -116,7 +116,7 @@ def _switches_branch(arm, q) -> bool:
 def from_q0_suite(arm, n, label, singular=None):
     """armangle from q0 (both preferences) against the greedy DLS on the same lines."""
     lines = lines_from_q0(arm, n, singular=singular)
-    t = {"greedy": 0.0, "start": 0.0, "middle": 0.0}
+    t = {"greedy": 0.0, "auto": 0.0, "start": 0.0, "middle": 0.0}
     ok = {k: np.zeros(n, bool) for k in t}
     switch = np.zeros(n, bool)
     for i, (q0, path) in enumerate(lines):
@@ -125,7 +125,7 @@ def from_q0_suite(arm, n, label, singular=None):
         t["greedy"] += time.perf_counter() - t0
         ok["greedy"][i] = g.ok
         switch[i] = g.ok and _switches_branch(arm, g.q)
-        for prefer in ("start", "middle"):
+        for prefer in ("auto", "start", "middle"):
             t0 = time.perf_counter()
             try:
                 follow_path(arm, path, q0=q0, prefer=prefer)
@@ -133,13 +133,14 @@ def from_q0_suite(arm, n, label, singular=None):
             except InfeasiblePathError:
                 pass
             t[prefer] += time.perf_counter() - t0
-    only_g = ok["greedy"] & ~ok["start"]
+    only_g = ok["greedy"] & ~ok["auto"]
     print(f"from q0, {label}: {n} seeded lines (0.1-0.3 m, 10-60 deg, q0 in 80% of the limits)")
-    for k, name in (("start", "armangle (default: hold q0's arm angle)"), ("middle", "armangle, prefer='middle'"),
+    for k, name in (("auto", "armangle (default: 'start', then 'middle')"), ("start", "armangle, prefer='start' (hold q0's)"),
+                    ("middle", "armangle, prefer='middle'"),
                     ("greedy", "greedy DLS (previous-sample seed)")):
         print(f"  {name:<42}: {ok[k].sum():3d}/{n} ({100 * ok[k].mean():5.1f}%), {1e3 * t[k] / n:7.1f} ms per path")
     print(f"  greedy only: {only_g.sum()} ({(only_g & switch).sum()} of them cross a shoulder/wrist singularity, "
-          f"{(only_g & ~switch).sum()} on one branch); armangle only: {(ok['start'] & ~ok['greedy']).sum()}")
+          f"{(only_g & ~switch).sum()} on one branch); armangle only: {(ok['auto'] & ~ok['greedy']).sum()}")
 
 
 def main(argv=None):

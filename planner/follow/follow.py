@@ -32,7 +32,7 @@ from q0 does (:func:`kinematics.numerical.dls_ik`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -304,7 +304,26 @@ def follow_path(arm: SRSArm, path: CartesianPath, options: FollowOptions | None 
     opts = FollowOptions.build(options, **overrides)
     if not isinstance(path, CartesianPath):
         raise InvalidArgumentError(f"path must be a CartesianPath, got {type(path).__name__}", argument="path")
-    given = path
+    tries = [opts]
+    if opts.q0 is not None and opts.prefer == "auto" and opts.preferred_psi is None:
+        tries = [replace(opts, prefer="start"), replace(opts, prefer="middle")]
+    errors = []
+    for o in tries:
+        try:
+            return _follow_refining(arm, path, o)
+        except InfeasiblePathError as exc:
+            if opts.q0 is None or exc.reason in ("start configuration", "unreachable"):
+                raise
+            errors.append(exc)
+    seeded = _from_greedy(arm, path, opts)
+    if seeded is not None:
+        return seeded
+    raise errors[0]
+
+
+def _follow_refining(arm, path: CartesianPath, opts: FollowOptions) -> JointPath:
+    """:func:`_follow`, with the intervals where the joints step too far cut finer and tried
+    again (stage 6 of the module docstring); raises the last refusal."""
     for attempt in range(MAX_REFINEMENTS + 1):
         try:
             result = _follow(arm, path, opts)
@@ -321,10 +340,6 @@ def follow_path(arm: SRSArm, path: CartesianPath, options: FollowOptions | None 
             break
         near = np.unique(np.clip(np.concatenate([fast - 1, fast, fast + 1]), 0, path.n_samples - 2))
         path = path.refined(near[path.step_ratio[near] > coarse], REFINE_PARTS)
-    if opts.q0 is not None:
-        seeded = _from_greedy(arm, given, opts)
-        if seeded is not None:
-            return seeded
     raise error
 
 

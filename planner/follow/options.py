@@ -48,8 +48,8 @@ class FollowOptions:
         in the middle of its feasible range.
     prefer : "auto", "start" or "middle"
         Without ``preferred_psi``, where the arm angle is pulled: "start" holds q0's arm angle
-        (needs q0), "middle" keeps it in the middle of its feasible range; "auto" is "start"
-        with q0 and "middle" without (``benchmarks/planner.py`` compares the two from q0).
+        (needs q0), "middle" keeps it in the middle of its feasible range; "auto" tries "start"
+        and then "middle" with q0, "middle" without (``benchmarks/planner.py`` compares them).
     max_psi_step : float
         Largest change of the (continuous) arm angle between consecutive samples, radians, > 0.
     joint_margin : float

@@ -1,0 +1,174 @@
+"""Following from the robot's current joints q0 (issue 14): the two lines the issue reports,
+singular starts, refinement where the joints move fast, determinism, and a property against
+a greedy numerical follower: a refusal must come with evidence that a greedy damped least
+squares follower (previous-sample seed) cannot follow the line on one branch either."""
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from kinematics import iiwa14, rotation_about, wrap_angle
+from kinematics.numerical import dls_ik, greedy_follow
+from planner import CartesianPath, InfeasiblePathError, follow_path
+
+from ..helpers import DEEP_FACTOR
+
+ARM = iiwa14()
+
+LINE3_Q0 = np.array([1.1436801553340952, -0.04891705931970436, -0.12336581729950424, -1.09303600456384,
+                     0.28368887432276724, -1.6477328529331832, -1.9711155862436969])
+LINE3_T1 = np.array([[0.6928609485047126, 0.42808101657188546, 0.5802502471244037, 0.09628507011480292],
+                     [-0.44343314053074984, 0.8875100828885562, -0.12527131615092318, 0.08702168003269259],
+                     [-0.56860421728667, -0.1705065864473557, 0.804746387417728, 0.9227164236003536],
+                     [0, 0, 0, 1]])
+LINE4_Q0 = np.array([-1.3186572000728785, 1.016321047551424, 1.4641341075753247, -1.0351279242243803,
+                     -0.01061800956635439, -0.05187010667840419, 0.15007682283725998])
+LINE4_T1 = np.array([[0.20226310141492362, -0.06921577151567071, 0.9768821908395644, 0.5963756154429513],
+                     [0.6844905891289301, 0.7233864911503556, -0.09046887760499094, -0.326057570000258],
+                     [-0.7004015071371184, 0.6869651820832456, 0.19369193944350505, 0.7612947728637026],
+                     [0, 0, 0, 1]])
+
+
+def _line(q0, T1, **kw):
+    kw.setdefault("translation_step", 0.005)
+    kw.setdefault("rotation_step", np.deg2rad(0.5))
+    return CartesianPath.from_poses(np.stack([ARM.fk(q0), T1]), **kw)
+
+
+def _check(jp, q0, max_step=0.2):
+    """A followed path: starts at q0 exactly, inside the limits, no jump, FK on every sample
+    (of the path as followed, inserted samples included), one branch wherever it is defined."""
+    assert np.array_equal(jp.q[0], q0)
+    assert np.all(ARM.within_limits(jp.q))
+    assert np.abs(wrap_angle(np.diff(jp.q, axis=0))).max() <= max_step
+    fk = ARM.fk(jp.q)
+    assert np.abs(fk - jp.cartesian.poses).max() < 1e-9
+    sines = np.abs(np.sin(ARM.to_chain(jp.q)[:, [1, 5]])).min(axis=1)
+    assert np.all(ARM.branch(jp.q[sines > 1e-9]) == jp.branch)
+
+
+@pytest.mark.parametrize("q0, T1", [(LINE3_Q0, LINE3_T1), (LINE4_Q0, LINE4_T1)], ids=["line3-shoulder", "line4-wrist"])
+def test_the_reported_lines_are_followed_from_q0(q0, T1):
+    path = _line(q0, T1)
+    jp = follow_path(ARM, path, q0=q0)
+    _check(jp, q0)
+    # the arm angle stays near the start's (the greedy follower's spans 0.07 and 0.22 rad)
+    assert np.ptp(np.unwrap(jp.chi)) < 0.35
+
+
+def test_the_default_preference_with_q0_is_to_hold_the_start_arm_angle():
+    """benchmarks/planner.py compares the two preferences from q0 (the README has the numbers)."""
+    path = _line(LINE4_Q0, LINE4_T1)
+    auto = follow_path(ARM, path, q0=LINE4_Q0)
+    held = follow_path(ARM, path, q0=LINE4_Q0, prefer="start")
+    middle = follow_path(ARM, path, q0=LINE4_Q0, prefer="middle")
+    assert np.array_equal(auto.chi, held.chi)
+    _check(middle, LINE4_Q0)
+    # held: nearer the start's arm angle on average than the middle preference
+    assert np.mean(np.abs(held.chi - held.chi[0])) < np.mean(np.abs(middle.chi - middle.chi[0]))
+
+
+def test_prefer_is_validated():
+    from kinematics import InvalidArgumentError
+
+    path = _line(LINE3_Q0, LINE3_T1)
+    with pytest.raises(InvalidArgumentError, match="prefer must be one of auto, start, middle"):
+        follow_path(ARM, path, prefer="elbow")
+    with pytest.raises(InvalidArgumentError, match='prefer="start" needs a start configuration q0'):
+        follow_path(ARM, path, prefer="start")
+
+
+def test_same_input_same_output_bit_for_bit():
+    path = _line(LINE4_Q0, LINE4_T1)
+    a = follow_path(ARM, path, q0=LINE4_Q0)
+    b = follow_path(ARM, _line(LINE4_Q0, LINE4_T1), q0=LINE4_Q0.copy())
+    assert np.array_equal(a.q, b.q) and np.array_equal(a.chi, b.chi) and np.array_equal(a.s, b.s)
+
+
+def _singular_start(joints, seed):
+    """A seeded line from a q0 whose ``joints`` (0-based) are exactly 0."""
+    rng = np.random.default_rng(seed)
+    while True:
+        q0 = rng.uniform(0.8 * ARM.lower, 0.8 * ARM.upper)
+        q0[list(joints)] = 0.0
+        T1 = ARM.fk(q0)
+        d = rng.normal(size=3)
+        T1[:3, 3] += d / np.linalg.norm(d) * rng.uniform(0.1, 0.3)
+        ax = rng.normal(size=3)
+        T1[:3, :3] = rotation_about(ax / np.linalg.norm(ax), np.deg2rad(rng.uniform(10, 60))) @ T1[:3, :3]
+        path = _line(q0, T1)
+        if np.all(ARM.ik(path.poses, 0.0, "auto").status == 0):
+            return q0, path
+
+
+@pytest.mark.parametrize("joints, seed", [((1,), 3), ((1,), 8), ((5,), 1), ((5,), 2)],
+                         ids=["q2-a", "q2-b", "q6-a", "q6-b"])
+def test_an_exactly_singular_start_is_followed_and_timed_from_q0(joints, seed):
+    """These starts were refused before ("joint 1 jumps 2.0 rad between samples 0 and 1"): the
+    first step must leave the singular q0 the way its coupled pair is split."""
+    q0, path = _singular_start(joints, seed)
+    jp = follow_path(ARM, path, q0=q0)
+    _check(jp, q0)
+    assert np.array_equal(jp.configuration_at(ARM, np.array([0.0]))[0], q0)
+
+
+def test_a_coarsely_sampled_line_is_refined_where_the_joints_move_fast():
+    """Line 3 sampled at 5 cm: the joints step too far between some samples; the planner cuts
+    those intervals instead of refusing, and keeps every sample of the path it was given."""
+    path = _line(LINE3_Q0, LINE3_T1, translation_step=0.05, rotation_step=np.deg2rad(5))
+    jp = follow_path(ARM, path, q0=LINE3_Q0, max_joint_step=0.05)
+    assert jp.n_samples > path.n_samples
+    assert np.all(np.isin(path.s, jp.s))
+    _check(jp, LINE3_Q0, max_step=0.05)
+
+
+def test_refined_paths_keep_the_path_and_weigh_the_new_intervals():
+    path = _line(LINE3_Q0, LINE3_T1)
+    fine = path.refined([0, 3, 3, path.n_samples - 2], 4)
+    assert fine.n_samples == path.n_samples + 3 * 3
+    assert np.abs(fine.pose_at(fine.s) - fine.poses).max() < 1e-12
+    assert np.all(np.isin(path.s, fine.s)) and np.all(np.diff(fine.s) > 0)
+    assert np.isclose(fine.step_ratio.sum(), path.step_ratio.sum())
+    assert np.array_equal(fine.sample_of_waypoint, [0, fine.n_samples - 1])
+
+
+def test_dls_ik_reaches_a_pose():
+    q0 = LINE3_Q0
+    q, _, ok = dls_ik(ARM, ARM.fk(q0 + 0.05), q0)
+    assert ok and np.abs(ARM.fk(q) - ARM.fk(q0 + 0.05)).max() < 1e-10
+
+
+def _switches_branch(q):
+    sines = np.sin(ARM.to_chain(q)[:, [1, 5]])
+    signs = np.sign(sines[np.abs(sines).min(axis=1) > 1e-9])
+    return bool(np.any(signs[1:] != signs[:-1]))
+
+
+_near_zero = st.one_of(st.just(None), st.floats(-0.05, 0.05), st.sampled_from([1e-4, -1e-4, 1e-3, -1e-3]))
+
+
+@settings(max_examples=25 * DEEP_FACTOR, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 2**32 - 1), q2=_near_zero, q6=_near_zero)
+def test_a_refused_line_is_one_the_greedy_follower_cannot_follow_on_one_branch(seed, q2, q6):
+    rng = np.random.default_rng(seed)
+    q0 = rng.uniform(0.8 * ARM.lower, 0.8 * ARM.upper)
+    if q2 is not None:
+        q0[1] = q2
+    if q6 is not None:
+        q0[5] = q6
+    T1 = ARM.fk(q0)
+    d = rng.normal(size=3)
+    T1[:3, 3] += d / np.linalg.norm(d) * rng.uniform(0.1, 0.3)
+    ax = rng.normal(size=3)
+    T1[:3, :3] = rotation_about(ax / np.linalg.norm(ax), np.deg2rad(rng.uniform(10, 60))) @ T1[:3, :3]
+    path = _line(q0, T1)
+    if np.any(ARM.ik(path.poses, 0.0, "auto").status != 0):
+        return  # leaves the workspace: not a question of following
+    try:
+        jp = follow_path(ARM, path, q0=q0)
+    except InfeasiblePathError:
+        greedy = greedy_follow(ARM, path.poses, q0, max_joint_step=0.2, margin=0.01)
+        assert not greedy.ok or _switches_branch(greedy.q), "the greedy follower follows a refused line on one branch"
+        return
+    _check(jp, q0)
