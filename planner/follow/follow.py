@@ -2,13 +2,13 @@
 
 :func:`follow_path` runs these stages, each a function below (all sample-batched):
 
-1. :func:`_samples`: the pose geometry of every sample (unreachable samples raise, naming
-   their waypoint); the reference per sample (z, or x near the z0 axis, with hysteresis;
-   :mod:`planner.follow.references`) and the chi offsets that make the arm angle continuous;
-   the exact feasible arm angles of every sample and branch (``arm.feasible_arm_angles``,
-   with the joint margin), as runs.
-2. :func:`_start`: the branch fixed by the caller or by a start configuration q0 (then the
-   start's chi too).
+1. :func:`planner.follow.samples.sample_path`: the pose geometry of every sample
+   (unreachable samples raise, naming their waypoint); the reference per sample (z, or x
+   near the z0 axis, with hysteresis; :mod:`planner.follow.references`) and the chi offsets
+   that make the arm angle continuous; the exact feasible arm angles of every sample and
+   branch (``arm.feasible_arm_angles``, with the joint margin), as runs.
+2. :func:`planner.follow.start.start_of`: the branch fixed by the caller or by a start
+   configuration q0 (then the start's chi too; two or four branches at a singular q0).
 3. the corridor of every candidate branch (:mod:`planner.follow.corridor`); if none
    continues to the end, :func:`_infeasible` says where and which joints block each branch.
 4. :func:`_rank`: the branches that can follow the path, by cost ``-mean margin of the
@@ -24,43 +24,37 @@
    refused for a jump only where the joints jump at that resolution. The returned
    :class:`JointPath` then has the inserted samples too (its ``s`` and ``cartesian``).
 
-With a start configuration q0 and no ``preferred_psi``, the arm angle is held near q0's
-(the QP's pull and the branch cost); a q0 with an exactly singular shoulder or wrist is on
-two (four) branches, and the first step leaves it the way the damped least squares step
-from q0 does (:func:`kinematics.numerical.dls_ik`).
+With a start configuration q0 and no ``preferred_psi`` (``prefer="auto"``), stages 1-6 run
+with the arm angle held near q0's (the QP's pull and the branch cost), then, if that is
+refused, with it kept mid-range; a singular q0's first step leaves it as the damped least
+squares step from q0 does (:func:`planner.follow.start.leaving_chi`). Last, from q0,
+:func:`_from_greedy` seeds the QP with the greedy numerical follower's arm angles.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 
 from kinematics import SRSArm
-from kinematics.angles import TWO_PI, wrap_angle
-from kinematics.arm_angle import geometry_offset
+from kinematics.angles import TWO_PI
 from kinematics.branches import BRANCHES, branch_index, branch_name
-from kinematics.errors import InvalidArgumentError, Status
-from kinematics.geometry import self_motion_geometry
-from kinematics.ik import continue_through_singular
+from kinematics.errors import InvalidArgumentError
 from kinematics.ik.singular import SINGULAR_SINE
-from kinematics.numerical import dls_ik, greedy_follow
+from kinematics.numerical import greedy_follow
 
 from ..errors import InfeasiblePathError
 from ..path import CartesianPath
 from .corridor import TIE, backtrack, bounds_around, propagate
 from .joint_path import JointPath
 from .options import FollowOptions
-from .references import chi_offsets, choose_references
+from .samples import Samples, sample_path
+from .start import leaving_chi, start_of, start_rows
 from .verify import Candidate, optimise, verify
 
 __all__ = ["follow_path"]
 
-#: Feasible runs kept per sample and branch.
-MAX_RUNS = 6
-#: Poses per call of the feasible sets (their intermediate arrays take ~10 kB a pose: chunks
-#: keep the peak memory of a long path bounded).
-FEASIBILITY_CHUNK = 2048
 #: Arm angles tried per sample to name the joints that block a branch.
 BLOCKING_SAMPLES = 361
 #: Where the joints of every candidate step beyond the jump threshold between two samples,
@@ -70,114 +64,9 @@ REFINE_PARTS = 4
 #: (1/256 of 5 mm and 0.5 degrees: 0.02 mm and 0.002 degrees).
 MAX_REFINEMENTS = 4
 MIN_STEP_RATIO = 1.0 / 256
-#: Arm angles tried for the first step away from a singular start configuration.
-LEAVING_SAMPLES = 801
 
 
-@dataclass(frozen=True)
-class _Samples:
-    """Per-sample arrays of a path: poses (N, 4, 4), use_x (N,) bool, phi and c (N,) radians
-    (chi = psi + c), and the feasible runs (N, 8, MAX_RUNS) of psi per branch."""
-
-    path: CartesianPath
-    poses: np.ndarray
-    use_x: np.ndarray
-    phi: np.ndarray
-    c: np.ndarray
-    run_lo: np.ndarray
-    run_hi: np.ndarray
-
-
-def _samples(arm, path: CartesianPath, opts: FollowOptions) -> _Samples:
-    """Stage 1: geometry, references, chi offsets and feasible runs of every sample."""
-    poses = path.poses
-    geo = self_motion_geometry(arm, arm.flange_pose(poses), "z")
-    bad = np.flatnonzero((geo.status != Status.OK) & (geo.status != Status.SINGULAR_REFERENCE))
-    if len(bad):
-        raise _unreachable(arm, path, geo, bad)
-    w_hat = geo.w / geo.w_norm[:, None]
-    use_x = choose_references(np.hypot(w_hat[:, 0], w_hat[:, 1]), opts.switch_to_x, opts.switch_to_z)
-    phi = geometry_offset(geo)  # Eq. (36), from the geometry at hand (arm.reference_offset recomputes it)
-    run_lo = np.empty((len(poses), 8, MAX_RUNS))
-    run_hi = np.empty((len(poses), 8, MAX_RUNS))
-    for flag, ref in ((False, "z"), (True, "x")):
-        rows = np.flatnonzero(use_x == flag)
-        for part in np.array_split(rows, -(-len(rows) // FEASIBILITY_CHUNK)) if len(rows) else ():
-            fa = arm.feasible_arm_angles(poses[part], ref, margin=opts.joint_margin)
-            run_lo[part], run_hi[part] = fa.runs(MAX_RUNS)
-    return _Samples(path, poses, use_x, phi, chi_offsets(use_x, phi), run_lo, run_hi)
-
-
-def _unreachable(arm, path: CartesianPath, geo, bad) -> InfeasiblePathError:
-    """The refusal of a path that leaves the arm's reach: the first waypoint out of reach if a
-    waypoint itself is, else the first sample; with its distance from the shoulder (m) and the
-    arm's reach, and a hint when the numbers suggest millimetres given for metres."""
-    out = np.flatnonzero(np.isin(path.sample_of_waypoint, bad))
-    k = int(path.sample_of_waypoint[out[0]]) if len(out) else int(bad[0])
-    where = (f"waypoint {int(out[0])} at {_xyz(path.poses[k, :3, 3])} m" if len(out) else
-             f"sample {k} (s = {path.s[k]:.4f}, on the segment from waypoint {path.waypoint_of(k)}) at "
-             f"{_xyz(path.poses[k, :3, 3])} m")
-    if int(geo.status[k]) != Status.UNREACHABLE:
-        why = Status.MESSAGES[int(geo.status[k])]
-    else:
-        near = float(np.hypot(arm.d3 - arm.d5, arm.d4))
-        far = float(np.hypot(arm.d3 + arm.d5, arm.d4))
-        dist = float(geo.w_norm[k])
-        why = (f"its wrist centre would be {dist:.3f} m from the shoulder, and the {arm.name} reaches "
-               f"{near:.3f} to {far:.3f} m")
-        if dist > 10 * far:
-            why += " (positions are metres: were millimetres given?)"
-    return InfeasiblePathError(f"{where} is not reachable: {why}", sample=k, s=float(path.s[k]),
-                               waypoint=int(out[0]) if len(out) else path.waypoint_of(k), reason="unreachable")
-
-
-def _xyz(p) -> str:
-    """A position as '(x, y, z)' with millimetre resolution."""
-    return "(" + ", ".join(f"{float(v):.3f}" for v in p) + ")"
-
-
-def _start(arm, smp: _Samples, opts: FollowOptions):
-    """Stage 2: (candidate rows or None for all, start (rows, chi0) or None), checking q0
-    against the path. A q0 with an exactly singular shoulder (wrist) lies on both shoulder
-    (wrist) branches: the path may leave it on either, so both are candidates."""
-    fixed = None if opts.branch is None else [opts.branch]
-    if opts.q0 is None:
-        return fixed, None
-    q0 = opts.q0
-    T0 = arm.fk(q0)
-    dp = np.linalg.norm(T0[:3, 3] - smp.poses[0, :3, 3])
-    dr = np.linalg.norm(T0[:3, :3] - smp.poses[0, :3, :3])
-    if dp > 1e-6 or dr > 1e-6:
-        raise InfeasiblePathError(
-            f"q0 does not reproduce the first pose (position error {dp:.3g} m, rotation matrix difference "
-            f"{dr:.3g}, Frobenius norm; both must be within 1e-6)",
-            sample=0, s=0.0, waypoint=0, reason="start configuration",
-        )
-    if not arm.within_limits(q0):
-        raise InfeasiblePathError("q0 is outside the joint limits", sample=0, s=0.0, waypoint=0, reason="start configuration")
-    rows = _start_rows(arm, q0)
-    if fixed is not None and fixed[0] not in rows:
-        raise InfeasiblePathError(
-            f"q0 is on branch {' or '.join(branch_name(r) for r in rows)}, not the requested {branch_name(fixed[0])}",
-            sample=0, s=0.0, waypoint=0, reason="start configuration",
-        )
-    rows = fixed if fixed is not None else rows
-    psi0 = float(arm.arm_angle(q0, "x" if smp.use_x[0] else "z"))
-    return rows, (rows, psi0 + smp.c[0])
-
-
-def _start_rows(arm, q0) -> list:
-    """The branch rows a start configuration lies on: one, or two (four) where the shoulder
-    and/or the wrist is exactly singular (|sin| below SINGULAR_SINE: either sign is q0's)."""
-    theta = arm.to_chain(q0)
-    signs = [np.array(arm.branch(q0))]
-    for axis, joint in ((0, 1), (2, 5)):
-        if abs(np.sin(theta[joint])) < SINGULAR_SINE:
-            signs += [np.where(np.arange(3) == axis, -b, b) for b in signs]
-    return sorted({branch_index(b) for b in signs})
-
-
-def _blocking_joints(arm, smp: _Samples, k, window, row, margin):
+def _blocking_joints(arm, smp: Samples, k, window, row, margin):
     """1-based joints that block branch ``row`` at sample k, over the chi window (lo, hi)."""
     lo, hi = window
     c = smp.c[k]
@@ -194,7 +83,7 @@ def _blocking_joints(arm, smp: _Samples, k, window, row, margin):
     return [int(j) + 1 for j in np.flatnonzero(frac >= frac.max() - 1e-12) if frac[j] > 0]
 
 
-def _infeasible(arm, smp: _Samples, corridor, candidates, margin) -> InfeasiblePathError:
+def _infeasible(arm, smp: Samples, corridor, candidates, margin) -> InfeasiblePathError:
     """Stage 3's refusal: where the last branch stops and which joints block each one."""
     path = smp.path
     k = int(max(corridor.dead[r] for r in candidates))
@@ -218,13 +107,13 @@ def _infeasible(arm, smp: _Samples, corridor, candidates, margin) -> InfeasibleP
     )
 
 
-def _rank(arm, smp: _Samples, corridor, alive, pref_chi, opts: FollowOptions, start=None) -> list:
+def _rank(arm, smp: Samples, corridor, alive, pref_chi, opts: FollowOptions, start=None) -> list:
     """Stage 4: a :class:`Candidate` per branch that can follow the path, cheapest first.
 
     With a start configuration and no preference the arm angle is held at the start's (from
     a singular start: at the one it leaves by, :func:`_leaving_chi`)."""
     N = len(smp.c)
-    singular_start = start is not None and len(_start_rows(arm, opts.q0)) > 1 and N > 1
+    singular_start = start is not None and len(start_rows(arm, opts.q0)) > 1 and N > 1
     hold = start is not None and opts.prefer != "middle"
     ranked = []
     for r in alive:
@@ -232,7 +121,7 @@ def _rank(arm, smp: _Samples, corridor, alive, pref_chi, opts: FollowOptions, st
         if pref is None and hold:
             pref = np.full(N, start[1])
             if singular_start:
-                pref[1:] = _leaving_chi(arm, smp, r, start[1], opts.q0, opts.max_psi_step)
+                pref[1:] = leaving_chi(arm, smp, r, start[1], opts.q0, opts.max_psi_step)
         target = pref if pref is not None else np.zeros(N) + smp.c  # first pass: nearest to psi = 0
         chi_bar = backtrack(corridor, r, target, opts.max_psi_step)
         lo, hi = bounds_around(smp.run_lo, smp.run_hi, smp.c, chi_bar, r)
@@ -248,30 +137,7 @@ def _rank(arm, smp: _Samples, corridor, alive, pref_chi, opts: FollowOptions, st
     return ranked
 
 
-def _leaving_chi(arm, smp: _Samples, row, chi0, q0, max_step) -> float:
-    """The chi of sample 1 by which a continuous path on branch ``row`` leaves the singular
-    start q0 (within max_step of chi0). At a singular shoulder or wrist the coupled pair's
-    split fixes that direction, in a neighbourhood too narrow for a grid: the damped least
-    squares step from q0 to sample 1 finds it when it lands on ``row``; otherwise the arm
-    angle on a grid whose joints are nearest q0 (largest joint difference)."""
-    ref = "x" if smp.use_x[1] else "z"
-    q1, _, ok = dls_ik(arm, smp.poses[1], q0)
-    if ok and branch_index(arm.branch(q1)) == row:
-        chi1 = float(arm.arm_angle(q1, ref)) + smp.c[1]
-        chi1 += TWO_PI * round((chi0 - chi1) / TWO_PI)
-        if abs(chi1 - chi0) <= max_step:
-            return chi1
-    chi = chi0 + np.linspace(-max_step, max_step, LEAVING_SAMPLES)
-    poses = np.broadcast_to(smp.poses[1], (len(chi), 4, 4))
-    q = arm.ik_branch(poses, chi - smp.c[1], row, ref)
-    theta = arm.to_chain(q)
-    for k in np.flatnonzero(np.abs(np.sin(theta[:, [1, 5]])).min(axis=1) < SINGULAR_SINE):
-        q[k] = continue_through_singular(arm, np.stack([q0, q[k]]))[1]  # still singular: continue q0's split
-    step = np.abs(wrap_angle(q - q0)).max(axis=1)
-    return float(chi[np.argmin(np.where(np.isfinite(step), step, np.inf))])
-
-
-def _preferred_chi(smp: _Samples, opts: FollowOptions):
+def _preferred_chi(smp: Samples, opts: FollowOptions):
     """The preferred arm angle per sample in chi (N,), or None."""
     pz = opts.preferred_per_waypoint(len(smp.path.waypoints))
     if pz is None:
@@ -315,6 +181,8 @@ def follow_path(arm: SRSArm, path: CartesianPath, options: FollowOptions | None 
             if opts.q0 is None or exc.reason in ("start configuration", "unreachable"):
                 raise
             errors.append(exc)
+            if exc.reason != "verification":
+                break  # the corridor's refusal does not depend on the preference
     seeded = _from_greedy(arm, path, opts)
     if seeded is not None:
         return seeded
@@ -358,7 +226,7 @@ def _from_greedy(arm, path: CartesianPath, opts: FollowOptions) -> JointPath | N
     if len(rows) != 1 or (opts.branch is not None and opts.branch not in rows):
         return None
     row = rows.pop()
-    smp = _samples(arm, path, opts)
+    smp = sample_path(arm, path, opts)
     psi = np.where(smp.use_x, arm.arm_angle(g.q, "x"), arm.arm_angle(g.q, "z"))
     chi = np.unwrap(psi + smp.c)
     lo, hi = bounds_around(smp.run_lo, smp.run_hi, smp.c, chi, row)
@@ -374,7 +242,7 @@ def _from_greedy(arm, path: CartesianPath, opts: FollowOptions) -> JointPath | N
     return _joint_path(path, smp, out, row, feasible)
 
 
-def _joint_path(path: CartesianPath, smp: _Samples, out, row: int, feasible_branches) -> JointPath:
+def _joint_path(path: CartesianPath, smp: Samples, out, row: int, feasible_branches) -> JointPath:
     """The :class:`JointPath` of a verified outcome on branch ``row``."""
     return JointPath(
         s=path.s.copy(), poses=smp.poses, q=out.q, psi=out.psi, reference=np.where(smp.use_x, "x", "z"),
@@ -386,9 +254,9 @@ def _joint_path(path: CartesianPath, smp: _Samples, out, row: int, feasible_bran
 def _follow(arm, path: CartesianPath, opts: FollowOptions):
     """One attempt at the path as sampled: the JointPath, or (the error, the sample intervals
     where the best candidates' joints stepped beyond the jump threshold)."""
-    smp = _samples(arm, path, opts)
+    smp = sample_path(arm, path, opts)
     pref_chi = _preferred_chi(smp, opts)
-    fixed_rows, start = _start(arm, smp, opts)
+    fixed_rows, start = start_of(arm, smp, opts)
     candidates = fixed_rows if fixed_rows is not None else list(range(8))
     corridor = propagate(smp.run_lo, smp.run_hi, smp.c, opts.max_psi_step, start, rows=candidates)
     alive = [r for r in candidates if corridor.dead[r] < 0]

@@ -1,0 +1,86 @@
+"""Stage 1 of following: the pose geometry, the reference and the feasible arm angles of
+every sample of a path (:class:`Samples`), and the refusal of a path that leaves the reach."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from kinematics.arm_angle import geometry_offset
+from kinematics.errors import Status
+from kinematics.geometry import self_motion_geometry
+
+from ..errors import InfeasiblePathError
+from ..path import CartesianPath
+from .options import FollowOptions
+from .references import chi_offsets, choose_references
+
+__all__ = ["Samples", "sample_path", "MAX_RUNS", "FEASIBILITY_CHUNK"]
+
+#: Feasible runs kept per sample and branch.
+MAX_RUNS = 6
+#: Poses per call of the feasible sets (their intermediate arrays take ~10 kB a pose: chunks
+#: keep the peak memory of a long path bounded).
+FEASIBILITY_CHUNK = 2048
+
+@dataclass(frozen=True)
+class Samples:
+    """Per-sample arrays of a path: poses (N, 4, 4), use_x (N,) bool, phi and c (N,) radians
+    (chi = psi + c), and the feasible runs (N, 8, MAX_RUNS) of psi per branch."""
+
+    path: CartesianPath
+    poses: np.ndarray
+    use_x: np.ndarray
+    phi: np.ndarray
+    c: np.ndarray
+    run_lo: np.ndarray
+    run_hi: np.ndarray
+
+
+def sample_path(arm, path: CartesianPath, opts: FollowOptions) -> Samples:
+    """Stage 1: geometry, references, chi offsets and feasible runs of every sample."""
+    poses = path.poses
+    geo = self_motion_geometry(arm, arm.flange_pose(poses), "z")
+    bad = np.flatnonzero((geo.status != Status.OK) & (geo.status != Status.SINGULAR_REFERENCE))
+    if len(bad):
+        raise _unreachable(arm, path, geo, bad)
+    w_hat = geo.w / geo.w_norm[:, None]
+    use_x = choose_references(np.hypot(w_hat[:, 0], w_hat[:, 1]), opts.switch_to_x, opts.switch_to_z)
+    phi = geometry_offset(geo)  # Eq. (36), from the geometry at hand (arm.reference_offset recomputes it)
+    run_lo = np.empty((len(poses), 8, MAX_RUNS))
+    run_hi = np.empty((len(poses), 8, MAX_RUNS))
+    for flag, ref in ((False, "z"), (True, "x")):
+        rows = np.flatnonzero(use_x == flag)
+        for part in np.array_split(rows, -(-len(rows) // FEASIBILITY_CHUNK)) if len(rows) else ():
+            fa = arm.feasible_arm_angles(poses[part], ref, margin=opts.joint_margin)
+            run_lo[part], run_hi[part] = fa.runs(MAX_RUNS)
+    return Samples(path, poses, use_x, phi, chi_offsets(use_x, phi), run_lo, run_hi)
+
+
+def _unreachable(arm, path: CartesianPath, geo, bad) -> InfeasiblePathError:
+    """The refusal of a path that leaves the arm's reach: the first waypoint out of reach if a
+    waypoint itself is, else the first sample; with its distance from the shoulder (m) and the
+    arm's reach, and a hint when the numbers suggest millimetres given for metres."""
+    out = np.flatnonzero(np.isin(path.sample_of_waypoint, bad))
+    k = int(path.sample_of_waypoint[out[0]]) if len(out) else int(bad[0])
+    where = (f"waypoint {int(out[0])} at {_xyz(path.poses[k, :3, 3])} m" if len(out) else
+             f"sample {k} (s = {path.s[k]:.4f}, on the segment from waypoint {path.waypoint_of(k)}) at "
+             f"{_xyz(path.poses[k, :3, 3])} m")
+    if int(geo.status[k]) != Status.UNREACHABLE:
+        why = Status.MESSAGES[int(geo.status[k])]
+    else:
+        near = float(np.hypot(arm.d3 - arm.d5, arm.d4))
+        far = float(np.hypot(arm.d3 + arm.d5, arm.d4))
+        dist = float(geo.w_norm[k])
+        why = (f"its wrist centre would be {dist:.3f} m from the shoulder, and the {arm.name} reaches "
+               f"{near:.3f} to {far:.3f} m")
+        if dist > 10 * far:
+            why += " (positions are metres: were millimetres given?)"
+    return InfeasiblePathError(f"{where} is not reachable: {why}", sample=k, s=float(path.s[k]),
+                               waypoint=int(out[0]) if len(out) else path.waypoint_of(k), reason="unreachable")
+
+
+def _xyz(p) -> str:
+    """A position as '(x, y, z)' with millimetre resolution."""
+    return "(" + ", ".join(f"{float(v):.3f}" for v in p) + ")"

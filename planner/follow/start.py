@@ -1,0 +1,85 @@
+"""Stage 2 of following: a start configuration q0 checked against the path, the branches it
+lies on (two or four at a singular shoulder or wrist) and the first step off a singular one."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from kinematics.angles import TWO_PI, wrap_angle
+from kinematics.branches import branch_index, branch_name
+from kinematics.ik import continue_through_singular
+from kinematics.ik.singular import SINGULAR_SINE
+from kinematics.numerical import dls_ik
+
+from ..errors import InfeasiblePathError
+from .options import FollowOptions
+from .samples import Samples
+
+__all__ = ["start_of", "start_rows", "leaving_chi", "LEAVING_SAMPLES"]
+
+#: Arm angles tried for the first step away from a singular start configuration.
+LEAVING_SAMPLES = 801
+
+
+def start_of(arm, smp: Samples, opts: FollowOptions):
+    """Stage 2: (candidate rows or None for all, start (rows, chi0) or None), checking q0
+    against the path. A q0 with an exactly singular shoulder (wrist) lies on both shoulder
+    (wrist) branches: the path may leave it on either, so both are candidates."""
+    fixed = None if opts.branch is None else [opts.branch]
+    if opts.q0 is None:
+        return fixed, None
+    q0 = opts.q0
+    T0 = arm.fk(q0)
+    dp = np.linalg.norm(T0[:3, 3] - smp.poses[0, :3, 3])
+    dr = np.linalg.norm(T0[:3, :3] - smp.poses[0, :3, :3])
+    if dp > 1e-6 or dr > 1e-6:
+        raise InfeasiblePathError(
+            f"q0 does not reproduce the first pose (position error {dp:.3g} m, rotation matrix difference "
+            f"{dr:.3g}, Frobenius norm; both must be within 1e-6)",
+            sample=0, s=0.0, waypoint=0, reason="start configuration",
+        )
+    if not arm.within_limits(q0):
+        raise InfeasiblePathError("q0 is outside the joint limits", sample=0, s=0.0, waypoint=0, reason="start configuration")
+    rows = start_rows(arm, q0)
+    if fixed is not None and fixed[0] not in rows:
+        raise InfeasiblePathError(
+            f"q0 is on branch {' or '.join(branch_name(r) for r in rows)}, not the requested {branch_name(fixed[0])}",
+            sample=0, s=0.0, waypoint=0, reason="start configuration",
+        )
+    rows = fixed if fixed is not None else rows
+    psi0 = float(arm.arm_angle(q0, "x" if smp.use_x[0] else "z"))
+    return rows, (rows, psi0 + smp.c[0])
+
+
+def start_rows(arm, q0) -> list:
+    """The branch rows a start configuration lies on: one, or two (four) where the shoulder
+    and/or the wrist is exactly singular (|sin| below SINGULAR_SINE: either sign is q0's)."""
+    theta = arm.to_chain(q0)
+    signs = [np.array(arm.branch(q0))]
+    for axis, joint in ((0, 1), (2, 5)):
+        if abs(np.sin(theta[joint])) < SINGULAR_SINE:
+            signs += [np.where(np.arange(3) == axis, -b, b) for b in signs]
+    return sorted({branch_index(b) for b in signs})
+
+
+def leaving_chi(arm, smp: Samples, row, chi0, q0, max_step) -> float:
+    """The chi of sample 1 by which a continuous path on branch ``row`` leaves the singular
+    start q0 (within max_step of chi0). At a singular shoulder or wrist the coupled pair's
+    split fixes that direction, in a neighbourhood too narrow for a grid: the damped least
+    squares step from q0 to sample 1 finds it when it lands on ``row``; otherwise the arm
+    angle on a grid whose joints are nearest q0 (largest joint difference)."""
+    ref = "x" if smp.use_x[1] else "z"
+    q1, _, ok = dls_ik(arm, smp.poses[1], q0)
+    if ok and branch_index(arm.branch(q1)) == row:
+        chi1 = float(arm.arm_angle(q1, ref)) + smp.c[1]
+        chi1 += TWO_PI * round((chi0 - chi1) / TWO_PI)
+        if abs(chi1 - chi0) <= max_step:
+            return chi1
+    chi = chi0 + np.linspace(-max_step, max_step, LEAVING_SAMPLES)
+    poses = np.broadcast_to(smp.poses[1], (len(chi), 4, 4))
+    q = arm.ik_branch(poses, chi - smp.c[1], row, ref)
+    theta = arm.to_chain(q)
+    for k in np.flatnonzero(np.abs(np.sin(theta[:, [1, 5]])).min(axis=1) < SINGULAR_SINE):
+        q[k] = continue_through_singular(arm, np.stack([q0, q[k]]))[1]  # still singular: continue q0's split
+    step = np.abs(wrap_angle(q - q0)).max(axis=1)
+    return float(chi[np.argmin(np.where(np.isfinite(step), step, np.inf))])
