@@ -50,7 +50,7 @@ from .corridor import TIE, backtrack, bounds_around, propagate
 from .joint_path import JointPath
 from .options import FollowOptions
 from .samples import Samples, sample_path
-from .start import leaving_chi, start_of, start_rows
+from .start import LEAVING_TOLERANCE, leaving_chi, leaving_slope, start_of, start_rows
 from .verify import Candidate, optimise, verify
 
 __all__ = ["follow_path"]
@@ -235,19 +235,31 @@ def _from_greedy(arm, path: CartesianPath, opts: FollowOptions) -> JointPath | N
     out = verify(arm, smp, row, optimise(arm, smp, cand, start, opts), opts.q0, opts.max_joint_step)
     if not out.ok:
         out = verify(arm, smp, row, chi, opts.q0, opts.max_joint_step)
-    if not out.ok:
+    slope, why = _leaves(arm, path, smp, out, row, opts.q0) if out.ok else (None, out.failure)
+    if why:
         return None
     feasible = propagate(smp.run_lo, smp.run_hi, smp.c, opts.max_psi_step).dead == -1
     feasible[row] = True
-    return _joint_path(path, smp, out, row, feasible)
+    return _joint_path(path, smp, out, row, feasible, slope)
 
 
-def _joint_path(path: CartesianPath, smp: Samples, out, row: int, feasible_branches) -> JointPath:
-    """The :class:`JointPath` of a verified outcome on branch ``row``."""
+def _leaves(arm, path: CartesianPath, smp: Samples, out, row: int, q0):
+    """(slope, "") if the verified outcome leaves the start q0 continuously (slope None unless
+    q0 is singular: see :func:`planner.follow.start.leaving_slope`), else (None, why not)."""
+    if q0 is None or len(start_rows(arm, q0)) == 1 or len(out.chi) < 3:
+        return None, ""
+    slope, miss = leaving_slope(arm, path, out.chi, smp.c[0], bool(smp.use_x[0]), row, q0)
+    if miss > LEAVING_TOLERANCE:
+        return None, f"no direction leaves the singular q0 on this branch without a jump (at least {miss:.3f} rad)"
+    return slope, ""
+
+
+def _joint_path(path: CartesianPath, smp: Samples, out, row: int, feasible_branches, slope=None) -> JointPath:
+    """The :class:`JointPath` of a verified outcome on branch ``row`` (``slope``: the start's)."""
     return JointPath(
         s=path.s.copy(), poses=smp.poses, q=out.q, psi=out.psi, reference=np.where(smp.use_x, "x", "z"),
         branch=BRANCHES[row].copy(), arc_length=path.arc_length.copy(), chi=out.chi,
-        feasible_branches=feasible_branches, cartesian=path,
+        feasible_branches=feasible_branches, cartesian=path, start_slope=slope,
     )
 
 
@@ -269,11 +281,12 @@ def _follow(arm, path: CartesianPath, opts: FollowOptions):
     for cand in ranked:
         chi = optimise(arm, smp, cand, start, opts)
         out = verify(arm, smp, cand.row, chi, opts.q0 if start is not None else None, opts.max_joint_step)
-        if out.ok:
+        slope, why = _leaves(arm, path, smp, out, cand.row, opts.q0) if out.ok else (None, out.failure)
+        if not why:
             break
-        failures.append(f"branch {branch_name(cand.row)}: {out.failure}")
+        failures.append(f"branch {branch_name(cand.row)}: {why}")
         fast.append(out.fast)
     else:
         error = InfeasiblePathError("no planned path passed verification: " + "; ".join(failures), reason="verification")
         return error, np.unique(np.concatenate(fast)).astype(np.int64)
-    return _joint_path(path, smp, out, cand.row, feasible_branches)
+    return _joint_path(path, smp, out, cand.row, feasible_branches, slope)

@@ -55,6 +55,9 @@ class JointPath:
         run of equal references), radians; what the QP optimised.
     feasible_branches : (8,) bool, which branches could follow the path (rows of BRANCHES).
     cartesian : the :class:`~planner.path.CartesianPath` followed.
+    start_slope : d chi / ds at s = 0 (radians per unit of s), or None: from a singular start
+        configuration the slope by which the path leaves it (the coupled pair's split fixes
+        it), which the arm-angle spline of :meth:`configuration_at` keeps.
     """
 
     s: np.ndarray
@@ -67,6 +70,7 @@ class JointPath:
     chi: np.ndarray
     feasible_branches: np.ndarray
     cartesian: CartesianPath | None = None
+    start_slope: float | None = None
 
     @property
     def n_samples(self) -> int:
@@ -80,8 +84,10 @@ class JointPath:
 
     @cached_property
     def _chi_spline(self):
-        """The cubic spline of chi over s (built once)."""
-        return CubicSpline(self.s, self.chi)
+        """The cubic spline of chi over s (built once; its slope at s = 0 is ``start_slope`` when given)."""
+        if self.start_slope is None or self.n_samples < 3:
+            return CubicSpline(self.s, self.chi)
+        return CubicSpline(self.s, self.chi, bc_type=((1, self.start_slope), "not-a-knot"))
 
     def configuration_at(self, arm: SRSArm, s: ArrayLike) -> np.ndarray:
         """Joint values (..., 7) at path parameters s (...): IK of the Cartesian path's pose at s

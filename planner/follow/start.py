@@ -4,6 +4,7 @@ lies on (two or four at a singular shoulder or wrist) and the first step off a s
 from __future__ import annotations
 
 import numpy as np
+from scipy.optimize import minimize_scalar
 
 from kinematics.angles import TWO_PI, wrap_angle
 from kinematics.branches import branch_index, branch_name
@@ -15,10 +16,15 @@ from ..errors import InfeasiblePathError
 from .options import FollowOptions
 from .samples import Samples
 
-__all__ = ["start_of", "start_rows", "leaving_chi", "LEAVING_SAMPLES"]
+__all__ = ["start_of", "start_rows", "leaving_chi", "leaving_slope", "LEAVING_SAMPLES", "LEAVING_OFFSET", "LEAVING_TOLERANCE"]
 
 #: Arm angles tried for the first step away from a singular start configuration.
 LEAVING_SAMPLES = 801
+#: The limit of the joints as the path leaves a singular start is taken this fraction of the
+#: first interval along it (close enough for a limit, far enough for |sin| >> 1e-9).
+LEAVING_OFFSET = 1e-6
+#: A branch leaves a singular start continuously if that limit is within this of q0 (radians).
+LEAVING_TOLERANCE = 1e-4
 
 
 def start_of(arm, smp: Samples, opts: FollowOptions):
@@ -83,3 +89,32 @@ def leaving_chi(arm, smp: Samples, row, chi0, q0, max_step) -> float:
         q[k] = continue_through_singular(arm, np.stack([q0, q[k]]))[1]  # still singular: continue q0's split
     step = np.abs(wrap_angle(q - q0)).max(axis=1)
     return float(chi[np.argmin(np.where(np.isfinite(step), step, np.inf))])
+
+
+def leaving_slope(arm, path, chi, c0, use_x0, row, q0) -> tuple:
+    """(m, miss): d chi / ds at s = 0 by which the path leaves the singular start q0 on branch
+    ``row``, the slope m whose joints at ``s = eps`` on the line ``chi0 + m s`` are nearest q0
+    (every direction of the half plane s > 0 on a grid, the best refined by a bounded scalar
+    search), eps = ``LEAVING_OFFSET`` of the first interval; and the largest joint difference
+    left there (radians; 0 where the branch leaves q0 continuously). ``chi`` (N,) the planned
+    path, ``c0`` and ``use_x0`` the first sample's chi offset and reference."""
+    ds = path.s[1] - path.s[0]
+    m1 = (chi[1] - chi[0]) / ds
+    eps = LEAVING_OFFSET * ds
+    pose = path.pose_at(np.array([path.s[0] + eps]))
+    ref = "x" if use_x0 else "z"
+
+    def misses(m):
+        q = arm.ik_branch(np.broadcast_to(pose, (len(m), 4, 4)), chi[0] + m * eps - c0, row, ref)
+        return np.abs(wrap_angle(q - q0)).max(axis=1)
+
+    # every direction of the half plane s > 0 (m = tan(phi) m1-scaled), then the best refined
+    scale = max(abs(m1), 1.0)
+    phi = np.linspace(-0.5 * np.pi, 0.5 * np.pi, LEAVING_SAMPLES)[1:-1]
+    grid = misses(scale * np.tan(phi))
+    i = int(np.argmin(np.where(np.isfinite(grid), grid, np.inf)))
+    lo, hi = phi[max(i - 1, 0)], phi[min(i + 1, len(phi) - 1)]
+    res = minimize_scalar(lambda p: float(misses(np.array([scale * np.tan(p)]))[0]), bounds=(lo, hi),
+                          method="bounded", options={"xatol": 1e-12})
+    best = scale * np.tan(res.x) if res.fun <= grid[i] else scale * np.tan(phi[i])
+    return float(best), float(min(res.fun, grid[i]))

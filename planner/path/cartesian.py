@@ -202,7 +202,14 @@ class CartesianPath:
         if idx[0] < 0 or idx[-1] >= self.n_samples - 1:
             raise PathError(f"interval indices must lie in [0, {self.n_samples - 2}], got {idx[0]}..{idx[-1]}")
         u = np.arange(1, parts) / parts
-        new_s = (self.s[idx, None] + u * (self.s[idx + 1] - self.s[idx])[:, None]).ravel()
+        return self.with_samples((self.s[idx, None] + u * (self.s[idx + 1] - self.s[idx])[:, None]).ravel())
+
+    def with_samples(self, new_s: ArrayLike) -> CartesianPath:
+        """The path with samples added at path parameters ``new_s`` (strictly inside (0, M-1),
+        not equal to an existing sample's s); the waypoints and the other samples unchanged."""
+        new_s = np.unique(np.asarray(new_s, dtype=float))
+        if np.any(np.isin(new_s, self.s)) or np.any((new_s <= 0) | (new_s >= len(self.waypoints) - 1)):
+            raise PathError("new samples must lie strictly inside the path, away from the existing ones")
         s = np.concatenate([self.s, new_s])
         order = np.argsort(s, kind="stable")
         s = s[order]

@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 
 from kinematics import iiwa14, rotation_about, wrap_angle
 from kinematics.numerical import dls_ik, greedy_follow
-from planner import CartesianPath, InfeasiblePathError, follow_path
+from planner import CartesianPath, InfeasiblePathError, follow_path, plan
 
 from ..helpers import DEEP_FACTOR
 
@@ -102,15 +102,29 @@ def _singular_start(joints, seed):
             return q0, path
 
 
-@pytest.mark.parametrize("joints, seed", [((1,), 3), ((1,), 8), ((5,), 1), ((5,), 2)],
+@pytest.mark.parametrize("joints, seed", [((1,), 3), ((1,), 12), ((5,), 1), ((5,), 16)],
                          ids=["q2-a", "q2-b", "q6-a", "q6-b"])
 def test_an_exactly_singular_start_is_followed_and_timed_from_q0(joints, seed):
     """These starts were refused before ("joint 1 jumps 2.0 rad between samples 0 and 1"): the
-    first step must leave the singular q0 the way its coupled pair is split."""
+    first step must leave the singular q0 the way its coupled pair is split, the arm-angle
+    spline leaves with that slope, and the trajectory starts at q0 exactly."""
     q0, path = _singular_start(joints, seed)
     jp = follow_path(ARM, path, q0=q0)
     _check(jp, q0)
-    assert np.array_equal(jp.configuration_at(ARM, np.array([0.0]))[0], q0)
+    assert jp.start_slope is not None
+    # the joints leave q0 continuously (no hidden step inside the first interval)
+    inside = jp.configuration_at(ARM, np.array([0.0, 1e-9, 1e-6]) * jp.s[1])
+    assert np.array_equal(inside[0], q0) and np.abs(inside[1:] - q0).max() < 1e-4
+    p = plan(ARM, np.stack([path.waypoints[0], path.waypoints[-1]]), q0=q0)
+    assert np.array_equal(p.trajectory.q[0], q0) and np.all(ARM.within_limits(p.trajectory.q))
+
+
+def test_a_singular_start_that_no_branch_leaves_continuously_is_refused():
+    """Before, this start 'planned' with a hidden 0.17 rad step in its first interval, which
+    the timing then could not time; now the refusal says why."""
+    q0, path = _singular_start((1,), 8)
+    with pytest.raises(InfeasiblePathError, match="without a jump"):
+        follow_path(ARM, CartesianPath.from_poses(path.waypoints), q0=q0)
 
 
 def test_a_coarsely_sampled_line_is_refined_where_the_joints_move_fast():
@@ -145,7 +159,9 @@ def _switches_branch(q):
     return bool(np.any(signs[1:] != signs[:-1]))
 
 
-_near_zero = st.one_of(st.just(None), st.floats(-0.05, 0.05), st.sampled_from([1e-4, -1e-4, 1e-3, -1e-3]))
+# near, not on, the singularities: from an exactly singular q0 the greedy follower's first step is
+# a jump whenever the coupled pair's split cannot be continued (the tests above cover those starts)
+_near_zero = st.one_of(st.just(None), st.floats(1e-5, 0.05), st.floats(-0.05, -1e-5), st.sampled_from([1e-4, -1e-4, 1e-3, -1e-3]))
 
 
 @settings(max_examples=25 * DEEP_FACTOR, suppress_health_check=[HealthCheck.too_slow])
