@@ -15,7 +15,11 @@ from kinematics.ik import continue_through_singular
 
 from ..path import CartesianPath
 
-__all__ = ["JointPath", "branch_joints"]
+__all__ = ["JointPath", "branch_joints", "START_BLEND"]
+
+#: From a singular start, the joints are interpolated linearly over this fraction of the first
+#: sample interval (see :meth:`JointPath.configuration_at`).
+START_BLEND = 1e-4
 
 
 def branch_joints(arm: SRSArm, poses: np.ndarray, psi: np.ndarray, use_x: np.ndarray, branch: ArrayLike,
@@ -108,4 +112,21 @@ class JointPath:
             q = continue_through_singular(arm, q)
         at_sample = (self.s[k] == s).ravel()  # the planned samples themselves (singular splits included)
         q[at_sample] = self.q[k.ravel()[at_sample]]
+        if self.start_slope is not None:
+            q = self._blend_start(arm, s.ravel(), q)
         return q.reshape(s.shape + (7,))
+
+    def _blend_start(self, arm: SRSArm, s: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """q (n, 7) at s (n,) with the joints between a singular start and START_BLEND of the
+        first interval interpolated linearly from q0: there |sin| of the singular joint is below
+        about 1e-7 and IK's split of the coupled pair loses its digits (the joints are smooth
+        there; the TCP leaves the path by far less than 1e-9 m over so short a stretch)."""
+        s0, d = self.s[0], START_BLEND * (self.s[1] - self.s[0])
+        near = (s > s0) & (s < s0 + d)
+        if not np.any(near):
+            return q
+        qd = self.configuration_at(arm, np.array([s0 + d, s0 + 2 * d]))[0]
+        u = ((s[near] - s0) / d)[:, None]
+        q = q.copy()
+        q[near] = self.q[0] + u * (qd - self.q[0])
+        return q
