@@ -60,6 +60,19 @@ def dls_ik(arm: SRSArm, pose: ArrayLike, seed: ArrayLike, damping: float = 1e-3,
     return q, max_iter, bool(np.linalg.norm(_twist_error(T, arm.fk(q))) < tol)
 
 
+def _between(T_a: np.ndarray, T_b: np.ndarray):
+    """u -> the pose at fraction u from T_a to T_b (straight line, slerp)."""
+    rel = Rotation.from_matrix(T_a[:3, :3].T @ T_b[:3, :3]).as_rotvec()
+
+    def at(u: float) -> np.ndarray:
+        T = np.eye(4)
+        T[:3, :3] = T_a[:3, :3] @ Rotation.from_rotvec(u * rel).as_matrix()
+        T[:3, 3] = T_a[:3, 3] + u * (T_b[:3, 3] - T_a[:3, 3])
+        return T
+
+    return at
+
+
 @dataclass(frozen=True)
 class GreedyResult:
     """What :func:`greedy_follow` did: ``q`` (N, 7) (the samples reached; fewer than N where
@@ -71,12 +84,38 @@ class GreedyResult:
     reason: str = ""
 
 
+def _sign_flips(arm, q_a, q_b) -> bool:
+    """True if sin(theta2) or sin(theta6) changes sign from q_a to q_b (a branch change)."""
+    sa, sb = np.sin(arm.to_chain(q_a)[[1, 5]]), np.sin(arm.to_chain(q_b)[[1, 5]])
+    return bool(np.any(sa * sb < 0))
+
+
+def _continuous_between(arm, pose_at, u_a, u_b, q_a, q_b, levels, **kw) -> bool:
+    """True if the DLS continuation from q_a over 2^levels + 1 poses between the path
+    parameters u_a and u_b reaches q_b with steps that shrank with the spacing (a pass through
+    a singular point), not with one step as large as before (a jump over a near-singular swing)."""
+    coarse = float(np.abs(wrap_angle(q_b - q_a)).max())
+    u = np.linspace(u_a, u_b, 2**levels + 1)
+    q, worst = q_a, 0.0
+    for k in range(1, len(u)):
+        nxt, _, ok = dls_ik(arm, pose_at(u[k]), q, **kw)
+        if not ok:
+            return False
+        worst = max(worst, float(np.abs(wrap_angle(nxt - q)).max()))
+        q = nxt
+    return bool(np.abs(wrap_angle(q - q_b)).max() < 1e-6 and worst <= 0.05 * coarse)
+
+
 def greedy_follow(arm: SRSArm, poses: ArrayLike, q0: ArrayLike, max_joint_step: float = 0.2, margin: float = 0.0,
-                  tol: float = 1e-10, damping: float = 1e-3, max_iter: int = 50) -> GreedyResult:
+                  tol: float = 1e-10, damping: float = 1e-3, max_iter: int = 50, levels: int | None = 8) -> GreedyResult:
     """Follow poses (N, 4, 4) from q0 (7,) with :func:`dls_ik`, each sample seeded from the last.
 
     Succeeds when every sample converges (``tol``), stays ``margin`` radians inside the joint
-    limits and no joint steps more than ``max_joint_step`` radians between samples.
+    limits and no joint steps more than ``max_joint_step`` radians between samples; and, where
+    the branch changes (sin theta2 or sin theta6 changes sign) between two samples, the
+    continuation over ``2^levels`` poses between them (on the straight line and slerp between
+    the two poses) shows a continuous pass, not a jump over the singularity (``levels=None``
+    skips that check: the planner does, as it builds the exact pass itself).
     """
     P = as_pose(poses, "poses")
     q = as_joints(q0, "q0").astype(float)
@@ -92,5 +131,8 @@ def greedy_follow(arm: SRSArm, poses: ArrayLike, q0: ArrayLike, max_joint_step: 
             return GreedyResult(np.array(out), False, f"a joint steps {step:.3f} rad into sample {k}")
         if not arm.within_limits(q, margin):
             return GreedyResult(np.array(out), False, f"sample {k} leaves the joint limits")
+        if levels is not None and _sign_flips(arm, out[-1], q) and not _continuous_between(
+                arm, _between(P[k - 1], P[k]), 0.0, 1.0, out[-1], q, levels, damping=damping, tol=tol, max_iter=max_iter):
+            return GreedyResult(np.array(out), False, f"the branch changes into sample {k} without a continuous pass")
         out.append(q)
     return GreedyResult(np.array(out), True)

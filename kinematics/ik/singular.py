@@ -37,20 +37,25 @@ def split_coupled(first, second, kappa, singular, o_first, o_second) -> tuple:
     )
 
 
-def continue_through_singular(arm, q) -> np.ndarray:
+def continue_through_singular(arm, q, force=None) -> np.ndarray:
     """Make a joint sequence (N, 7) continuous through exactly singular samples.
 
     At a singular sample IK returns the even split, which need not join the neighbouring
     samples; here the pair is moved along its null direction to the values nearest the
-    previous sample (the next one for the first sample). FK is unchanged. Returns a copy.
+    previous sample (the next one for the first sample). FK is unchanged. ``force`` (N, 2)
+    bool treats the shoulder (column 0) or wrist (column 1) of those samples as singular too
+    (a path's pass through a singular point, where |sin| is only about 1e-8: FK then changes
+    by about that times the lever arm). Returns a copy.
     """
     q = np.array(q, dtype=float, copy=True)
     if len(q) < 2:
         return q
     theta = arm.to_chain(q)
     sign = arm.joint_sign
-    for a, b, mid in ((0, 2, 1), (4, 6, 5)):
+    for col, (a, b, mid) in enumerate(((0, 2, 1), (4, 6, 5))):
         sing = np.abs(np.sin(theta[:, mid])) < SINGULAR_SINE
+        if force is not None:
+            sing |= np.asarray(force, dtype=bool)[:, col]
         if not sing.any():
             continue
         # kappa: theta_a + kappa theta_b is fixed (shoulder: -cos theta2; wrist: +cos theta6)

@@ -28,7 +28,7 @@ With a start configuration q0 and no ``preferred_psi`` (``prefer="auto"``), stag
 with the arm angle held near q0's (the QP's pull and the branch cost), then, if that is
 refused, with it kept mid-range; a singular q0's first step leaves it as the damped least
 squares step from q0 does (:func:`planner.follow.start.leaving_chi`). Last, from q0,
-:func:`_from_greedy` seeds the QP with the greedy numerical follower's arm angles.
+:func:`planner.follow.greedy.from_greedy` seeds the QP with the greedy numerical follower's arm angles.
 """
 
 from __future__ import annotations
@@ -41,29 +41,21 @@ from kinematics import SRSArm
 from kinematics.angles import TWO_PI
 from kinematics.branches import BRANCHES, branch_index, branch_name
 from kinematics.errors import InvalidArgumentError
-from kinematics.ik.singular import SINGULAR_SINE
-from kinematics.numerical import greedy_follow
 
 from ..errors import InfeasiblePathError
 from ..path import CartesianPath
 from .corridor import TIE, backtrack, bounds_around, propagate
-from .joint_path import JointPath
+from .greedy import from_greedy
+from .joint_path import JointPath, joint_path_of
 from .options import FollowOptions
-from .samples import Samples, sample_path
-from .start import LEAVING_TOLERANCE, leaving_chi, leaving_slope, start_of, start_rows
+from .samples import MAX_REFINEMENTS, MIN_STEP_RATIO, REFINE_PARTS, Samples, sample_path
+from .start import leaves, leaving_chi, start_of, start_rows
 from .verify import Candidate, optimise, verify
 
 __all__ = ["follow_path"]
 
 #: Arm angles tried per sample to name the joints that block a branch.
 BLOCKING_SAMPLES = 361
-#: Where the joints of every candidate step beyond the jump threshold between two samples,
-#: those intervals (and their neighbours) are cut into this many and the path planned again ...
-REFINE_PARTS = 4
-#: ... at most this many times, and never below this fraction of the default sampling step
-#: (1/256 of 5 mm and 0.5 degrees: 0.02 mm and 0.002 degrees).
-MAX_REFINEMENTS = 4
-MIN_STEP_RATIO = 1.0 / 256
 
 
 def _blocking_joints(arm, smp: Samples, k, window, row, margin):
@@ -183,7 +175,7 @@ def follow_path(arm: SRSArm, path: CartesianPath, options: FollowOptions | None 
             errors.append(exc)
             if exc.reason != "verification":
                 break  # the corridor's refusal does not depend on the preference
-    seeded = _from_greedy(arm, path, opts)
+    seeded = from_greedy(arm, path, opts) if opts.q0 is not None else None
     if seeded is not None:
         return seeded
     raise errors[0]
@@ -211,58 +203,6 @@ def _follow_refining(arm, path: CartesianPath, opts: FollowOptions) -> JointPath
     raise error
 
 
-def _from_greedy(arm, path: CartesianPath, opts: FollowOptions) -> JointPath | None:
-    """The last resort from a start configuration: the arm angles of the greedy numerical
-    follower (:func:`kinematics.numerical.greedy_follow`, damped least squares from q0, each
-    sample seeded from the last) as the QP's first guess, or as they are if the QP's result
-    does not verify; verified like any other. None if the greedy path fails, changes branch
-    (passes through a shoulder or wrist singularity) or does not verify."""
-    g = greedy_follow(arm, path.poses, opts.q0, max_joint_step=opts.max_joint_step, margin=opts.joint_margin)
-    if not g.ok:
-        return None
-    theta = arm.to_chain(g.q)
-    regular = np.abs(np.sin(theta[:, [1, 5]])).min(axis=1) >= SINGULAR_SINE
-    rows = {branch_index(b) for b in arm.branch(g.q[regular])}
-    if len(rows) != 1 or (opts.branch is not None and opts.branch not in rows):
-        return None
-    row = rows.pop()
-    smp = sample_path(arm, path, opts)
-    psi = np.where(smp.use_x, arm.arm_angle(g.q, "x"), arm.arm_angle(g.q, "z"))
-    chi = np.unwrap(psi + smp.c)
-    lo, hi = bounds_around(smp.run_lo, smp.run_hi, smp.c, chi, row)
-    start = ([row], chi[0])
-    cand = Candidate(0.0, row, chi, np.minimum(lo, chi), np.maximum(hi, chi), chi, 1)
-    out = verify(arm, smp, row, optimise(arm, smp, cand, start, opts), opts.q0, opts.max_joint_step)
-    if not out.ok:
-        out = verify(arm, smp, row, chi, opts.q0, opts.max_joint_step)
-    slope, why = _leaves(arm, path, smp, out, row, opts.q0) if out.ok else (None, out.failure)
-    if why:
-        return None
-    feasible = propagate(smp.run_lo, smp.run_hi, smp.c, opts.max_psi_step).dead == -1
-    feasible[row] = True
-    return _joint_path(path, smp, out, row, feasible, slope)
-
-
-def _leaves(arm, path: CartesianPath, smp: Samples, out, row: int, q0):
-    """(slope, "") if the verified outcome leaves the start q0 continuously (slope None unless
-    q0 is singular: see :func:`planner.follow.start.leaving_slope`), else (None, why not)."""
-    if q0 is None or len(start_rows(arm, q0)) == 1 or len(out.chi) < 3:
-        return None, ""
-    slope, miss = leaving_slope(arm, path, out.chi, smp.c[0], bool(smp.use_x[0]), row, q0)
-    if miss > LEAVING_TOLERANCE:
-        return None, f"no direction leaves the singular q0 on this branch without a jump (at least {miss:.3f} rad)"
-    return slope, ""
-
-
-def _joint_path(path: CartesianPath, smp: Samples, out, row: int, feasible_branches, slope=None) -> JointPath:
-    """The :class:`JointPath` of a verified outcome on branch ``row`` (``slope``: the start's)."""
-    return JointPath(
-        s=path.s.copy(), poses=smp.poses, q=out.q, psi=out.psi, reference=np.where(smp.use_x, "x", "z"),
-        branch=BRANCHES[row].copy(), arc_length=path.arc_length.copy(), chi=out.chi,
-        feasible_branches=feasible_branches, cartesian=path, start_slope=slope,
-    )
-
-
 def _follow(arm, path: CartesianPath, opts: FollowOptions):
     """One attempt at the path as sampled: the JointPath, or (the error, the sample intervals
     where the best candidates' joints stepped beyond the jump threshold)."""
@@ -281,7 +221,7 @@ def _follow(arm, path: CartesianPath, opts: FollowOptions):
     for cand in ranked:
         chi = optimise(arm, smp, cand, start, opts)
         out = verify(arm, smp, cand.row, chi, opts.q0 if start is not None else None, opts.max_joint_step)
-        slope, why = _leaves(arm, path, smp, out, cand.row, opts.q0) if out.ok else (None, out.failure)
+        slope, why = leaves(arm, path, smp, out, cand.row, opts.q0) if out.ok else (None, out.failure)
         if not why:
             break
         failures.append(f"branch {branch_name(cand.row)}: {why}")
@@ -289,4 +229,4 @@ def _follow(arm, path: CartesianPath, opts: FollowOptions):
     else:
         error = InfeasiblePathError("no planned path passed verification: " + "; ".join(failures), reason="verification")
         return error, np.unique(np.concatenate(fast)).astype(np.int64)
-    return _joint_path(path, smp, out, cand.row, feasible_branches, slope)
+    return joint_path_of(path, smp, out, cand.row, feasible_branches, slope)

@@ -11,35 +11,43 @@ from numpy.typing import ArrayLike
 from scipy.interpolate import CubicSpline
 
 from kinematics import SRSArm
+from kinematics.branches import BRANCHES
 from kinematics.ik import continue_through_singular
 
 from ..path import CartesianPath
 
-__all__ = ["JointPath", "branch_joints", "START_BLEND"]
+__all__ = ["JointPath", "branch_joints", "joint_path_of", "START_BLEND"]
 
-#: From a singular start, the joints are interpolated linearly over this fraction of the first
-#: sample interval (see :meth:`JointPath.configuration_at`).
+#: Next to a singular sample (a singular start, a crossing), the joints are interpolated
+#: linearly over this fraction of the sample interval (see :meth:`JointPath.configuration_at`).
 START_BLEND = 1e-4
 
 
 def branch_joints(arm: SRSArm, poses: np.ndarray, psi: np.ndarray, use_x: np.ndarray, branch: ArrayLike,
-                  first: np.ndarray | None = None) -> np.ndarray:
+                  first: np.ndarray | None = None, force: np.ndarray | None = None) -> np.ndarray:
     """Joint values (N, 7) of one branch along a path: IK of poses (N, 4, 4) at arm angles
     psi (N,), about x0 where ``use_x`` (N,) else z0, made continuous through exactly singular
     samples (:func:`kinematics.ik.continue_through_singular`). ``branch``: a (shoulder,
-    elbow, wrist) sign triple or a row index; ``first`` (7,): the joints of sample 0 (a start
-    configuration), which the samples after it continue from."""
+    elbow, wrist) sign triple, a row index, or (N, 3) signs per sample (a path through singular
+    points); ``first`` (7,): the joints of sample 0 (a start configuration), which the samples
+    after it continue from; ``force`` (N, 2): see :func:`~kinematics.ik.continue_through_singular`."""
     q = np.empty((len(psi), 7))
-    for flag, ref in ((False, "z"), (True, "x")):
-        m = use_x == flag
-        if np.all(m):
-            q = arm.ik_branch(poses, psi, branch, ref)
-        elif np.any(m):
-            q[m] = arm.ik_branch(poses[m], psi[m], branch, ref)
+    per_sample = np.ndim(branch) == 2
+    rows = np.unique(branch, axis=0) if per_sample else [branch]
+    for row in rows:
+        on = np.all(np.asarray(branch) == row, axis=1) if per_sample else np.ones(len(psi), bool)
+        for flag, ref in ((False, "z"), (True, "x")):
+            m = on & (use_x == flag)
+            if np.all(m):
+                q = arm.ik_branch(poses, psi, row, ref)
+            elif np.any(m):
+                q[m] = arm.ik_branch(poses[m], psi[m], row, ref)
     if first is None:
-        return continue_through_singular(arm, q)
+        return continue_through_singular(arm, q, force)
     q[0] = first  # doubled, so that continuity never moves it
-    return continue_through_singular(arm, np.concatenate([q[:1], q]))[1:]
+    if force is not None:
+        force = np.concatenate([force[:1], force])
+    return continue_through_singular(arm, np.concatenate([q[:1], q]), force)[1:]
 
 
 @dataclass(frozen=True)
@@ -53,7 +61,8 @@ class JointPath:
     q : (N, 7) robot joint values, radians, all inside the joint limits.
     psi : (N,) arm angle of each sample, radians, about ``reference[k]``.
     reference : (N,) "z" or "x" per sample.
-    branch : (3,) (shoulder, elbow, wrist) signs of the chain, one for the whole path.
+    branch : (3,) (shoulder, elbow, wrist) signs of the chain at the start (for the whole path
+        unless it passes through a singular point: see ``branches``).
     arc_length : (N,) cumulative TCP translation, metres.
     chi : (N,) the arm angle made continuous across reference switches (psi plus a constant per
         run of equal references), radians; what the QP optimised.
@@ -62,6 +71,10 @@ class JointPath:
     start_slope : d chi / ds at s = 0 (radians per unit of s), or None: from a singular start
         configuration the slope by which the path leaves it (the coupled pair's split fixes
         it), which the arm-angle spline of :meth:`configuration_at` keeps.
+    branches : (N, 3) or None, the branch of every sample where the path passes through a
+        shoulder or wrist singularity (the sign of sin theta2 or sin theta6 flips there, the
+        joints stay continuous); None if ``branch`` holds everywhere.
+    crossings : (C,) or None, the samples at those singular points (|sin| about 1e-8 there).
     """
 
     s: np.ndarray
@@ -75,6 +88,17 @@ class JointPath:
     feasible_branches: np.ndarray
     cartesian: CartesianPath | None = None
     start_slope: float | None = None
+    branches: np.ndarray | None = None
+    crossings: np.ndarray | None = None
+
+    def branch_of(self, k) -> np.ndarray:
+        """(..., 3) the branch of samples k (the one of the interval that starts there): ``branch``
+        everywhere, unless the path passes through singular points (``crossings``, sample
+        indices), where the shoulder or wrist sign flips."""
+        k = np.asarray(k)
+        if self.branches is None:
+            return np.broadcast_to(self.branch, k.shape + (3,))
+        return self.branches[k]
 
     @property
     def n_samples(self) -> int:
@@ -98,35 +122,66 @@ class JointPath:
         with the arm angle interpolated smoothly (a cubic spline of chi over s) on this path's
         branch, so the TCP is exactly on the path between samples too. At a sample's own s the
         planned joints ``q`` are returned (the same split of a singular shoulder or wrist)."""
-        s = np.clip(np.asarray(s, dtype=float), self.s[0], self.s[-1])
+        return self._configuration(arm, np.clip(np.asarray(s, dtype=float), self.s[0], self.s[-1]), True)
+
+    def _configuration(self, arm: SRSArm, s: np.ndarray, blend: bool) -> np.ndarray:
+        """:meth:`configuration_at` on clipped s, blending near singular samples if ``blend``."""
         spline = self._chi_spline
         k = np.clip(np.searchsorted(self.s, s, side="right") - 1, 0, self.n_samples - 1)
         psi = spline(s) - self.chi_offset[k]
         use_x = self.reference[k] == "x"
         poses = self.cartesian.pose_at(s).reshape(-1, 4, 4)
-        q = arm.ik_branch(poses, psi.ravel(), self.branch, "z")
         x = use_x.ravel()
-        if np.any(x):
-            q[x] = arm.ik_branch(poses[x], psi.ravel()[x], self.branch, "x")
+        if self.branches is None:
+            q = arm.ik_branch(poses, psi.ravel(), self.branch, "z")
+            if np.any(x):
+                q[x] = arm.ik_branch(poses[x], psi.ravel()[x], self.branch, "x")
+        else:
+            q = branch_joints(arm, poses, psi.ravel(), x, self.branches[k.ravel()])
         if s.ndim == 1:  # a sequence: continuous through exactly singular entries, as the planner's samples
             q = continue_through_singular(arm, q)
         at_sample = (self.s[k] == s).ravel()  # the planned samples themselves (singular splits included)
         q[at_sample] = self.q[k.ravel()[at_sample]]
-        if self.start_slope is not None:
-            q = self._blend_start(arm, s.ravel(), q)
+        if blend and (self.start_slope is not None or self.crossings is not None):
+            q = self._blend_singular(arm, s.ravel(), q)
         return q.reshape(s.shape + (7,))
 
-    def _blend_start(self, arm: SRSArm, s: np.ndarray, q: np.ndarray) -> np.ndarray:
-        """q (n, 7) at s (n,) with the joints between a singular start and START_BLEND of the
-        first interval interpolated linearly from q0: there |sin| of the singular joint is below
-        about 1e-7 and IK's split of the coupled pair loses its digits (the joints are smooth
-        there; the TCP leaves the path by far less than 1e-9 m over so short a stretch)."""
-        s0, d = self.s[0], START_BLEND * (self.s[1] - self.s[0])
-        near = (s > s0) & (s < s0 + d)
-        if not np.any(near):
-            return q
-        qd = self.configuration_at(arm, np.array([s0 + d, s0 + 2 * d]))[0]
-        u = ((s[near] - s0) / d)[:, None]
+    def _blend_singular(self, arm: SRSArm, s: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """q (n, 7) at s (n,) with the joints within START_BLEND of a sample interval from a
+        singular sample (a singular start, a crossing) interpolated linearly from that sample's
+        planned joints: there |sin| of the singular joint is below about 1e-7 and IK's split of
+        the coupled pair loses its digits (the joints are smooth there; the TCP leaves the path
+        by far less than 1e-9 m over so short a stretch)."""
+        sides = []  # (sample, direction)
+        if self.start_slope is not None:
+            sides.append((0, 1))
+        for kc in ([] if self.crossings is None else self.crossings):
+            sides += [(int(kc), -1), (int(kc), 1)]
         q = q.copy()
-        q[near] = self.q[0] + u * (qd - self.q[0])
+        for kc, direction in sides:
+            other = kc + direction
+            if not 0 <= other < self.n_samples:
+                continue
+            sk, d = self.s[kc], START_BLEND * (self.s[other] - self.s[kc])  # d carries the direction
+            near = (s - sk) * np.sign(d) > 0
+            near &= np.abs(s - sk) < abs(d)
+            if not np.any(near):
+                continue
+            qd = self._configuration(arm, np.array([sk + d, sk + 2 * d]) if d > 0 else np.array([sk + 2 * d, sk + d]), False)
+            qd = qd[0] if d > 0 else qd[1]
+            u = ((s[near] - sk) / d)[:, None]
+            q[near] = self.q[kc] + u * (qd - self.q[kc])
         return q
+
+
+def joint_path_of(path: CartesianPath, smp, out, row: int, feasible_branches, slope=None, branches=None,
+                  crossings=None) -> JointPath:
+    """The :class:`JointPath` of a verified outcome ``out`` (q, psi, chi) on branch ``row``
+    (or per-sample ``branches`` through ``crossings``) along ``path`` with the samples' arrays
+    ``smp`` (poses, use_x); ``slope``: a singular start's."""
+    return JointPath(
+        s=path.s.copy(), poses=smp.poses, q=out.q, psi=out.psi, reference=np.where(smp.use_x, "x", "z"),
+        branch=(BRANCHES[row] if branches is None else branches[0]).copy(), arc_length=path.arc_length.copy(),
+        chi=out.chi, feasible_branches=feasible_branches, cartesian=path, start_slope=slope,
+        branches=None if branches is None else branches.copy(), crossings=crossings,
+    )

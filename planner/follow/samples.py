@@ -16,13 +16,22 @@ from ..path import CartesianPath
 from .options import FollowOptions
 from .references import chi_offsets, choose_references
 
-__all__ = ["Samples", "sample_path", "MAX_RUNS", "FEASIBILITY_CHUNK"]
+__all__ = ["Samples", "sample_path", "MAX_RUNS", "FEASIBILITY_CHUNK", "REFINE_PARTS", "MAX_REFINEMENTS", "MIN_STEP_RATIO"]
 
 #: Feasible runs kept per sample and branch.
 MAX_RUNS = 6
 #: Poses per call of the feasible sets (their intermediate arrays take ~10 kB a pose: chunks
 #: keep the peak memory of a long path bounded).
 FEASIBILITY_CHUNK = 2048
+
+#: Where the joints of every candidate step beyond the jump threshold between two samples,
+#: those intervals (and their neighbours) are cut into this many and the path planned again ...
+REFINE_PARTS = 4
+#: ... at most this many times, and never below this fraction of the default sampling step
+#: (1/256 of 5 mm and 0.5 degrees: 0.02 mm and 0.002 degrees).
+MAX_REFINEMENTS = 4
+MIN_STEP_RATIO = 1.0 / 256
+
 
 @dataclass(frozen=True)
 class Samples:

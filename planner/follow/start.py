@@ -16,7 +16,7 @@ from ..errors import InfeasiblePathError
 from .options import FollowOptions
 from .samples import Samples
 
-__all__ = ["start_of", "start_rows", "leaving_chi", "leaving_slope", "LEAVING_SAMPLES", "LEAVING_OFFSET", "LEAVING_TOLERANCE"]
+__all__ = ["start_of", "start_rows", "leaving_chi", "leaving_slope", "leaves", "LEAVING_SAMPLES", "LEAVING_OFFSET", "LEAVING_TOLERANCE"]
 
 #: Arm angles tried for the first step away from a singular start configuration.
 LEAVING_SAMPLES = 801
@@ -118,3 +118,14 @@ def leaving_slope(arm, path, chi, c0, use_x0, row, q0) -> tuple:
                           method="bounded", options={"xatol": 1e-12})
     best = scale * np.tan(res.x) if res.fun <= grid[i] else scale * np.tan(phi[i])
     return float(best), float(min(res.fun, grid[i]))
+
+
+def leaves(arm, path, smp: Samples, out, row: int, q0) -> tuple:
+    """(slope, "") if the verified outcome ``out`` leaves the start q0 continuously (slope None
+    unless q0 is singular: see :func:`leaving_slope`), else (None, why not)."""
+    if q0 is None or len(start_rows(arm, q0)) == 1 or len(out.chi) < 3:
+        return None, ""
+    slope, miss = leaving_slope(arm, path, out.chi, smp.c[0], bool(smp.use_x[0]), row, q0)
+    if miss > LEAVING_TOLERANCE:
+        return None, f"no direction leaves the singular q0 on this branch without a jump (at least {miss:.3f} rad)"
+    return slope, ""

@@ -1,7 +1,8 @@
 """Following from the robot's current joints q0 (issue 14): the two lines the issue reports,
-singular starts, refinement where the joints move fast, determinism, and a property against
-a greedy numerical follower: a refusal must come with evidence that a greedy damped least
-squares follower (previous-sample seed) cannot follow the line on one branch either."""
+singular starts, paths through singular points, refinement where the joints move fast,
+determinism, and a property against a greedy numerical follower: a refusal must come with
+evidence that a greedy damped least squares follower (previous-sample seed) cannot follow the
+line either."""
 
 import numpy as np
 import pytest
@@ -38,14 +39,16 @@ def _line(q0, T1, **kw):
 
 def _check(jp, q0, max_step=0.2):
     """A followed path: starts at q0 exactly, inside the limits, no jump, FK on every sample
-    (of the path as followed, inserted samples included), one branch wherever it is defined."""
+    (of the path as followed, inserted samples included), the branch it reports wherever the
+    branch is defined (one, or one per sample through singular points)."""
     assert np.array_equal(jp.q[0], q0)
     assert np.all(ARM.within_limits(jp.q))
     assert np.abs(wrap_angle(np.diff(jp.q, axis=0))).max() <= max_step
     fk = ARM.fk(jp.q)
     assert np.abs(fk - jp.cartesian.poses).max() < 1e-9
     sines = np.abs(np.sin(ARM.to_chain(jp.q)[:, [1, 5]])).min(axis=1)
-    assert np.all(ARM.branch(jp.q[sines > 1e-9]) == jp.branch)
+    branches = jp.branch if jp.branches is None else jp.branches[sines > 1e-9]
+    assert np.all(ARM.branch(jp.q[sines > 1e-9]) == branches)
 
 
 @pytest.mark.parametrize("q0, T1", [(LINE3_Q0, LINE3_T1), (LINE4_Q0, LINE4_T1)], ids=["line3-shoulder", "line4-wrist"])
@@ -120,11 +123,49 @@ def test_an_exactly_singular_start_is_followed_and_timed_from_q0(joints, seed):
 
 
 def test_a_singular_start_that_no_branch_leaves_continuously_is_refused():
-    """Before, this start 'planned' with a hidden 0.17 rad step in its first interval, which
-    the timing then could not time; now the refusal says why."""
-    q0, path = _singular_start((1,), 8)
+    """Before, such a start 'planned' with a hidden step (0.17 rad) in its first interval,
+    which the timing then could not time; now the refusal says why."""
+    q0, path = _singular_start((1,), 10)
     with pytest.raises(InfeasiblePathError, match="without a jump"):
-        follow_path(ARM, CartesianPath.from_poses(path.waypoints), q0=q0)
+        follow_path(ARM, path, q0=q0)
+
+
+# Lines of benchmarks/planner.py's from-q0 suite that only a path through a shoulder (wrist)
+# singular point follows: every branch alone swings the coupled pair by ~pi near it.
+THROUGH_SHOULDER = (
+    [-1.4992982273015838, -0.016255496135663128, -2.2838211208104022, 1.2331126785232642, 1.3339502646524508,
+     -0.9299956681065247, 0.8811578495798691],
+    [[0.27665799611300157, -0.7014281178586516, 0.6568553483560958, 0.6227930357014188],
+     [-0.5931044763129524, 0.4131775898711104, 0.6910219673829763, -0.04460433278950296],
+     [-0.7561001477081437, -0.5807606001663422, -0.30171127246119434, 0.7967588478137266], [0, 0, 0, 1]],
+)
+THROUGH_WRIST = (
+    [1.2844197185645632, -0.9104774945058788, 2.183958961349837, -1.4863489677066462, 0.018006035214663374,
+     -0.09913356460894684, 1.2729962797660481],
+    [[0.6156977041330649, -0.03065937131694268, -0.7873857631909044, -0.8025018107946706],
+     [-0.2249912485595349, -0.9644847000347351, -0.13837702652726974, -0.35293448540925854],
+     [-0.7551789689847663, 0.262353323495924, -0.6007291057155033, 0.36362396947271775], [0, 0, 0, 1]],
+)
+
+
+@pytest.mark.parametrize("case, joint", [(THROUGH_SHOULDER, 1), (THROUGH_WRIST, 5)], ids=["shoulder", "wrist"])
+def test_a_path_through_a_singular_point_is_followed_and_timed(case, joint):
+    q0, T1 = np.array(case[0]), np.array(case[1])
+    path = _line(q0, T1)
+    jp = follow_path(ARM, path, q0=q0)
+    assert jp.crossings is not None and len(jp.crossings) == 1
+    k = int(jp.crossings[0])
+    # the sign of sin(theta) flips there, and nowhere else; the joints stay continuous
+    sines = np.sin(ARM.to_chain(jp.q)[:, joint])
+    assert abs(sines[k]) < 1e-9 and np.sign(sines[k - 1]) != np.sign(sines[k + 1])
+    assert np.all(ARM.branch(jp.q[np.arange(jp.n_samples) != k]) == jp.branches[np.arange(jp.n_samples) != k])
+    assert np.array_equal(jp.q[0], q0) and np.all(ARM.within_limits(jp.q))
+    assert np.abs(wrap_angle(np.diff(jp.q, axis=0))).max() < 0.1
+    assert np.abs(ARM.fk(jp.q) - jp.cartesian.poses).max() < 1e-9
+    near = jp.configuration_at(ARM, jp.s[k] + (jp.s[k + 1] - jp.s[k]) * np.array([-1e-3, -1e-6, 0.0, 1e-6, 1e-3]))
+    assert np.abs(wrap_angle(np.diff(near, axis=0))).max() < 1e-3
+    p = plan(ARM, np.stack([ARM.fk(q0), T1]), q0=q0)
+    assert np.array_equal(p.trajectory.q[0], q0) and np.all(ARM.within_limits(p.trajectory.q))
 
 
 def test_a_coarsely_sampled_line_is_refined_where_the_joints_move_fast():
@@ -153,12 +194,6 @@ def test_dls_ik_reaches_a_pose():
     assert ok and np.abs(ARM.fk(q) - ARM.fk(q0 + 0.05)).max() < 1e-10
 
 
-def _switches_branch(q):
-    sines = np.sin(ARM.to_chain(q)[:, [1, 5]])
-    signs = np.sign(sines[np.abs(sines).min(axis=1) > 1e-9])
-    return bool(np.any(signs[1:] != signs[:-1]))
-
-
 # near, not on, the singularities: from an exactly singular q0 the greedy follower's first step is
 # a jump whenever the coupled pair's split cannot be continued (the tests above cover those starts)
 _near_zero = st.one_of(st.just(None), st.floats(1e-5, 0.05), st.floats(-0.05, -1e-5), st.sampled_from([1e-4, -1e-4, 1e-3, -1e-3]))
@@ -166,7 +201,7 @@ _near_zero = st.one_of(st.just(None), st.floats(1e-5, 0.05), st.floats(-0.05, -1
 
 @settings(max_examples=25 * DEEP_FACTOR, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=st.integers(0, 2**32 - 1), q2=_near_zero, q6=_near_zero)
-def test_a_refused_line_is_one_the_greedy_follower_cannot_follow_on_one_branch(seed, q2, q6):
+def test_a_refused_line_is_one_the_greedy_follower_cannot_follow(seed, q2, q6):
     rng = np.random.default_rng(seed)
     q0 = rng.uniform(0.8 * ARM.lower, 0.8 * ARM.upper)
     if q2 is not None:
@@ -185,6 +220,6 @@ def test_a_refused_line_is_one_the_greedy_follower_cannot_follow_on_one_branch(s
         jp = follow_path(ARM, path, q0=q0)
     except InfeasiblePathError:
         greedy = greedy_follow(ARM, path.poses, q0, max_joint_step=0.2, margin=0.01)
-        assert not greedy.ok or _switches_branch(greedy.q), "the greedy follower follows a refused line on one branch"
+        assert not greedy.ok, "the greedy follower follows a refused line"
         return
     _check(jp, q0)

@@ -1,0 +1,138 @@
+"""Where a path passes through a shoulder or wrist singularity: the points (s*, psi*) at which
+a continuous joint path may change the sign of sin(theta2) or sin(theta6), i.e. its branch.
+
+For one pose and elbow, ``cos theta2`` and ``cos theta6`` are sinusoids ``a sin psi + b cos psi
++ c`` of the arm angle (:mod:`kinematics.feasibility.sinusoids`): theta = 0 is reached at some
+psi iff ``A + c = 1`` (``A = hypot(a, b)``; at ``psi* = atan2(a, b)``), theta = pi iff
+``c - A = -1`` (at ``atan2(-a, -b)``). ``g = 1 - (A + c)`` (or ``1 + c - A``) is >= 0 and, along
+a path that crosses the poses where the singularity is reachable, touches 0 like ``(s - s*)^2``:
+the singular point is isolated in the (s, psi) plane, and a path through it in that plane
+passes from one branch to the other with continuous joints (theta6 changes sign, theta5 and
+theta7 keep their values; likewise theta2, theta1, theta3). Away from it, a branch must swing
+the coupled pair by about pi to pass the point: that is the jump the planner refuses.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+
+from kinematics.feasibility.sinusoids import joint_sinusoids
+from kinematics.geometry import self_motion_geometry
+
+__all__ = ["Crossing", "find_crossings", "crossing_between", "singular_arm_angle", "CANDIDATE_GAP", "TOUCH_GAP"]
+
+#: Samples whose g is below this (and a local minimum) are searched for a touching point.
+CANDIDATE_GAP = 2e-3
+#: A touching point is a crossing where g falls below this (|theta| about 1.4e-7 rad).
+TOUCH_GAP = 1e-14
+_ELBOW_ROW = (0, 4)  # rows of BRANCHES with elbow -1 and +1 (cos theta2, cos theta6 depend on the elbow only)
+
+
+@dataclass(frozen=True)
+class Crossing:
+    """A singular point on the path: at path parameter ``s`` and arm angle ``psi`` (radians,
+    about the reference ``"x"`` or ``"z"``), ``joint`` 1 (shoulder, theta2) or 5 (wrist, theta6)
+    (0-based chain index) is 0 (``kind`` 0) or pi (``kind`` 1) for elbow sign ``elbow``; ``gap``
+    the residual g there."""
+
+    s: float
+    psi: float
+    reference: str
+    joint: int
+    elbow: int
+    kind: int
+    gap: float
+
+
+def _gaps(arm, poses, reference) -> tuple:
+    """g (n, 2 elbows, 2 joints, 2 kinds) and psi* (same shape) for poses (n, 4, 4)."""
+    geo = self_motion_geometry(arm, arm.flange_pose(poses), reference)
+    cos_arg = joint_sinusoids(geo, arm.joint_offset).cos_arg[..., list(_ELBOW_ROW), :, :]  # (n, 2, 2, 3)
+    a, b, c = cos_arg[..., 0], cos_arg[..., 1], cos_arg[..., 2]
+    amp = np.hypot(a, b)
+    g = np.stack([1.0 - (amp + c), 1.0 + (c - amp)], axis=-1)
+    psi = np.stack([np.arctan2(a, b), np.arctan2(-a, -b)], axis=-1)
+    ok = np.isfinite(g)
+    return np.where(ok, g, np.inf), psi
+
+
+def find_crossings(arm, path, use_x) -> list:
+    """The singular points along ``path`` (a :class:`~planner.path.CartesianPath`), each
+    sample's reference from ``use_x`` (N,) bool; sorted by s. Each candidate (a local minimum
+    of g below ``CANDIDATE_GAP``) is refined by a bounded scalar minimisation of g over the
+    two neighbouring intervals and kept if g falls below ``TOUCH_GAP``."""
+    out = []
+    N = path.n_samples
+    for flag, ref in ((False, "z"), (True, "x")):
+        rows = np.flatnonzero(use_x == flag)
+        if not len(rows):
+            continue
+        g = np.full((N, 2, 2, 2), np.inf)
+        g[rows] = _gaps(arm, path.poses[rows], ref)[0]
+        left = np.concatenate([np.full((1,) + g.shape[1:], np.inf), g[:-1]])
+        right = np.concatenate([g[1:], np.full((1,) + g.shape[1:], np.inf)])
+        cand = (g < CANDIDATE_GAP) & (g <= left) & (g <= right)
+        for k, e, j, kind in zip(*np.nonzero(cand)):
+            lo, hi = path.s[max(k - 1, 0)], path.s[min(k + 1, N - 1)]
+            f = lambda s, e=e, j=j, kind=kind, ref=ref: float(_gaps(arm, path.pose_at(np.array([s])), ref)[0][0, e, j, kind])  # noqa: E731
+            res = minimize_scalar(f, bounds=(lo, hi), method="bounded", options={"xatol": 1e-14, "maxiter": 200})
+            if res.fun < TOUCH_GAP:
+                psi = float(_gaps(arm, path.pose_at(np.array([res.x])), ref)[1][0, e, j, kind])
+                out.append(Crossing(float(res.x), psi, ref, 1 if j == 0 else 5, -1 if e == 0 else 1, int(kind), float(res.fun)))
+    return sorted(out, key=lambda c: c.s)
+
+
+def singular_arm_angle(arm, pose, reference: str, crossing: Crossing) -> float:
+    """The arm angle (radians, about ``reference``) at which ``crossing``'s joint is singular
+    for the pose (4, 4): the crossing's psi recomputed in a sample's own reference."""
+    return float(_gaps(arm, pose[None], reference)[1][0, 0 if crossing.elbow < 0 else 1, 0 if crossing.joint == 1 else 1,
+                                                     crossing.kind])
+
+
+def _tilt(arm, path, s: float, psi: float, reference: str, joint: int, elbow: int) -> tuple:
+    """((N, D), (dN/dpsi, dD/dpsi)) of the atan2 of theta1 (shoulder) or theta5 (wrist) at
+    (s, psi): both vanish, linearly, at the singular point (unlike 1 - cos theta, which
+    vanishes quadratically and so locates it only to about sqrt(eps))."""
+    geo = self_motion_geometry(arm, arm.flange_pose(path.pose_at(np.array([s]))), reference)
+    js = joint_sinusoids(geo, arm.joint_offset)
+    row, t = (0 if elbow < 0 else 4), (0 if joint == 1 else 2)
+    coef = np.stack([js.tan_num[0, row, t], js.tan_den[0, row, t]])  # (2, 3): [a, b, c]
+    sn, cs = np.sin(psi), np.cos(psi)
+    return coef[:, 0] * sn + coef[:, 1] * cs + coef[:, 2], coef[:, 0] * cs - coef[:, 1] * sn
+
+
+def _newton(arm, path, c: Crossing, s_a: float, s_b: float) -> Crossing:
+    """The crossing located to rounding by Newton's method on the tilt (N, D) = 0 in (s, psi)."""
+    s, psi = c.s, c.psi
+    hs = 1e-6 * (s_b - s_a)
+    for _ in range(8):
+        F, dpsi = _tilt(arm, path, s, psi, c.reference, c.joint, c.elbow)
+        if np.abs(F).max() < 1e-15:
+            break
+        Fp, _ = _tilt(arm, path, min(s + hs, s_b), psi, c.reference, c.joint, c.elbow)
+        Fm, _ = _tilt(arm, path, max(s - hs, s_a), psi, c.reference, c.joint, c.elbow)
+        J = np.column_stack([(Fp - Fm) / (min(s + hs, s_b) - max(s - hs, s_a)), dpsi])
+        try:
+            ds, dp = np.linalg.solve(J, -F)
+        except np.linalg.LinAlgError:
+            break
+        s, psi = float(np.clip(s + ds, s_a, s_b)), float(psi + dp)
+    return Crossing(s, float(np.arctan2(np.sin(psi), np.cos(psi))), c.reference, c.joint, c.elbow, c.kind, c.gap)
+
+
+def crossing_between(arm, path, s_a: float, s_b: float, reference: str, joint: int, elbow: int) -> Crossing | None:
+    """The singular point of ``joint`` (1: shoulder, 5: wrist; 0-based chain index) for elbow
+    sign ``elbow`` with s in [s_a, s_b] (either kind, theta = 0 or pi), or None if g does not
+    touch 0 there (below ``TOUCH_GAP``)."""
+    e, j = (0 if elbow < 0 else 1), (0 if joint == 1 else 1)
+    best = None
+    for kind in (0, 1):
+        f = lambda s, kind=kind: float(_gaps(arm, path.pose_at(np.array([s])), reference)[0][0, e, j, kind])  # noqa: E731
+        res = minimize_scalar(f, bounds=(s_a, s_b), method="bounded", options={"xatol": 1e-14, "maxiter": 200})
+        if res.fun < TOUCH_GAP and (best is None or res.fun < best.gap):
+            psi = float(_gaps(arm, path.pose_at(np.array([res.x])), reference)[1][0, e, j, kind])
+            best = Crossing(float(res.x), psi, reference, joint, elbow, kind, float(res.fun))
+    return None if best is None else _newton(arm, path, best, s_a, s_b)

@@ -1,0 +1,159 @@
+"""The last resort from a start configuration: the greedy numerical follower's arm angles
+(:func:`kinematics.numerical.greedy_follow`: damped least squares from q0, each sample seeded
+from the last), verified like any planned path — on one branch, or through the shoulder and
+wrist singular points where the greedy path changes branch.
+
+Where the greedy path's sign of sin(theta2) or sin(theta6) flips between two samples, the
+singular point it passes (:func:`planner.follow.crossings.crossing_between`) becomes a sample
+of the path with its singular arm angle; the branch flips there, the coupled pair is made
+continuous at it, and :class:`~planner.follow.JointPath` records ``branches`` and
+``crossings`` (its ``configuration_at`` follows them, so the timing does).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from kinematics.angles import wrap_angle
+from kinematics.branches import branch_index
+from kinematics.ik.singular import SINGULAR_SINE
+from kinematics.numerical import greedy_follow
+
+from ..path import CartesianPath
+from .corridor import bounds_around, propagate
+from .crossings import crossing_between, singular_arm_angle
+from .joint_path import START_BLEND, JointPath, joint_path_of
+from .options import FollowOptions
+from .samples import MAX_REFINEMENTS, REFINE_PARTS, sample_path
+from .start import leaves
+from .verify import CROSSING_FK_TOLERANCE, Candidate, optimise, verify
+
+__all__ = ["from_greedy"]
+
+
+def _sample_signs(arm, q) -> np.ndarray:
+    """(N, 3) the branch of every joint vector, an exactly singular one taking its neighbour's."""
+    signs = np.array(arm.branch(q))
+    sines = np.abs(np.sin(arm.to_chain(q)[:, [1, 5]]))
+    for k in np.flatnonzero(sines.min(axis=1) < SINGULAR_SINE):
+        signs[k] = signs[k + 1] if k + 1 < len(q) else signs[k - 1]
+    return signs
+
+
+def from_greedy(arm, path: CartesianPath, opts: FollowOptions) -> JointPath | None:
+    """The path followed with the greedy follower's arm angles (see the module docstring), or
+    None if the greedy path fails, or a pass of it through a singular point is not found, or
+    the result does not verify."""
+    g = greedy_follow(arm, path.poses, opts.q0, max_joint_step=opts.max_joint_step, margin=opts.joint_margin, levels=None)
+    if not g.ok:
+        return None
+    signs = _sample_signs(arm, g.q)
+    if opts.branch is not None and branch_index(signs[0]) != opts.branch:
+        return None
+    switch = np.flatnonzero(np.any(signs[1:] != signs[:-1], axis=1))
+    if len(switch) == 0:
+        return _one_branch(arm, path, opts, g.q, branch_index(signs[0]))
+    return _through(arm, path, opts, g.q, signs, switch)
+
+
+def _chi_of(arm, smp, q) -> np.ndarray:
+    """The continuous arm angle chi (N,) of joint vectors q (N, 7) on the samples ``smp``."""
+    psi = np.where(smp.use_x, arm.arm_angle(q, "x"), arm.arm_angle(q, "z"))
+    return np.unwrap(psi + smp.c)
+
+
+def _one_branch(arm, path, opts, q, row) -> JointPath | None:
+    """The greedy path on one branch: its arm angles as the QP's first guess, or as they are."""
+    smp = sample_path(arm, path, opts)
+    chi = _chi_of(arm, smp, q)
+    lo, hi = bounds_around(smp.run_lo, smp.run_hi, smp.c, chi, row)
+    cand = Candidate(0.0, row, chi, np.minimum(lo, chi), np.maximum(hi, chi), chi, 1)
+    out = verify(arm, smp, row, optimise(arm, smp, cand, ([row], chi[0]), opts), opts.q0, opts.max_joint_step)
+    if not out.ok:
+        out = verify(arm, smp, row, chi, opts.q0, opts.max_joint_step)
+    slope, why = leaves(arm, path, smp, out, row, opts.q0) if out.ok else (None, out.failure)
+    if why:
+        return None
+    feasible = propagate(smp.run_lo, smp.run_hi, smp.c, opts.max_psi_step).dead == -1
+    feasible[row] = True
+    return joint_path_of(path, smp, out, row, feasible, slope)
+
+
+def _through(arm, path, opts, q, signs, switch) -> JointPath | None:
+    """The greedy path through the singular points between the samples ``switch`` and the next
+    (one per flipped sign: a shoulder and a wrist point may share an interval)."""
+    smp0 = sample_path(arm, path, opts)
+    crossings = []  # (crossing, sample before it, sign column)
+    for k in switch:
+        for col in np.flatnonzero(signs[k] != signs[k + 1]):
+            if col == 1:
+                return None  # the elbow cannot flip
+            joint = 1 if col == 0 else 5
+            c = crossing_between(arm, path, path.s[k], path.s[k + 1], "x" if smp0.use_x[k] else "z", joint, signs[k][1])
+            if c is None or c.s in (path.s[k], path.s[k + 1]) or any(c.s == o.s for o, _, _ in crossings):
+                return None
+            crossings.append((c, k, col))
+    fine = path.with_samples([c.s for c, _, _ in crossings])
+    smp = sample_path(arm, fine, opts)
+    old = np.searchsorted(fine.s, path.s)
+    chi = np.empty(fine.n_samples)
+    chi[old] = _chi_of(arm, smp0, q) - smp0.c + smp.c[old]
+    prev = np.searchsorted(path.s, fine.s, side="right") - 1  # the old sample at or before each sample
+    new_signs = signs[prev].copy()
+    force = np.zeros((fine.n_samples, 2), dtype=bool)
+    kc = np.searchsorted(fine.s, [c.s for c, _, _ in crossings])
+    for (c, k, col), at in zip(crossings, kc):
+        new_signs[(fine.s >= c.s) & (prev == k), col] *= -1  # flipped from the point to the next old sample
+        star = singular_arm_angle(arm, smp.poses[at], "x" if smp.use_x[at] else "z", c) + smp.c[at]
+        chi[at] = star + 2 * np.pi * np.round((chi[at - 1] - star) / (2 * np.pi))
+        force[at, 0 if c.joint == 1 else 1] = True
+    row = branch_index(new_signs[0])
+    out = verify(arm, smp, row, chi, opts.q0, opts.max_joint_step, branch=new_signs, force=force)
+    for _ in range(MAX_REFINEMENTS):
+        if out.ok or not len(out.fast):
+            break
+        # where the joints step too far between samples, look closer along the arm-angle spline
+        # (the path's own continuous interpretation, which the timing follows)
+        spline = CubicSpline(fine.s, chi)
+        cut = np.unique(np.clip(np.concatenate([out.fast - 1, out.fast, out.fast + 1]), 0, fine.n_samples - 2))
+        finer = fine.refined(cut, REFINE_PARTS)
+        at = np.searchsorted(fine.s, finer.s, side="right") - 1
+        kc = np.searchsorted(finer.s, fine.s[kc])
+        fine, chi, new_signs = finer, spline(finer.s), new_signs[at]
+        force = np.zeros((fine.n_samples, 2), dtype=bool)
+        for (c, _, _), k in zip(crossings, kc):
+            force[k, 0 if c.joint == 1 else 1] = True
+        smp = sample_path(arm, fine, opts)
+        out = verify(arm, smp, row, chi, opts.q0, opts.max_joint_step, branch=new_signs, force=force)
+    slope, why = leaves(arm, fine, smp, out, row, opts.q0) if out.ok else (None, out.failure)
+    if why:
+        return None
+    feasible = np.zeros(8, bool)
+    feasible[row] = True
+    jp = joint_path_of(fine, smp, out, row, feasible, slope, branches=new_signs, crossings=np.sort(kc))
+    return _limits_at_crossings(arm, jp)
+
+
+def _limits_at_crossings(arm, jp: JointPath) -> JointPath | None:
+    """``jp`` with the joints of each crossing sample replaced by their limit along the path
+    (the mean of the joints ``START_BLEND`` of an interval before and after it, where the
+    blend of :meth:`~planner.follow.JointPath.configuration_at` starts); None where the two
+    differ by more than the joints move over such a stretch (a jump at the point, not a pass
+    through it) or the limit leaves the pose by more than ``CROSSING_FK_TOLERANCE``."""
+    q = jp.q.copy()
+    for k in jp.crossings:
+        d = START_BLEND * min(jp.s[k] - jp.s[k - 1], jp.s[k + 1] - jp.s[k])
+        b2, b1, a1, a2 = jp._configuration(arm, jp.s[k] + d * np.array([-2.0, -1.0, 1.0, 2.0]), False)
+        gap = wrap_angle(a1 - b1)
+        rate = np.abs(wrap_angle(a2 - a1)) + np.abs(wrap_angle(b1 - b2))  # what the joints move over d
+        if np.any(np.abs(gap) > 10.0 * rate + 1e-6):
+            return None  # a jump at the point, not a pass through it
+        q[k] = wrap_angle(b1 + 0.5 * gap)
+    fk = arm.fk(q[jp.crossings])
+    pose = jp.poses[jp.crossings]
+    if max(np.abs(fk[:, :3, 3] - pose[:, :3, 3]).max(), np.abs(fk[:, :3, :3] - pose[:, :3, :3]).max()) > CROSSING_FK_TOLERANCE:
+        return None
+    return replace(jp, q=q)
