@@ -20,8 +20,9 @@
    sample pose), in order of cost: the first branch that verifies is returned.
 6. If none does and some joint stepped beyond ``max_joint_step``, the intervals where it did
    (and their neighbours) are cut into ``REFINE_PARTS`` and stages 1-5 run again, at most
-   ``MAX_REFINEMENTS`` times and down to ``MIN_STEP_RATIO`` of the default step: a path is
-   refused for a jump only where the joints jump at that resolution. The returned
+   ``MAX_REFINEMENTS`` times, down to ``MIN_STEP_RATIO`` of the default step, while each
+   round shrinks the largest jump (to ``REFINE_PROGRESS`` of the last): a path is refused
+   for a jump only where the joints jump at that resolution or cutting does not shrink it. The returned
    :class:`JointPath` then has the inserted samples too (its ``s`` and ``cartesian``).
 
 With a start configuration q0 and no ``preferred_psi`` (``prefer="auto"``), stages 1-6 run
@@ -38,7 +39,7 @@ from dataclasses import replace
 import numpy as np
 
 from kinematics import SRSArm
-from kinematics.angles import TWO_PI
+from kinematics.angles import TWO_PI, wrap_angle
 from kinematics.branches import BRANCHES, branch_index, branch_name
 from kinematics.errors import InvalidArgumentError
 
@@ -48,7 +49,7 @@ from .corridor import TIE, backtrack, bounds_around, propagate
 from .greedy import from_greedy
 from .joint_path import JointPath, joint_path_of
 from .options import FollowOptions
-from .samples import MAX_REFINEMENTS, MIN_STEP_RATIO, REFINE_PARTS, Samples, sample_path
+from .samples import MAX_REFINEMENTS, MIN_STEP_RATIO, REFINE_PARTS, REFINE_PROGRESS, Samples, sample_path
 from .start import leaves, leaving_chi, start_of, start_rows
 from .verify import Candidate, optimise, verify
 
@@ -166,9 +167,10 @@ def follow_path(arm: SRSArm, path: CartesianPath, options: FollowOptions | None 
     if opts.q0 is not None and opts.prefer == "auto" and opts.preferred_psi is None:
         tries = [replace(opts, prefer="start"), replace(opts, prefer="middle")]
     errors = []
-    for o in tries:
+    # each preference as sampled first, then each with the sampling refined where it jumped
+    for o, rounds in [(o, 0) for o in tries] + ([(o, MAX_REFINEMENTS) for o in tries] if len(tries) > 1 else []):
         try:
-            return _follow_refining(arm, path, o)
+            return _follow_refining(arm, path, o, rounds if len(tries) > 1 else MAX_REFINEMENTS)
         except InfeasiblePathError as exc:
             if opts.q0 is None or exc.reason in ("start configuration", "unreachable"):
                 raise
@@ -181,23 +183,25 @@ def follow_path(arm: SRSArm, path: CartesianPath, options: FollowOptions | None 
     raise errors[0]
 
 
-def _follow_refining(arm, path: CartesianPath, opts: FollowOptions) -> JointPath:
+def _follow_refining(arm, path: CartesianPath, opts: FollowOptions, rounds: int) -> JointPath:
     """:func:`_follow`, with the intervals where the joints step too far cut finer and tried
-    again (stage 6 of the module docstring); raises the last refusal."""
-    for attempt in range(MAX_REFINEMENTS + 1):
+    again up to ``rounds`` times (stage 6 of the module docstring); raises the last refusal."""
+    last = np.inf
+    for attempt in range(rounds + 1):
         try:
             result = _follow(arm, path, opts)
         except InfeasiblePathError as exc:
             if opts.q0 is None or exc.reason != "joint limits":
                 raise
-            result = (exc, np.zeros(0, dtype=np.int64))  # the corridor's refusal: the greedy may still try
+            result = (exc, np.zeros(0, dtype=np.int64), np.inf)  # the corridor's refusal: the greedy may still try
         if isinstance(result, JointPath):
             return result
-        error, fast = result
+        error, fast, jump = result
         coarse = MIN_STEP_RATIO * REFINE_PARTS * (1 - 1e-9)
         fast = fast[path.step_ratio[fast] > coarse]
-        if not len(fast) or attempt == MAX_REFINEMENTS:
-            break
+        if not len(fast) or attempt == rounds or jump > REFINE_PROGRESS * last:
+            break  # nothing left to cut, or cutting does not shrink the jump: the joints do jump
+        last = jump
         near = np.unique(np.clip(np.concatenate([fast - 1, fast, fast + 1]), 0, path.n_samples - 2))
         path = path.refined(near[path.step_ratio[near] > coarse], REFINE_PARTS)
     raise error
@@ -205,7 +209,8 @@ def _follow_refining(arm, path: CartesianPath, opts: FollowOptions) -> JointPath
 
 def _follow(arm, path: CartesianPath, opts: FollowOptions):
     """One attempt at the path as sampled: the JointPath, or (the error, the sample intervals
-    where the best candidates' joints stepped beyond the jump threshold)."""
+    where the candidates' joints stepped beyond the jump threshold, the smallest of their
+    largest steps in radians)."""
     smp = sample_path(arm, path, opts)
     pref_chi = _preferred_chi(smp, opts)
     fixed_rows, start = start_of(arm, smp, opts)
@@ -217,7 +222,7 @@ def _follow(arm, path: CartesianPath, opts: FollowOptions):
     feasible_branches = corridor.dead == -1
     ranked = _rank(arm, smp, corridor, alive, pref_chi, opts, start)
     del corridor  # its sets (a few hundred bytes a sample and branch) are not needed any more
-    failures, fast = [], []
+    failures, fast, jump = [], [], np.inf
     for cand in ranked:
         chi = optimise(arm, smp, cand, start, opts)
         out = verify(arm, smp, cand.row, chi, opts.q0 if start is not None else None, opts.max_joint_step)
@@ -226,7 +231,9 @@ def _follow(arm, path: CartesianPath, opts: FollowOptions):
             break
         failures.append(f"branch {branch_name(cand.row)}: {why}")
         fast.append(out.fast)
+        if len(out.fast):
+            jump = min(jump, float(np.abs(wrap_angle(np.diff(out.q, axis=0))).max()))
     else:
         error = InfeasiblePathError("no planned path passed verification: " + "; ".join(failures), reason="verification")
-        return error, np.unique(np.concatenate(fast)).astype(np.int64)
+        return error, np.unique(np.concatenate(fast)).astype(np.int64), jump
     return joint_path_of(path, smp, out, cand.row, feasible_branches, slope)

@@ -16,7 +16,7 @@ from ..path import CartesianPath
 from .options import FollowOptions
 from .references import chi_offsets, choose_references
 
-__all__ = ["Samples", "sample_path", "MAX_RUNS", "FEASIBILITY_CHUNK", "REFINE_PARTS", "MAX_REFINEMENTS", "MIN_STEP_RATIO"]
+__all__ = ["Samples", "sample_path", "MAX_RUNS", "FEASIBILITY_CHUNK", "REFINE_PARTS", "MAX_REFINEMENTS", "MIN_STEP_RATIO", "REFINE_PROGRESS"]
 
 #: Feasible runs kept per sample and branch.
 MAX_RUNS = 6
@@ -31,6 +31,8 @@ REFINE_PARTS = 4
 #: (1/256 of 5 mm and 0.5 degrees: 0.02 mm and 0.002 degrees).
 MAX_REFINEMENTS = 4
 MIN_STEP_RATIO = 1.0 / 256
+#: ... and only while each round shrinks the largest jump to at most this fraction of the last.
+REFINE_PROGRESS = 0.75
 
 
 @dataclass(frozen=True)
