@@ -180,7 +180,7 @@ def follow_path(arm: SRSArm, path: CartesianPath, options: FollowOptions | None 
     seeded = from_greedy(arm, path, opts) if opts.q0 is not None else None
     if seeded is not None:
         return seeded
-    raise errors[0]
+    raise errors[len(tries)] if len(errors) > len(tries) else errors[0]  # the first preference, refined
 
 
 def _follow_refining(arm, path: CartesianPath, opts: FollowOptions, rounds: int) -> JointPath:
