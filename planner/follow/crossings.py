@@ -10,6 +10,9 @@ the singular point is isolated in the (s, psi) plane, and a path through it in t
 passes from one branch to the other with continuous joints (theta6 changes sign, theta5 and
 theta7 keep their values; likewise theta2, theta1, theta3). Away from it, a branch must swing
 the coupled pair by about pi to pass the point: that is the jump the planner refuses.
+:func:`crossing_between` finds the point in an interval of s: a bounded search on g, then
+Newton's method on the coupled pair's atan2 numerator and denominator (the *tilt*), which
+vanish linearly there, so that the point is located to rounding, not to sqrt(eps).
 """
 
 from __future__ import annotations
@@ -22,11 +25,10 @@ from scipy.optimize import minimize_scalar
 from kinematics.feasibility.sinusoids import joint_sinusoids
 from kinematics.geometry import self_motion_geometry
 
-__all__ = ["Crossing", "find_crossings", "crossing_between", "singular_arm_angle", "CANDIDATE_GAP", "TOUCH_GAP"]
+__all__ = ["Crossing", "crossing_between", "singular_arm_angle", "TOUCH_GAP"]
 
-#: Samples whose g is below this (and a local minimum) are searched for a touching point.
-CANDIDATE_GAP = 2e-3
-#: A touching point is a crossing where g falls below this (|theta| about 1.4e-7 rad).
+#: g must fall below this for a touching point (|theta| about 1.4e-7 rad); Newton on the
+#: tilt then locates it to rounding.
 TOUCH_GAP = 1e-14
 _ELBOW_ROW = (0, 4)  # rows of BRANCHES with elbow -1 and +1 (cos theta2, cos theta6 depend on the elbow only)
 
@@ -57,32 +59,6 @@ def _gaps(arm, poses, reference) -> tuple:
     psi = np.stack([np.arctan2(a, b), np.arctan2(-a, -b)], axis=-1)
     ok = np.isfinite(g)
     return np.where(ok, g, np.inf), psi
-
-
-def find_crossings(arm, path, use_x) -> list:
-    """The singular points along ``path`` (a :class:`~planner.path.CartesianPath`), each
-    sample's reference from ``use_x`` (N,) bool; sorted by s. Each candidate (a local minimum
-    of g below ``CANDIDATE_GAP``) is refined by a bounded scalar minimisation of g over the
-    two neighbouring intervals and kept if g falls below ``TOUCH_GAP``."""
-    out = []
-    N = path.n_samples
-    for flag, ref in ((False, "z"), (True, "x")):
-        rows = np.flatnonzero(use_x == flag)
-        if not len(rows):
-            continue
-        g = np.full((N, 2, 2, 2), np.inf)
-        g[rows] = _gaps(arm, path.poses[rows], ref)[0]
-        left = np.concatenate([np.full((1,) + g.shape[1:], np.inf), g[:-1]])
-        right = np.concatenate([g[1:], np.full((1,) + g.shape[1:], np.inf)])
-        cand = (g < CANDIDATE_GAP) & (g <= left) & (g <= right)
-        for k, e, j, kind in zip(*np.nonzero(cand)):
-            lo, hi = path.s[max(k - 1, 0)], path.s[min(k + 1, N - 1)]
-            f = lambda s, e=e, j=j, kind=kind, ref=ref: float(_gaps(arm, path.pose_at(np.array([s])), ref)[0][0, e, j, kind])  # noqa: E731
-            res = minimize_scalar(f, bounds=(lo, hi), method="bounded", options={"xatol": 1e-14, "maxiter": 200})
-            if res.fun < TOUCH_GAP:
-                psi = float(_gaps(arm, path.pose_at(np.array([res.x])), ref)[1][0, e, j, kind])
-                out.append(Crossing(float(res.x), psi, ref, 1 if j == 0 else 5, -1 if e == 0 else 1, int(kind), float(res.fun)))
-    return sorted(out, key=lambda c: c.s)
 
 
 def singular_arm_angle(arm, pose, reference: str, crossing: Crossing) -> float:

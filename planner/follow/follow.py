@@ -21,7 +21,7 @@
 6. If none does and some joint stepped beyond ``max_joint_step``, the intervals where it did
    (and their neighbours) are cut into ``REFINE_PARTS`` and stages 1-5 run again, at most
    ``MAX_REFINEMENTS`` times, down to ``MIN_STEP_RATIO`` of the default step, while each
-   round shrinks the largest jump (to ``REFINE_PROGRESS`` of the last): a path is refused
+   round shrinks the largest jump (below ``REFINE_PROGRESS`` of the last): a path is refused
    for a jump only where the joints jump at that resolution or cutting does not shrink it. The returned
    :class:`JointPath` then has the inserted samples too (its ``s`` and ``cartesian``).
 

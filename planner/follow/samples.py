@@ -31,8 +31,9 @@ REFINE_PARTS = 4
 #: (1/256 of 5 mm and 0.5 degrees: 0.02 mm and 0.002 degrees).
 MAX_REFINEMENTS = 4
 MIN_STEP_RATIO = 1.0 / 256
-#: ... and only while each round shrinks the largest jump to at most this fraction of the last.
-REFINE_PROGRESS = 0.75
+#: ... and only while each round shrinks the largest jump (below this fraction of the last's;
+#: 0.75 stopped too early near singular starts: 25 instead of 34 of 50 near-singular lines).
+REFINE_PROGRESS = 1.0
 
 
 @dataclass(frozen=True)
