@@ -9,8 +9,9 @@ Success: every sample reached (1e-6 m / rad), every joint within limits, no join
 0.2 rad. Then issue 14's "from q0" suites: straight lines from a start configuration q0
 (generic, near-singular and exactly singular shoulders and wrists), armangle with either
 preference against a greedy numerical follower (:func:`kinematics.numerical.greedy_follow`:
-damped least squares seeded from the previous sample, 0.01 rad inside the limits), with the
-cases only one of them follows. Also prints the planning time of a 1000-sample path.
+damped least squares seeded from the previous sample, 0.01 rad inside the limits, a branch
+change accepted only as a continuous pass; and the same with only its samples checked, as
+numerical path following usually is), with the cases only one of them follows. Also prints the planning time of a 1000-sample path.
 
 Run: python benchmarks/planner.py [--quick]
 """
@@ -116,7 +117,7 @@ def _switches_branch(arm, q) -> bool:
 def from_q0_suite(arm, n, label, singular=None):
     """armangle from q0 (both preferences) against the greedy DLS on the same lines."""
     lines = lines_from_q0(arm, n, singular=singular)
-    t = {"greedy": 0.0, "auto": 0.0, "start": 0.0, "middle": 0.0}
+    t = {"greedy": 0.0, "samples": 0.0, "auto": 0.0, "start": 0.0, "middle": 0.0}
     ok = {k: np.zeros(n, bool) for k in t}
     switch = np.zeros(n, bool)
     for i, (q0, path) in enumerate(lines):
@@ -124,7 +125,11 @@ def from_q0_suite(arm, n, label, singular=None):
         g = greedy_follow(arm, path.poses, q0, max_joint_step=JUMP, margin=0.01)
         t["greedy"] += time.perf_counter() - t0
         ok["greedy"][i] = g.ok
-        switch[i] = g.ok and _switches_branch(arm, g.q)
+        t0 = time.perf_counter()
+        loose = greedy_follow(arm, path.poses, q0, max_joint_step=JUMP, margin=0.01, levels=None)
+        t["samples"] += time.perf_counter() - t0
+        ok["samples"][i] = loose.ok
+        switch[i] = loose.ok and _switches_branch(arm, loose.q)
         for prefer in ("auto", "start", "middle"):
             t0 = time.perf_counter()
             try:
@@ -137,10 +142,13 @@ def from_q0_suite(arm, n, label, singular=None):
     print(f"from q0, {label}: {n} seeded lines (0.1-0.3 m, 10-60 deg, q0 in 80% of the limits)")
     for k, name in (("auto", "armangle (default: 'start', then 'middle')"), ("start", "armangle, prefer='start' (hold q0's)"),
                     ("middle", "armangle, prefer='middle'"),
-                    ("greedy", "greedy DLS (previous-sample seed)")):
+                    ("greedy", "greedy DLS (previous-sample seed)"),
+                    ("samples", "greedy DLS, its samples only checked")):
         print(f"  {name:<42}: {ok[k].sum():3d}/{n} ({100 * ok[k].mean():5.1f}%), {1e3 * t[k] / n:7.1f} ms per path")
-    print(f"  greedy only: {only_g.sum()} ({(only_g & switch).sum()} of them cross a shoulder/wrist singularity, "
-          f"{(only_g & ~switch).sum()} on one branch); armangle only: {(ok['auto'] & ~ok['greedy']).sum()}")
+    only_s = ok["samples"] & ~ok["auto"]
+    print(f"  greedy only: {only_g.sum()}; armangle only: {(ok['auto'] & ~ok['greedy']).sum()}; greedy (samples only) "
+          f"only: {only_s.sum()} ({(only_s & switch).sum()} of them change branch between two samples without a "
+          f"continuous pass)")
 
 
 def main(argv=None):
