@@ -3,8 +3,10 @@
 import numpy as np
 import pytest
 
-from kinematics import InvalidArgumentError, iiwa14, rotation_about
+from kinematics import InvalidArgumentError, iiwa14
 from kinematics.numerical import dls_ik, greedy_follow
+
+from ..helpers import line_end
 
 ARM = iiwa14()
 
@@ -18,11 +20,7 @@ def _line(seed, q2=None, q6=None):
     q0 = rng.uniform(0.8 * ARM.lower, 0.8 * ARM.upper)
     q0[1] = q0[1] if q2 is None else q2
     q0[5] = q0[5] if q6 is None else q6
-    T1 = ARM.fk(q0)
-    d = rng.normal(size=3)
-    T1[:3, 3] += d / np.linalg.norm(d) * rng.uniform(0.1, 0.3)
-    ax = rng.normal(size=3)
-    T1[:3, :3] = rotation_about(ax / np.linalg.norm(ax), np.deg2rad(rng.uniform(10, 60))) @ T1[:3, :3]
+    T1 = line_end(ARM, q0, rng)
     return q0, CartesianPath.from_poses(np.stack([ARM.fk(q0), T1]), rotation_step=np.deg2rad(0.5)).poses
 
 

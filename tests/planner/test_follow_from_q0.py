@@ -9,11 +9,11 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from kinematics import iiwa14, rotation_about, wrap_angle
+from kinematics import iiwa14, wrap_angle
 from kinematics.numerical import dls_ik, greedy_follow
 from planner import CartesianPath, InfeasiblePathError, follow_path, plan
 
-from ..helpers import DEEP_FACTOR
+from ..helpers import DEEP_FACTOR, line_end
 
 ARM = iiwa14()
 
@@ -95,12 +95,7 @@ def _singular_start(joints, seed):
     while True:
         q0 = rng.uniform(0.8 * ARM.lower, 0.8 * ARM.upper)
         q0[list(joints)] = 0.0
-        T1 = ARM.fk(q0)
-        d = rng.normal(size=3)
-        T1[:3, 3] += d / np.linalg.norm(d) * rng.uniform(0.1, 0.3)
-        ax = rng.normal(size=3)
-        T1[:3, :3] = rotation_about(ax / np.linalg.norm(ax), np.deg2rad(rng.uniform(10, 60))) @ T1[:3, :3]
-        path = _line(q0, T1)
+        path = _line(q0, line_end(ARM, q0, rng))
         if np.all(ARM.ik(path.poses, 0.0, "auto").status == 0):
             return q0, path
 
@@ -208,12 +203,7 @@ def test_a_refused_line_is_one_the_greedy_follower_cannot_follow(seed, q2, q6):
         q0[1] = q2
     if q6 is not None:
         q0[5] = q6
-    T1 = ARM.fk(q0)
-    d = rng.normal(size=3)
-    T1[:3, 3] += d / np.linalg.norm(d) * rng.uniform(0.1, 0.3)
-    ax = rng.normal(size=3)
-    T1[:3, :3] = rotation_about(ax / np.linalg.norm(ax), np.deg2rad(rng.uniform(10, 60))) @ T1[:3, :3]
-    path = _line(q0, T1)
+    path = _line(q0, line_end(ARM, q0, rng))
     if np.any(ARM.ik(path.poses, 0.0, "auto").status != 0):
         return  # leaves the workspace: not a question of following
     try:
