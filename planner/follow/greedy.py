@@ -133,8 +133,11 @@ def _through(arm, path, opts, q, signs, switch) -> JointPath | None:
         return None
     feasible = np.zeros(8, bool)
     feasible[row] = True
-    jp = joint_path_of(fine, smp, out, row, feasible, slope, branches=new_signs, crossings=np.sort(kc))
-    return _limits_at_crossings(arm, jp)
+    jp = _limits_at_crossings(arm, joint_path_of(fine, smp, out, row, feasible, slope, branches=new_signs,
+                                                 crossings=np.sort(kc)))
+    if jp is None or not np.all(arm.within_limits(jp.q)) or np.abs(wrap_angle(np.diff(jp.q, axis=0))).max() > opts.max_joint_step:
+        return None  # the limits at the points must pass the same checks as every sample
+    return jp
 
 
 def _limits_at_crossings(arm, jp: JointPath) -> JointPath | None:
