@@ -224,8 +224,8 @@ def _follow(arm, path: CartesianPath, opts: FollowOptions):
     del corridor  # its sets (a few hundred bytes a sample and branch) are not needed any more
     failures, fast, jump = [], [], np.inf
     for cand in ranked:
-        chi = optimise(arm, smp, cand, start, opts)
-        out = verify(arm, smp, cand.row, chi, opts.q0 if start is not None else None, opts.max_joint_step)
+        chi, q = optimise(arm, smp, cand, start, opts)
+        out = verify(arm, smp, cand.row, chi, opts.q0 if start is not None else None, opts.max_joint_step, q=q)
         slope, why = leaves(arm, path, smp, out, cand.row, opts.q0) if out.ok else (None, out.failure)
         if not why:
             break

@@ -71,7 +71,8 @@ def _one_branch(arm, path, opts, q, row) -> JointPath | None:
     chi = _chi_of(arm, smp, q)
     lo, hi = bounds_around(smp.run_lo, smp.run_hi, smp.c, chi, row)
     cand = Candidate(0.0, row, chi, np.minimum(lo, chi), np.maximum(hi, chi), chi, 1)
-    out = verify(arm, smp, row, optimise(arm, smp, cand, ([row], chi[0]), opts), opts.q0, opts.max_joint_step)
+    chi_qp, q_qp = optimise(arm, smp, cand, ([row], chi[0]), opts)
+    out = verify(arm, smp, row, chi_qp, opts.q0, opts.max_joint_step, q=q_qp)
     if not out.ok:
         out = verify(arm, smp, row, chi, opts.q0, opts.max_joint_step)
     slope, why = leaves(arm, path, smp, out, row, opts.q0) if out.ok else (None, out.failure)

@@ -87,8 +87,8 @@ def _true_cost(samples, chi, q, target, weights, rho) -> float:
     return cost + weights.pull * float(np.sum(wp * (chi - target) ** 2))
 
 
-def optimise(arm, samples, cand: Candidate, start, options) -> np.ndarray:
-    """chi (N,) chosen by the QP on the candidate's branch, re-linearised at most
+def optimise(arm, samples, cand: Candidate, start, options) -> tuple:
+    """(chi (N,), its joints q (N, 7)): chi chosen by the QP on the candidate's branch, re-linearised at most
     ``options.relinearize`` times (sequential QP: each step is kept only as far as it lowers the
     true objective, halving it up to ``LINE_SEARCH`` times), the start (row, chi0) fixed where
     given; the QP's sums weighed by the path's :attr:`~planner.CartesianPath.step_ratio`."""
@@ -127,7 +127,7 @@ def optimise(arm, samples, cand: Candidate, start, options) -> np.ndarray:
         chi, q_bar, f = trial, q_t, f_t
         if np.max(np.abs(step)) < 1e-10:
             break
-    return chi
+    return chi, q_bar
 
 
 def _ends_from_inside(arm, samples, q, chi, row) -> np.ndarray:
@@ -152,14 +152,16 @@ def _ends_from_inside(arm, samples, q, chi, row) -> np.ndarray:
     return q
 
 
-def verify(arm, samples, row, chi, q0, max_joint_step, branch=None, force=None) -> Outcome:
+def verify(arm, samples, row, chi, q0, max_joint_step, branch=None, force=None, q=None) -> Outcome:
     """IK on branch ``row`` (or the per-sample signs ``branch`` (N, 3), with the singular
     samples ``force`` (N, 2)) at chi (N,) and the checks: every joint inside its limits, no
     joint step above ``max_joint_step`` radians, FK equal to every sample pose to
-    ``FK_TOLERANCE`` (``CROSSING_FK_TOLERANCE`` at a forced singular sample)."""
+    ``FK_TOLERANCE`` (``CROSSING_FK_TOLERANCE`` at a forced singular sample). ``q``: the
+    joints at chi when already computed (by :func:`optimise`; the same call)."""
     psi = wrap_angle(chi - samples.c)
-    q = branch_joints(arm, samples.poses, psi, samples.use_x, BRANCHES[row] if branch is None else branch,
-                      first=q0, force=force)
+    if q is None:
+        q = branch_joints(arm, samples.poses, psi, samples.use_x, BRANCHES[row] if branch is None else branch,
+                          first=q0, force=force)
     if q0 is None and branch is None:
         q = _ends_from_inside(arm, samples, q, chi, row)
     inside = arm.within_limits(q)
