@@ -6,7 +6,7 @@ line either."""
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from kinematics import iiwa14, wrap_angle
@@ -87,6 +87,19 @@ def test_same_input_same_output_bit_for_bit():
     a = follow_path(ARM, path, q0=LINE4_Q0)
     b = follow_path(ARM, _line(LINE4_Q0, LINE4_T1), q0=LINE4_Q0.copy())
     assert np.array_equal(a.q, b.q) and np.array_equal(a.chi, b.chi) and np.array_equal(a.s, b.s)
+
+
+def test_same_output_across_processes():
+    """Bit for bit across runs too (separate interpreters, so no state or hash seed is shared)."""
+    import subprocess
+    import sys
+
+    code = ("import hashlib, numpy as np; import tests.planner.test_follow_from_q0 as t; "
+            "jp = t.follow_path(t.ARM, t._line(t.LINE4_Q0, t.LINE4_T1), q0=t.LINE4_Q0); "
+            "print(hashlib.sha256(jp.q.tobytes() + jp.chi.tobytes()).hexdigest())")
+    runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                           env={**__import__("os").environ, "PYTHONHASHSEED": str(seed)}).stdout for seed in (1, 2)]
+    assert runs[0] == runs[1] and len(runs[0].strip()) == 64
 
 
 def _singular_start(joints, seed):
@@ -189,14 +202,16 @@ def test_dls_ik_reaches_a_pose():
     assert ok and np.abs(ARM.fk(q) - ARM.fk(q0 + 0.05)).max() < 1e-10
 
 
-# near, not on, the singularities: from an exactly singular q0 the greedy follower's first step is
-# a jump whenever the coupled pair's split cannot be continued (the tests above cover those starts)
-_near_zero = st.one_of(st.just(None), st.floats(1e-5, 0.05), st.floats(-0.05, -1e-5), st.sampled_from([1e-4, -1e-4, 1e-3, -1e-3]))
+# on and near the singularities (q2 = 0 or q6 = 0 exactly, or within 1e-5..0.05 rad); not both
+# exactly 0 at once: such a start is the known gap (README, "Following from q0")
+_near_zero = st.one_of(st.just(None), st.just(0.0), st.floats(1e-5, 0.05), st.floats(-0.05, -1e-5),
+                       st.sampled_from([1e-4, -1e-4, 1e-3, -1e-3]))
 
 
 @settings(max_examples=25 * DEEP_FACTOR, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=st.integers(0, 2**32 - 1), q2=_near_zero, q6=_near_zero)
 def test_a_refused_line_is_one_the_greedy_follower_cannot_follow(seed, q2, q6):
+    assume(not (q2 == 0.0 and q6 == 0.0))
     rng = np.random.default_rng(seed)
     q0 = rng.uniform(0.8 * ARM.lower, 0.8 * ARM.upper)
     if q2 is not None:
