@@ -78,7 +78,7 @@ def test_ctrl_c_ends_a_plan_with_one_line_and_exit_130(tmp_path):
     f = tmp_path / "long.toml"
     f.write_text('[robot]\npreset = "iiwa14"\n[[waypoints]]\nposition = [0.55, -0.30, 0.35]\nquaternion = [0, 1, 0, 0]\n'
                  '[[waypoints]]\nposition = [0.55, 0.25, 0.35]\nquaternion = [0, 1, 0, 0]\n'
-                 '[options]\ntranslation_step = 0.00001\n')  # 55k samples: long enough to interrupt
+                 '[options]\ntranslation_step = 0.000004\n')  # 137k samples (~10 s): long enough to interrupt
     proc = subprocess.Popen([sys.executable, "-m", "planner.cli", "plan", str(f), "-o", str(tmp_path / "t.csv")],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     time.sleep(4.0)
