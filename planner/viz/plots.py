@@ -83,17 +83,19 @@ def plot_joints(plan: Plan, path: str | os.PathLike) -> str:
 
 
 def plot_feasibility(plan: Plan, path: str | os.PathLike, n_psi: int = 360) -> str:
-    """psi (about each sample's reference) over s for the plan's branch."""
+    """psi (about each sample's reference) over s for the plan's branch (each sample's, where
+    the path passes through singular points)."""
     plt = _plt()
     arm, jp = plan.arm, plan.path
-    row = branch_index(jp.branch)
+    rows = np.array([branch_index(b) for b in jp.branch_of(np.arange(jp.n_samples))])  # per sample (crossings)
     grid = np.linspace(-np.pi, np.pi, n_psi, endpoint=False)
     ok = np.zeros((jp.n_samples, n_psi), dtype=bool)
     for ref in ("z", "x"):
         m = jp.reference == ref
         if m.any():
             fa = arm.feasible_arm_angles(jp.poses[m], ref)
-            ok[m] = np.stack([fa.contains(np.full(m.sum(), g))[:, row] for g in grid], axis=1)
+            r = rows[m]
+            ok[m] = np.stack([np.take_along_axis(fa.contains(np.full(m.sum(), g)), r[:, None], 1)[:, 0] for g in grid], axis=1)
     fig, ax = plt.subplots(figsize=(9, 4.5))
     ax.imshow(
         ~ok.T, origin="lower", aspect="auto", cmap="Greys", vmin=0, vmax=2.5,

@@ -161,3 +161,19 @@ def test_a_live_preview_ended_by_sigterm_leaves_no_server_behind(tmp_path, small
             proc.kill()
     with pytest.raises((urllib.error.URLError, ConnectionError, OSError)):  # the server is gone too
         urllib.request.urlopen(url, timeout=5)
+
+
+def test_the_concept_figures_are_drawn_from_the_library(tmp_path):
+    """examples/concepts_figure.py (the README's Concepts figures) runs and writes both PNGs."""
+    import importlib.util
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[2] / "examples" / "concepts_figure.py"
+    spec = importlib.util.spec_from_file_location("concepts_figure", script)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    paths = mod.main([str(tmp_path)])
+    assert len(paths) == 2
+    for p in paths:
+        data = Path(p).read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
