@@ -85,9 +85,11 @@ class GreedyResult:
 
 
 def _sign_flips(arm, q_a, q_b) -> bool:
-    """True if sin(theta2) or sin(theta6) changes sign from q_a to q_b (a branch change)."""
+    """True if sin(theta2) or sin(theta6) changes sign from q_a to q_b (a branch change), or
+    q_a is exactly singular (|sin| < 1e-9: the step leaves a singular configuration, whose
+    coupled pair's split may not continue into q_b)."""
     sa, sb = np.sin(arm.to_chain(q_a)[[1, 5]]), np.sin(arm.to_chain(q_b)[[1, 5]])
-    return bool(np.any(sa * sb < 0))
+    return bool(np.any(sa * sb < 0) or np.any(np.abs(sa) < 1e-9))
 
 
 def _continuous_between(arm, pose_at, u_a, u_b, q_a, q_b, levels, **kw) -> bool:
@@ -112,7 +114,8 @@ def greedy_follow(arm: SRSArm, poses: ArrayLike, q0: ArrayLike, max_joint_step: 
 
     Succeeds when every sample converges (``tol``), stays ``margin`` radians inside the joint
     limits and no joint steps more than ``max_joint_step`` radians between samples; and, where
-    the branch changes (sin theta2 or sin theta6 changes sign) between two samples, the
+    the branch changes (sin theta2 or sin theta6 changes sign) between two samples or a step
+    leaves an exactly singular configuration, the
     continuation over ``2^levels`` poses between them (on the straight line and slerp between
     the two poses) shows a continuous pass, not a jump over the singularity (``levels=None``
     skips that check: the planner does, as it builds the exact pass itself).

@@ -6,7 +6,7 @@ line either."""
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from kinematics import iiwa14, wrap_angle
@@ -202,8 +202,7 @@ def test_dls_ik_reaches_a_pose():
     assert ok and np.abs(ARM.fk(q) - ARM.fk(q0 + 0.05)).max() < 1e-10
 
 
-# on and near the singularities (q2 = 0 or q6 = 0 exactly, or within 1e-5..0.05 rad); not both
-# exactly 0 at once: such a start is the known gap (README, "Following from q0")
+# on and near the singularities (q2 = 0 or q6 = 0 exactly, or both, or within 1e-5..0.05 rad)
 _near_zero = st.one_of(st.just(None), st.just(0.0), st.floats(1e-5, 0.05), st.floats(-0.05, -1e-5),
                        st.sampled_from([1e-4, -1e-4, 1e-3, -1e-3]))
 
@@ -211,7 +210,6 @@ _near_zero = st.one_of(st.just(None), st.just(0.0), st.floats(1e-5, 0.05), st.fl
 @settings(max_examples=25 * DEEP_FACTOR, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=st.integers(0, 2**32 - 1), q2=_near_zero, q6=_near_zero)
 def test_a_refused_line_is_one_the_greedy_follower_cannot_follow(seed, q2, q6):
-    assume(not (q2 == 0.0 and q6 == 0.0))
     rng = np.random.default_rng(seed)
     q0 = rng.uniform(0.8 * ARM.lower, 0.8 * ARM.upper)
     if q2 is not None:
