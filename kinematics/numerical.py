@@ -19,7 +19,7 @@ from scipy.spatial.transform import Rotation
 from .angles import wrap_angle
 from .arm import SRSArm
 from .errors import InvalidArgumentError
-from .validation import as_joints, as_pose
+from .validation import as_joints, as_pose, positive_number
 
 __all__ = ["dls_ik", "greedy_follow", "GreedyResult"]
 
@@ -48,7 +48,9 @@ def dls_ik(arm: SRSArm, pose: ArrayLike, seed: ArrayLike, damping: float = 1e-3,
     q = as_joints(seed, "seed").astype(float).copy()
     if T.shape != (4, 4) or q.shape != (7,):
         raise InvalidArgumentError(f"pose must be (4, 4) and seed (7,), got {T.shape} and {q.shape}", argument="pose")
-    lam2 = float(damping) ** 2
+    lam2 = positive_number("damping", damping, allow_zero=True) ** 2
+    positive_number("tol", tol)
+    max_iter = _count("max_iter", max_iter)
     for it in range(max_iter):
         e = _twist_error(T, arm.fk(q))
         if np.linalg.norm(e) < tol:
@@ -82,6 +84,13 @@ class GreedyResult:
     q: np.ndarray
     ok: bool
     reason: str = ""
+
+
+def _count(name: str, value) -> int:
+    """``value`` as an int >= 1, else a typed error naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise InvalidArgumentError(f"{name} must be an integer >= 1, got {value!r}", argument=name)
+    return int(value)
 
 
 def _sign_flips(arm, q_a, q_b) -> bool:
@@ -124,6 +133,10 @@ def greedy_follow(arm: SRSArm, poses: ArrayLike, q0: ArrayLike, max_joint_step: 
     q = as_joints(q0, "q0").astype(float)
     if P.ndim != 3 or q.shape != (7,):
         raise InvalidArgumentError(f"poses must be (N, 4, 4) and q0 (7,), got {P.shape} and {q.shape}", argument="poses")
+    positive_number("max_joint_step", max_joint_step)
+    positive_number("margin", margin, allow_zero=True)
+    if levels is not None:
+        levels = _count("levels", levels)
     out = [q]
     for k in range(1, len(P)):
         q, _, ok = dls_ik(arm, P[k], q, damping=damping, tol=tol, max_iter=max_iter)

@@ -8,9 +8,11 @@ with the argument's name. Poses are accepted when their rotation blocks satisfy
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from .errors import NonFiniteError, NotARotationError, ShapeError
+from .errors import InvalidArgumentError, NonFiniteError, NotARotationError, ShapeError
 
 #: Largest accepted deviation of a rotation block from orthonormality,
 #: ``max|R^T R - I|``, and of the bottom row of a homogeneous matrix from ``[0, 0, 0, 1]``.
@@ -128,3 +130,14 @@ def poses_and_angles(pose, psi) -> tuple:
     except ValueError as exc:
         raise ShapeError(f"pose batch shape {T.shape[:-2]} and psi shape {a.shape} do not broadcast") from exc
     return np.broadcast_to(T, shape + (4, 4)), np.broadcast_to(a, shape), shape
+
+
+def positive_number(name: str, value, allow_zero: bool = False) -> float:
+    """``value`` as a finite float > 0 (>= 0 with ``allow_zero``), else a typed error naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise InvalidArgumentError(f"{name} must be a number, got {value!r}", argument=name)
+    v = float(value)
+    if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
+        bound = ">= 0" if allow_zero else "> 0"
+        raise InvalidArgumentError(f"{name} must be finite and {bound}, got {v!r}", argument=name)
+    return v

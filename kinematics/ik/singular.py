@@ -44,8 +44,8 @@ def continue_through_singular(arm, q, force=None) -> np.ndarray:
     samples; here the pair is moved along its null direction to the values nearest the
     previous sample (the next one for the first sample). FK is unchanged. ``force`` (N, 2)
     bool treats the shoulder (column 0) or wrist (column 1) of those samples as singular too
-    (a path's pass through a singular point, where |sin| is only about 1e-8: FK then changes
-    by about that times the lever arm). Returns a copy.
+    (a path's pass through a singular point: located to rounding, its |sin| is below the
+    threshold already, and this makes the continuity certain). Returns a copy.
     """
     q = np.array(q, dtype=float, copy=True)
     if len(q) < 2:

@@ -104,10 +104,11 @@ def _rank(arm, smp: Samples, corridor, alive, pref_chi, opts: FollowOptions, sta
     """Stage 4: a :class:`Candidate` per branch that can follow the path, cheapest first.
 
     With a start configuration and no preference the arm angle is held at the start's (from
-    a singular start: at the one it leaves by, :func:`_leaving_chi`)."""
+    a singular start: at the one it leaves by, :func:`planner.follow.start.leaving_chi`)."""
     N = len(smp.c)
     singular_start = start is not None and len(start_rows(arm, opts.q0)) > 1 and N > 1
     hold = start is not None and opts.prefer != "middle"
+    fixed = 0 if start is None else (2 if singular_start else 1)
     ranked = []
     for r in alive:
         pref = pref_chi
@@ -124,7 +125,6 @@ def _rank(arm, smp: Samples, corridor, alive, pref_chi, opts: FollowOptions, sta
         cost = -np.mean(np.minimum(margin, np.pi))
         if pref is not None:
             cost += np.mean(np.abs(chi_bar - pref))
-        fixed = 0 if start is None else (2 if singular_start else 1)
         ranked.append(Candidate(float(cost), r, chi_bar, lo, hi, target, fixed))
     ranked.sort(key=lambda cand: round(cand.cost / TIE))  # equal costs (to TIE): the lower row first
     return ranked

@@ -29,7 +29,7 @@ from .joint_path import START_BLEND, JointPath, joint_path_of
 from .options import FollowOptions
 from .samples import MAX_REFINEMENTS, REFINE_PARTS, sample_path
 from .start import leaves
-from .verify import CROSSING_FK_TOLERANCE, Candidate, optimise, verify
+from .verify import FK_TOLERANCE, Candidate, optimise, verify
 
 __all__ = ["from_greedy"]
 
@@ -104,13 +104,12 @@ def _through(arm, path, opts, q, signs, switch) -> JointPath | None:
     chi[old] = _chi_of(arm, smp0, q) - smp0.c + smp.c[old]
     prev = np.searchsorted(path.s, fine.s, side="right") - 1  # the old sample at or before each sample
     new_signs = signs[prev].copy()
-    force = np.zeros((fine.n_samples, 2), dtype=bool)
     kc = np.searchsorted(fine.s, [c.s for c, _, _ in crossings])
     for (c, k, col), at in zip(crossings, kc):
         new_signs[(fine.s >= c.s) & (prev == k), col] *= -1  # flipped from the point to the next old sample
         star = singular_arm_angle(arm, smp.poses[at], "x" if smp.use_x[at] else "z", c) + smp.c[at]
         chi[at] = star + 2 * np.pi * np.round((chi[at - 1] - star) / (2 * np.pi))
-        force[at, 0 if c.joint == 1 else 1] = True
+    force = _singular_mask(fine.n_samples, crossings, kc)
     row = branch_index(new_signs[0])
     out = verify(arm, smp, row, chi, opts.q0, opts.max_joint_step, branch=new_signs, force=force)
     for _ in range(MAX_REFINEMENTS):
@@ -124,9 +123,7 @@ def _through(arm, path, opts, q, signs, switch) -> JointPath | None:
         at = np.searchsorted(fine.s, finer.s, side="right") - 1
         kc = np.searchsorted(finer.s, fine.s[kc])
         fine, chi, new_signs = finer, spline(finer.s), new_signs[at]
-        force = np.zeros((fine.n_samples, 2), dtype=bool)
-        for (c, _, _), k in zip(crossings, kc):
-            force[k, 0 if c.joint == 1 else 1] = True
+        force = _singular_mask(fine.n_samples, crossings, kc)
         smp = sample_path(arm, fine, opts)
         out = verify(arm, smp, row, chi, opts.q0, opts.max_joint_step, branch=new_signs, force=force)
     slope, why = leaves(arm, fine, smp, out, row, opts.q0) if out.ok else (None, out.failure)
@@ -134,19 +131,25 @@ def _through(arm, path, opts, q, signs, switch) -> JointPath | None:
         return None
     feasible = np.zeros(8, bool)
     feasible[row] = True
-    jp = _limits_at_crossings(arm, joint_path_of(fine, smp, out, row, feasible, slope, branches=new_signs,
-                                                 crossings=np.sort(kc)))
-    if jp is None or not np.all(arm.within_limits(jp.q)) or np.abs(wrap_angle(np.diff(jp.q, axis=0))).max() > opts.max_joint_step:
-        return None  # the limits at the points must pass the same checks as every sample
-    return jp
+    jp = joint_path_of(fine, smp, out, row, feasible, slope, branches=new_signs, crossings=np.sort(kc))
+    return _limits_at_crossings(arm, jp, opts.max_joint_step)
 
 
-def _limits_at_crossings(arm, jp: JointPath) -> JointPath | None:
+def _singular_mask(n: int, crossings, kc) -> np.ndarray:
+    """(n, 2) bool: the shoulder (column 0) or wrist (1) of the crossing samples ``kc``."""
+    force = np.zeros((n, 2), dtype=bool)
+    for (c, _, _), k in zip(crossings, kc):
+        force[k, 0 if c.joint == 1 else 1] = True
+    return force
+
+
+def _limits_at_crossings(arm, jp: JointPath, max_joint_step: float) -> JointPath | None:
     """``jp`` with the joints of each crossing sample replaced by their limit along the path
     (the mean of the joints ``START_BLEND`` of an interval before and after it, where the
     blend of :meth:`~planner.follow.JointPath.configuration_at` starts); None where the two
     differ by more than the joints move over such a stretch (a jump at the point, not a pass
-    through it) or the limit leaves the pose by more than ``CROSSING_FK_TOLERANCE``."""
+    through it), or the path with the limits fails the checks of every sample (joint limits,
+    ``max_joint_step``, FK to ``FK_TOLERANCE``)."""
     q = jp.q.copy()
     for k in jp.crossings:
         d = START_BLEND * min(jp.s[k] - jp.s[k - 1], jp.s[k + 1] - jp.s[k])
@@ -158,6 +161,8 @@ def _limits_at_crossings(arm, jp: JointPath) -> JointPath | None:
         q[k] = wrap_angle(b1 + 0.5 * gap)
     fk = arm.fk(q[jp.crossings])
     pose = jp.poses[jp.crossings]
-    if max(np.abs(fk[:, :3, 3] - pose[:, :3, 3]).max(), np.abs(fk[:, :3, :3] - pose[:, :3, :3]).max()) > CROSSING_FK_TOLERANCE:
+    if max(np.abs(fk[:, :3, 3] - pose[:, :3, 3]).max(), np.abs(fk[:, :3, :3] - pose[:, :3, :3]).max()) > FK_TOLERANCE:
+        return None
+    if not np.all(arm.within_limits(q)) or np.abs(wrap_angle(np.diff(q, axis=0))).max() > max_joint_step:
         return None
     return replace(jp, q=q)

@@ -74,7 +74,7 @@ class JointPath:
     branches : (N, 3) or None, the branch of every sample where the path passes through a
         shoulder or wrist singularity (the sign of sin theta2 or sin theta6 flips there, the
         joints stay continuous); None if ``branch`` holds everywhere.
-    crossings : (C,) or None, the samples at those singular points (|sin| about 1e-8 there).
+    crossings : (C,) or None, the samples at those singular points (located to rounding).
     """
 
     s: np.ndarray

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
@@ -10,7 +9,7 @@ import numpy as np
 from kinematics.branches import branch_index
 from kinematics.errors import ArmangleError, InvalidArgumentError
 from kinematics.geometry import AUTO_SWITCH_THRESHOLD
-from kinematics.validation import as_joints
+from kinematics.validation import as_joints, positive_number
 
 from .qp import QPWeights
 from .references import SWITCH_TO_X, SWITCH_TO_Z
@@ -21,15 +20,6 @@ __all__ = ["FollowOptions", "PREFER"]
 PREFER = ("auto", "start", "middle")
 
 
-def _positive(name, value, allow_zero=False) -> float:
-    """``value`` as a finite float > 0 (>= 0 with ``allow_zero``), else a typed error naming ``name``."""
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise InvalidArgumentError(f"{name} must be a number, got {value!r}", argument=name)
-    v = float(value)
-    if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
-        bound = ">= 0" if allow_zero else "> 0"
-        raise InvalidArgumentError(f"{name} must be finite and {bound}, got {v!r}", argument=name)
-    return v
 
 
 @dataclass(frozen=True)
@@ -95,8 +85,8 @@ class FollowOptions:
         if self.prefer == "start" and self.q0 is None:
             raise InvalidArgumentError('prefer="start" needs a start configuration q0', argument="prefer")
         for name in ("max_psi_step", "max_joint_step", "switch_to_x", "switch_to_z"):
-            set_(name, _positive(name, getattr(self, name)))
-        set_("joint_margin", _positive("joint_margin", self.joint_margin, allow_zero=True))
+            set_(name, positive_number(name, getattr(self, name)))
+        set_("joint_margin", positive_number("joint_margin", self.joint_margin, allow_zero=True))
         if not AUTO_SWITCH_THRESHOLD < self.switch_to_x < self.switch_to_z < 1:
             raise InvalidArgumentError(
                 f"need {AUTO_SWITCH_THRESHOLD:g} < switch_to_x < switch_to_z < 1, got {self.switch_to_x}, {self.switch_to_z}",

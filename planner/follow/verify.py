@@ -16,14 +16,11 @@ from kinematics.self_motion import self_motion_rates
 from .joint_path import branch_joints
 from .qp import solve_arm_angle_qp
 
-__all__ = ["FK_TOLERANCE", "CROSSING_FK_TOLERANCE", "Candidate", "Outcome", "optimise", "verify"]
+__all__ = ["FK_TOLERANCE", "Candidate", "Outcome", "optimise", "verify"]
 
 #: FK of the returned joints must reproduce every sample pose to this (metres, and the
 #: rotation matrix entries).
 FK_TOLERANCE = 1e-9
-#: ... and this at a sample where the path passes through a singular point (located to
-#: rounding by :mod:`planner.follow.crossings`: the same).
-CROSSING_FK_TOLERANCE = FK_TOLERANCE
 #: An exactly singular end sample is matched to the path this fraction of the way to its neighbour.
 INSIDE_FRACTION = 1e-12
 #: The QP keeps chi this far (radians) inside the ends of its feasible run, where it can.
@@ -37,9 +34,7 @@ class Candidate:
     """A branch that the corridor can follow: its row, the corridor's chi path (N,), the bounds
     (N,) of chi around it and the target (N,) the QP pulls to, radians; ``cost`` its rank;
     ``fixed`` the leading samples whose chi the QP keeps (the start; and the step that leaves
-    a singular start); for a path through singular points (:mod:`planner.follow.through`),
-    ``signs`` (N, 3) the branch per sample, ``force`` (N, 2) its singular samples and
-    ``pinned`` (N,) the samples whose chi the QP keeps as well."""
+    a singular start)."""
 
     cost: float
     row: int
@@ -48,14 +43,6 @@ class Candidate:
     hi: np.ndarray
     target: np.ndarray
     fixed: int = 0
-    signs: np.ndarray | None = None
-    force: np.ndarray | None = None
-    pinned: np.ndarray | None = None
-
-    @property
-    def branch(self) -> np.ndarray:
-        """(3,) or (N, 3): the branch signs (per sample for a path through singular points)."""
-        return BRANCHES[self.row] if self.signs is None else self.signs
 
 
 @dataclass(frozen=True)
@@ -99,15 +86,13 @@ def optimise(arm, samples, cand: Candidate, start, options) -> tuple:
     if start is not None:
         chi[0] = start[1]
     qlo[: cand.fixed] = qhi[: cand.fixed] = chi[: cand.fixed]
-    if cand.pinned is not None:
-        qlo[cand.pinned] = qhi[cand.pinned] = chi[cand.pinned]
-    signs = cand.branch
+    signs = BRANCHES[cand.row]
     rho = samples.path.step_ratio
     q0 = options.q0 if start is not None else None
 
     def joints(x):
         """Joints (N, 7) at chi x; the start configuration itself at sample 0 when given."""
-        return branch_joints(arm, samples.poses, wrap_angle(x - samples.c), samples.use_x, signs, first=q0, force=cand.force)
+        return branch_joints(arm, samples.poses, wrap_angle(x - samples.c), samples.use_x, signs, first=q0)
 
     q_bar = joints(chi)
     f = _true_cost(samples, chi, q_bar, cand.target, options.weights, rho)
@@ -156,7 +141,8 @@ def verify(arm, samples, row, chi, q0, max_joint_step, branch=None, force=None, 
     """IK on branch ``row`` (or the per-sample signs ``branch`` (N, 3), with the singular
     samples ``force`` (N, 2)) at chi (N,) and the checks: every joint inside its limits, no
     joint step above ``max_joint_step`` radians, FK equal to every sample pose to
-    ``FK_TOLERANCE`` (``CROSSING_FK_TOLERANCE`` at a forced singular sample). ``q``: the
+    ``FK_TOLERANCE`` (singular samples included: :mod:`planner.follow.crossings` locates
+    them to rounding). ``q``: the
     joints at chi when already computed (by :func:`optimise`; the same call)."""
     psi = wrap_angle(chi - samples.c)
     if q is None:
@@ -174,10 +160,7 @@ def verify(arm, samples, row, chi, q0, max_joint_step, branch=None, force=None, 
         return Outcome(q, psi, chi, f"joint {j + 1} jumps {steps[k, j]:.3f} rad between samples {k} and {k + 1}", fast)
     fk = arm.fk(q)
     poses = samples.poses
-    err = np.maximum(np.abs(fk[:, :3, 3] - poses[:, :3, 3]).max(axis=1), np.abs(fk[:, :3, :3] - poses[:, :3, :3]).max(axis=(1, 2)))
-    tol = np.full(len(q), FK_TOLERANCE)
-    if force is not None:
-        tol[np.asarray(force).any(axis=1)] = CROSSING_FK_TOLERANCE
-    if np.any(err > tol):
-        return Outcome(q, psi, chi, f"FK deviates from the path by {err.max():.2e}")
+    err = max(np.abs(fk[:, :3, 3] - poses[:, :3, 3]).max(), np.abs(fk[:, :3, :3] - poses[:, :3, :3]).max())
+    if err > FK_TOLERANCE:
+        return Outcome(q, psi, chi, f"FK deviates from the path by {err:.2e}")
     return Outcome(q, psi, chi)

@@ -196,8 +196,13 @@ class CartesianPath:
         """The path with each sample interval ``intervals`` (indices into the N-1 intervals)
         cut into ``parts`` equal pieces in s (new samples on the same segments and slerps);
         the waypoints and the other samples are unchanged."""
-        idx = np.unique(np.asarray(intervals, dtype=np.int64))
-        if len(idx) == 0 or parts < 2:
+        if isinstance(parts, bool) or not isinstance(parts, (int, np.integer)) or parts < 1:
+            raise PathError(f"parts must be an integer >= 1, got {parts!r}")
+        try:
+            idx = np.unique(np.asarray(intervals, dtype=np.int64))
+        except (TypeError, ValueError, OverflowError) as exc:
+            raise PathError(f"intervals must be integer interval indices, got {intervals!r}") from exc
+        if len(idx) == 0 or parts == 1:
             return self
         if idx[0] < 0 or idx[-1] >= self.n_samples - 1:
             raise PathError(f"interval indices must lie in [0, {self.n_samples - 2}], got {idx[0]}..{idx[-1]}")
@@ -207,8 +212,12 @@ class CartesianPath:
     def with_samples(self, new_s: ArrayLike) -> CartesianPath:
         """The path with samples added at path parameters ``new_s`` (strictly inside (0, M-1),
         not equal to an existing sample's s); the waypoints and the other samples unchanged."""
-        new_s = np.unique(np.asarray(new_s, dtype=float))
-        if np.any(np.isin(new_s, self.s)) or np.any((new_s <= 0) | (new_s >= len(self.waypoints) - 1)):
+        try:
+            new_s = np.unique(as_float_array(new_s, "new_s").ravel())
+        except ArmangleError as exc:
+            raise PathError(str(exc)) from exc
+        if not np.all(np.isfinite(new_s)) or np.any(np.isin(new_s, self.s)) or np.any(
+                (new_s <= 0) | (new_s >= len(self.waypoints) - 1)):
             raise PathError("new samples must lie strictly inside the path, away from the existing ones")
         s = np.concatenate([self.s, new_s])
         order = np.argsort(s, kind="stable")

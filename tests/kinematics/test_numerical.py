@@ -53,3 +53,13 @@ def test_a_branch_change_without_a_pass_through_the_singular_point_is_not_a_succ
 def test_greedy_follow_validates_its_arguments():
     with pytest.raises(InvalidArgumentError, match="poses must be"):
         greedy_follow(ARM, np.eye(4), np.zeros(7))
+
+
+@pytest.mark.parametrize("kw, name", [({"max_joint_step": 0.0}, "max_joint_step"), ({"margin": -1.0}, "margin"),
+                                      ({"levels": 0}, "levels"), ({"damping": float("nan")}, "damping"),
+                                      ({"max_iter": True}, "max_iter"), ({"tol": "small"}, "tol")])
+def test_greedy_follow_names_a_bad_option(kw, name):
+    q0, poses = _line(0)
+    with pytest.raises(InvalidArgumentError) as err:
+        greedy_follow(ARM, poses[:3], q0, **kw)
+    assert err.value.argument == name

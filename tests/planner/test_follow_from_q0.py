@@ -226,3 +226,17 @@ def test_a_refused_line_is_one_the_greedy_follower_cannot_follow(seed, q2, q6):
         assert not greedy.ok, "the greedy follower follows a refused line"
         return
     _check(jp, q0)
+
+
+def test_refined_and_with_samples_refuse_bad_arguments():
+    from planner import PathError
+
+    path = _line(LINE3_Q0, LINE3_T1)
+    for bad in ([path.n_samples - 1], ["a"]):
+        with pytest.raises(PathError, match="interval"):
+            path.refined(bad, 4)
+    with pytest.raises(PathError, match="parts must be an integer"):
+        path.refined([0], 2.5)
+    for bad in ([float("nan")], [0.0], [path.s[1]], [5.0]):
+        with pytest.raises(PathError, match="new samples must lie strictly inside|new_s"):
+            path.with_samples(bad)
