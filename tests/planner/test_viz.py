@@ -62,10 +62,11 @@ def _chromium(html: Path, mode: list, size: str = "1280,800", budget_ms: int = 4
 
 
 def _screenshot(html: Path, png: Path, size: str = "1280,800"):
-    """A screenshot after 1.5 s of virtual time (software WebGL renders every frame of it)."""
+    """A screenshot after 0.5 s of virtual time (software WebGL renders every frame of it, so
+    more costs seconds; the scene is loaded and drawn well before)."""
     import matplotlib.image as mpimg
 
-    _chromium(html, [f"--screenshot={png}"], size, budget_ms=1500)
+    _chromium(html, [f"--screenshot={png}"], size, budget_ms=500)
     assert png.exists(), "headless Chromium produced no screenshot"
     return mpimg.imread(png)[..., :3]
 
