@@ -4,7 +4,9 @@ Run: python benchmarks/feasibility.py [--quick]
 
 Prints microseconds per pose for all 8 branches (one call; a batch of 10^4 poses) and, in the
 same run, the baseline: IK at 3600 arm angles per pose (0.1 degree) with the limit check,
-which is what the exact ranges replace; and the ratio.
+which is what the exact ranges replace; and the ratio. Then the cost with keep-out zones (a
+table plane, a sphere and a column, the iiwa14's default capsules: all exact cases) against
+the same call without (target: at most 2x), and with a box (a certified case).
 """
 
 from __future__ import annotations
@@ -43,6 +45,26 @@ def main(argv=None):
     print(f"  baseline, dense sampling at 0.1 deg (3600 IK calls per pose, batched): {base * 1e6:9.1f} us per pose")
     print(f"  ratio baseline / exact: one call {base / single:6.1f}x, batch {base / batch:6.1f}x")
     print(f"  largest difference of the feasible fraction vs the sampling: {err:.2e} (sampling resolution {1 / 3600:.1e})")
+    keep_out(arm, poses, single, batch, n)
+
+
+def keep_out(arm, poses, single, batch, n):
+    """The cost of the keep-out zones against the plain call's (``single``, ``batch``, s per pose)."""
+    from kinematics.obstacles import Box, Cylinder, Plane, Sphere
+
+    zones = [Plane([0, 0, 0.0], [0, 0, 1], name="table"), Sphere([0.45, 0.25, 0.55], 0.1, name="fixture"),
+             Cylinder([-0.35, 0.45, 0.5], 0.08, name="column")]
+    one = min(best_of(lambda: arm.feasible_arm_angles(poses[i], keep_out=zones), 1) for i in range(50))
+    many = best_of(lambda: arm.feasible_arm_angles(poses, keep_out=zones), 2) / n
+    boxed = best_of(lambda: arm.feasible_arm_angles(poses, keep_out=[Box([0.45, 0.25, 0.55], [0.2, 0.2, 0.2])]), 1) / n
+    fa = arm.feasible_arm_angles(poses, keep_out=zones)
+    plain = arm.feasible_arm_angles(poses)
+    cut = float(np.mean(fa.measure() < plain.measure() - 1e-12))
+    print(f"keep-out zones (plane, sphere, column; capsules {arm.name} default), same run:")
+    print(f"  one call        : {one * 1e6:9.1f} us per pose   ({one / single:4.1f}x the plain call; target <= 2x)")
+    print(f"  batch of {n:>6}  : {many * 1e6:9.1f} us per pose   ({many / batch:4.1f}x the plain call; target <= 2x)")
+    print(f"  batch, one box (certified): {boxed * 1e6:9.1f} us per pose   ({boxed / batch:4.1f}x)")
+    print(f"  share of (pose, branch) sets the zones cut: {cut:.2f}")
 
 
 if __name__ == "__main__":

@@ -41,6 +41,7 @@ from .errors import ArmangleError, InvalidModelError, ShapeError
 from .feasibility import FeasibleArmAngles, feasible_arm_angles
 from .geometry import reference_attitude
 from .ik import IKResult, inverse_kinematics, inverse_kinematics_branch
+from .obstacles.clear_sets import keep_out_of
 from .validation import as_float_array, as_pose, per_joint
 
 __all__ = ["SRSArm", "DEFAULT_JOINT_NAMES"]
@@ -276,10 +277,19 @@ class SRSArm:
         return inverse_kinematics_branch(self, pose, psi, branch, reference)
 
     def feasible_arm_angles(
-        self, pose: ArrayLike, reference: str = "auto", margin: ArrayLike = 0.0, method: str = "auto"
+        self, pose: ArrayLike, reference: str = "auto", margin: ArrayLike = 0.0, method: str = "auto",
+        keep_out=None, link_radius=None,
     ) -> FeasibleArmAngles:
-        """Joint-limit-feasible arm angles for each of the 8 branches; see :func:`kinematics.feasibility.feasible_arm_angles`."""
-        return feasible_arm_angles(self, pose, reference, margin, method)
+        """Feasible arm angles for each of the 8 branches: inside the joint limits (see
+        :func:`kinematics.feasibility.feasible_arm_angles`) and, with ``keep_out`` (a shape or a
+        list of :mod:`kinematics.obstacles` shapes), with the arm's capsules of ``link_radius``
+        (metres: a number, a pair (upper arm, forearm) or an ``ArmBody``; None: the arm's
+        default) out of every shape (see :mod:`kinematics.obstacles.clear_sets` for which
+        cases are exact and which certified)."""
+        fa = feasible_arm_angles(self, pose, reference, margin, method)
+        if keep_out is None and link_radius is None:
+            return fa
+        return keep_out_of(self, pose, fa, keep_out, link_radius)
 
     def self_motion_derivative(self, pose: ArrayLike, psi: ArrayLike, reference: str = "auto", order: int = 1) -> np.ndarray:
         """d^order q / d psi^order (..., 8, 7) at (pose, psi); see :func:`kinematics.self_motion.self_motion_derivative`."""

@@ -30,6 +30,7 @@ import numpy as np
 
 import kinematics
 from kinematics import PRESETS, ArmangleError, InvalidArgumentError, arm_differences, branch_name, preset
+from kinematics.obstacles import body_clearance
 from kinematics.paper import paper_case_pose
 
 from .errors import InfeasiblePathError, PathFileError
@@ -155,9 +156,15 @@ def _write_outputs(p, path_name, traj_file, html=None, plots=None):
 def _summary(p, t0):
     """The one-line summary of a plan on stdout."""
     tr, jp = p.trajectory, p.path
+    zones = ""
+    if p.keep_out:
+        least = body_clearance(p.arm, tr.q, p.keep_out, p.body).min(axis=0)
+        k = int(np.argmin(least))
+        zones = (f"clear of {len(p.keep_out)} keep-out zone(s) at every sample (least clearance "
+                 f"{least[k] * 1e3:.1f} mm, from '{p.keep_out[k].name}'); ")
     print(
         f"planned {jp.n_samples} samples on branch {branch_name(jp.branch)}; "
-        f"{int((jp.reference == 'x').sum())} samples on the x reference; "
+        f"{int((jp.reference == 'x').sum())} samples on the x reference; {zones}"
         f"trajectory {tr.duration:.3f} s long at {1 / tr.dt:.0f} Hz ({len(tr.t)} samples); "
         f"planned in {time.perf_counter() - t0:.2f} s"
     )

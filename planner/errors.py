@@ -4,7 +4,8 @@ Each carries the fields a caller needs to act on it, besides its message:
 
 * :class:`PathError`: a malformed Cartesian path (too few waypoints, duplicates, bad steps).
 * :class:`InfeasiblePathError`: no branch and continuous arm angle follow the path inside the
-  joint limits; ``sample``, ``s``, ``waypoint``, ``blocking``, ``reason``.
+  joint limits (and out of the keep-out zones); ``sample``, ``s``, ``waypoint``, ``blocking``,
+  ``zones``, ``reason``.
 * :class:`TimingError`: the joint path cannot be timed within the rate limits; ``joint``,
   ``kind``, ``ratio``, ``s``, ``segment``.
 * :class:`PathFileError`: a malformed path file; ``field``.
@@ -40,12 +41,15 @@ class InfeasiblePathError(ArmangleError):
         The waypoint the sample belongs to (the segment ``waypoint -> waypoint + 1``).
     blocking : dict
         Branch sign triple (shoulder, elbow, wrist) -> list of 1-based joint numbers that block it.
+    zones : dict
+        Branch sign triple -> list of the names of the keep-out zones that block it.
     reason : str
-        "unreachable", "joint limits", "start configuration" or "verification".
+        "unreachable", "joint limits", "keep-out", "start configuration" or "verification".
     """
 
-    def __init__(self, message, *, sample=None, s=None, waypoint=None, blocking=None, reason=""):
+    def __init__(self, message, *, sample=None, s=None, waypoint=None, blocking=None, zones=None, reason=""):
         super().__init__(message)
+        self.zones = zones or {}
         self.sample = sample
         self.s = s
         self.waypoint = waypoint

@@ -4,10 +4,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
 from numpy.typing import ArrayLike
 
 from kinematics import SRSArm
+from kinematics.obstacles import ArmBody, arm_body, body_clearance
 
+from .errors import InfeasiblePathError
 from .follow import FollowOptions, JointPath, follow_path
 from .path import DEFAULT_ROTATION_STEP, DEFAULT_TRANSLATION_STEP, CartesianPath
 from .timing import TimingConfig, Trajectory, time_parameterize
@@ -18,12 +21,16 @@ __all__ = ["Plan", "plan"]
 @dataclass(frozen=True)
 class Plan:
     """``path``: the :class:`JointPath`; ``trajectory``: the timed :class:`Trajectory`;
-    ``cartesian``: the sampled :class:`CartesianPath`; ``arm``: the arm planned for."""
+    ``cartesian``: the sampled :class:`CartesianPath`; ``arm``: the arm planned for;
+    ``keep_out``: the keep-out zones it keeps clear of, ``body``: the arm's capsules
+    (:class:`~kinematics.obstacles.ArmBody`, None without zones)."""
 
     path: JointPath
     trajectory: Trajectory
     cartesian: CartesianPath
     arm: SRSArm
+    keep_out: tuple = ()
+    body: ArmBody | None = None
 
 
 def plan(
@@ -53,4 +60,20 @@ def plan(
     cart = CartesianPath.from_poses(waypoints, translation_step, rotation_step)
     jp = follow_path(arm, cart, opts)
     traj = time_parameterize(arm, jp, dt=dt, speed_scale=speed_scale, cartesian_speed=cartesian_speed, config=timing)
-    return Plan(path=jp, trajectory=traj, cartesian=cart, arm=arm)
+    body = None
+    if opts.keep_out:
+        body = arm_body(arm, opts.link_radius)
+        _check_clear(arm, traj, opts.keep_out, body)
+    return Plan(path=jp, trajectory=traj, cartesian=cart, arm=arm, keep_out=opts.keep_out, body=body)
+
+
+def _check_clear(arm: SRSArm, traj: Trajectory, keep_out: tuple, body: ArmBody) -> None:
+    """Every trajectory sample keeps the arm's capsules out of every keep-out zone, or an
+    :class:`InfeasiblePathError` names the first sample, its time and the zone."""
+    clear = body_clearance(arm, traj.q, keep_out, body)
+    if np.any(clear < 0):
+        k, o = np.argwhere(clear < 0)[0]
+        raise InfeasiblePathError(
+            f"the timed trajectory enters keep-out zone '{keep_out[o].name}' at t = {traj.t[k]:.3f} s "
+            f"(sample {int(k)}, by {-clear[k, o] * 1e3:.2f} mm): raise clearance_margin", sample=int(k),
+            s=float(traj.s[k]), reason="keep-out")

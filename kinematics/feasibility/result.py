@@ -29,6 +29,15 @@ class ArmAngleIntervals:
     intervals: np.ndarray
     singular: np.ndarray
 
+    def arc_feasible(self, psi) -> np.ndarray:
+        """(..., 8, m) bool: the arc holding psi (..., 8, m), one set of angles per branch, is
+        feasible (psi strictly inside arcs: singular arm angles are not looked at)."""
+        p = wrap_lower(np.asarray(psi, dtype=float))
+        valid = np.arange(self.points.shape[-1]) < self.count[..., None]
+        k = np.sum(valid[..., None, :] & (self.points[..., None, :] <= p[..., :, None]), axis=-1) - 1
+        k = np.where(k < 0, self.count[..., None] - 1, k)
+        return np.take_along_axis(self.feasible, np.maximum(k, 0), -1) & (self.count[..., None] > 0)
+
     def contains(self, psi) -> np.ndarray:
         """(...) bool: psi (...) radians lies in an interval and on no singular arm angle."""
         p = wrap_lower(np.asarray(psi, dtype=float))
@@ -105,6 +114,15 @@ class FeasibleArmAngles:
         k = np.sum(le, axis=-1) - 1
         k = np.where(k < 0, self.count - 1, k)
         return p[..., 0], np.maximum(k, 0)
+
+    def arc_feasible(self, psi) -> np.ndarray:
+        """(..., 8, m) bool: the arc holding psi (..., 8, m), one set of angles per branch, is
+        feasible (psi strictly inside arcs: singular arm angles are not looked at)."""
+        p = wrap_lower(np.asarray(psi, dtype=float))
+        valid = np.arange(self.points.shape[-1]) < self.count[..., None]
+        k = np.sum(valid[..., None, :] & (self.points[..., None, :] <= p[..., :, None]), axis=-1) - 1
+        k = np.where(k < 0, self.count[..., None] - 1, k)
+        return np.take_along_axis(self.feasible, np.maximum(k, 0), -1) & (self.count[..., None] > 0)
 
     def contains(self, psi) -> np.ndarray:
         """(..., 8) bool: psi (...) is feasible for each branch (False at singular arm angles)."""

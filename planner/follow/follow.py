@@ -10,7 +10,8 @@
 2. :func:`planner.follow.start.start_of`: the branch fixed by the caller or by a start
    configuration q0 (then the start's chi too; two or four branches at a singular q0).
 3. the corridor of every candidate branch (:mod:`planner.follow.corridor`); if none
-   continues to the end, :func:`_infeasible` says where and which joints block each branch.
+   continues to the end, :func:`_infeasible` says where and which joints (or keep-out
+   zones) block each branch.
 4. :func:`_rank`: the branches that can follow the path, by cost ``-mean margin of the
    guess to the ends of its feasible run + mean distance to the preferred arm angle`` (the
    second term only when a preference is given).
@@ -42,10 +43,12 @@ from kinematics import SRSArm
 from kinematics.angles import TWO_PI, wrap_angle
 from kinematics.branches import BRANCHES, branch_index, branch_name
 from kinematics.errors import InvalidArgumentError
+from kinematics.obstacles import body_clearance
 
 from ..errors import InfeasiblePathError
 from ..path import CartesianPath
 from .corridor import TIE, backtrack, bounds_around, propagate
+from .elbow import elbow_chi
 from .greedy import from_greedy
 from .joint_path import JointPath, joint_path_of
 from .options import FollowOptions
@@ -59,8 +62,9 @@ __all__ = ["follow_path"]
 BLOCKING_SAMPLES = 361
 
 
-def _blocking_joints(arm, smp: Samples, k, window, row, margin):
-    """1-based joints that block branch ``row`` at sample k, over the chi window (lo, hi)."""
+def _blockers(arm, smp: Samples, k, window, row, margin) -> tuple:
+    """(1-based joints, keep-out zone names) that block branch ``row`` at sample k over the
+    chi window (lo, hi): those out of bounds at every arm angle tried, else the most often."""
     lo, hi = window
     c = smp.c[k]
     if not np.isfinite(lo) or hi - lo >= TWO_PI:
@@ -69,34 +73,41 @@ def _blocking_joints(arm, smp: Samples, k, window, row, margin):
     poses = np.broadcast_to(smp.poses[k], (len(chi), 4, 4))
     q = arm.ik_branch(poses, chi - c, row, "x" if smp.use_x[k] else "z")
     bad = (q < arm.lower + margin) | (q > arm.upper - margin)  # (n, 7)
+    if smp.keep_out:
+        bad = np.concatenate([bad, body_clearance(arm, q, smp.keep_out, smp.body) < smp.margin], axis=1)
     always = np.flatnonzero(bad.all(axis=0))
-    if len(always):
-        return [int(j) + 1 for j in always]
-    frac = bad.mean(axis=0)
-    return [int(j) + 1 for j in np.flatnonzero(frac >= frac.max() - 1e-12) if frac[j] > 0]
+    if not len(always):
+        frac = bad.mean(axis=0)
+        always = [j for j in np.flatnonzero(frac >= frac.max() - 1e-12) if frac[j] > 0]
+    return [int(j) + 1 for j in always if j < 7], [smp.keep_out[j - 7].name for j in always if j >= 7]
 
 
 def _infeasible(arm, smp: Samples, corridor, candidates, margin) -> InfeasiblePathError:
-    """Stage 3's refusal: where the last branch stops and which joints block each one."""
+    """Stage 3's refusal: where the last branch stops and which joints (and keep-out zones)
+    block each one."""
     path = smp.path
     k = int(max(corridor.dead[r] for r in candidates))
-    blocking = {}
+    blocking, zones = {}, {}
     for r in candidates:
         kb = int(corridor.dead[r])
         win = corridor.window.get(r, (-np.inf, np.inf))
-        blocking[tuple(int(v) for v in BRANCHES[r])] = _blocking_joints(arm, smp, kb, win, r, margin)
-    best = max(candidates, key=lambda r: int(corridor.dead[r]))
-    joints = lambda js: ", ".join(arm.joint_label(j - 1) for j in js) or "no single joint"  # noqa: E731
-    detail = "\n".join(
-        f"  branch {branch_name(b)} stops at sample {int(corridor.dead[branch_index(b)])}: blocked by {joints(j)}"
-        for b, j in blocking.items()
-    )
+        b = tuple(int(v) for v in BRANCHES[r])
+        blocking[b], zones[b] = _blockers(arm, smp, kb, win, r, margin)
+    best = tuple(int(v) for v in BRANCHES[max(candidates, key=lambda r: int(corridor.dead[r]))])
+
+    def what(b):
+        names = [arm.joint_label(j - 1) for j in blocking[b]] + [f"keep-out zone '{z}'" for z in zones[b]]
+        return ", ".join(names) or "no single joint or zone"
+
+    detail = "\n".join(f"  branch {branch_name(b)} stops at sample {int(corridor.dead[branch_index(b)])}: blocked by {what(b)}"
+                       for b in blocking)
+    within = f"within the joint limits (margin {margin:g} rad)" + (" and out of the keep-out zones" if smp.keep_out else "")
     return InfeasiblePathError(
         f"no branch follows the path beyond sample {k} (s = {path.s[k]:.4f}, on the segment from waypoint "
-        f"{path.waypoint_of(k)}) within the joint limits (margin {margin:g} rad): the furthest, "
-        f"{branch_name(best)}, is blocked there by {joints(blocking[tuple(int(v) for v in BRANCHES[best])])}"
+        f"{path.waypoint_of(k)}) {within}: the furthest, {branch_name(best)}, is blocked there by {what(best)}"
         + (f"\n{detail}" if len(candidates) > 1 else ""),
-        sample=k, s=float(path.s[k]), waypoint=path.waypoint_of(k), blocking=blocking, reason="joint limits",
+        sample=k, s=float(path.s[k]), waypoint=path.waypoint_of(k), blocking=blocking, zones=zones,
+        reason="joint limits" if blocking[best] or not zones[best] else "keep-out",
     )
 
 
@@ -130,8 +141,10 @@ def _rank(arm, smp: Samples, corridor, alive, pref_chi, opts: FollowOptions, sta
     return ranked
 
 
-def _preferred_chi(smp: Samples, opts: FollowOptions):
+def _preferred_chi(arm, smp: Samples, opts: FollowOptions):
     """The preferred arm angle per sample in chi (N,), or None."""
+    if opts.elbow is not None:
+        return elbow_chi(arm, smp.poses, smp.use_x, smp.c, opts.elbow)
     pz = opts.preferred_per_waypoint(len(smp.path.waypoints))
     if pz is None:
         return None
@@ -153,7 +166,8 @@ def follow_path(arm: SRSArm, path: CartesianPath, options: FollowOptions | None 
     **overrides
         Fields of :class:`~planner.follow.FollowOptions` given by name (``branch``, ``q0``,
         ``preferred_psi``, ``prefer``, ``max_psi_step``, ``joint_margin``, ``max_joint_step``, ``weights``,
-        ``relinearize``, ``switch_to_x``, ``switch_to_z``).
+        ``relinearize``, ``switch_to_x``, ``switch_to_z``, ``elbow``, ``keep_out``, ``link_radius``,
+        ``clearance_margin``).
 
     Returns the :class:`JointPath` (with the samples inserted where the joints moved too fast
     between the path's own, see the module docstring). Raises :class:`~planner.errors.InfeasiblePathError` (with the
@@ -164,7 +178,7 @@ def follow_path(arm: SRSArm, path: CartesianPath, options: FollowOptions | None 
     if not isinstance(path, CartesianPath):
         raise InvalidArgumentError(f"path must be a CartesianPath, got {type(path).__name__}", argument="path")
     tries = [opts]
-    if opts.q0 is not None and opts.prefer == "auto" and opts.preferred_psi is None:
+    if opts.q0 is not None and opts.prefer == "auto" and opts.preferred_psi is None and opts.elbow is None:
         tries = [replace(opts, prefer="start"), replace(opts, prefer="middle")]
     errors = []
     # each preference as sampled first, then each with the sampling refined where it jumped
@@ -212,7 +226,7 @@ def _follow(arm, path: CartesianPath, opts: FollowOptions):
     where the candidates' joints stepped beyond the jump threshold, the smallest of their
     largest steps in radians)."""
     smp = sample_path(arm, path, opts)
-    pref_chi = _preferred_chi(smp, opts)
+    pref_chi = _preferred_chi(arm, smp, opts)
     fixed_rows, start = start_of(arm, smp, opts)
     candidates = fixed_rows if fixed_rows is not None else list(range(8))
     corridor = propagate(smp.run_lo, smp.run_hi, smp.c, opts.max_psi_step, start, rows=candidates)

@@ -9,8 +9,10 @@ import numpy as np
 from kinematics.branches import branch_index
 from kinematics.errors import ArmangleError, InvalidArgumentError
 from kinematics.geometry import AUTO_SWITCH_THRESHOLD
+from kinematics.obstacles import arm_body, as_keep_out
 from kinematics.validation import as_joints, positive_number
 
+from .elbow import parse_elbow
 from .qp import QPWeights
 from .references import SWITCH_TO_X, SWITCH_TO_Z
 
@@ -18,8 +20,6 @@ __all__ = ["FollowOptions", "PREFER"]
 
 #: The values of :attr:`FollowOptions.prefer`.
 PREFER = ("auto", "start", "middle")
-
-
 
 
 @dataclass(frozen=True)
@@ -53,6 +53,20 @@ class FollowOptions:
     switch_to_x, switch_to_z : float
         Hysteresis of the reference choice on ``|w_hat x z0|``:
         ``AUTO_SWITCH_THRESHOLD < switch_to_x < switch_to_z < 1``.
+    elbow : "up", "down", "left", "right", a point (3,) metres, or None
+        Elbow preference in words (world +z, -z, +y, -y) or a target point: the arm angle that
+        puts the elbow furthest that way (nearest the point) at each sample pulls the QP and
+        the branch cost, as ``preferred_psi`` does (give one of the two).
+    keep_out : shape or list of shapes
+        Keep-out zones (:mod:`kinematics.obstacles`: ``Plane``, ``Sphere``, ``Box``,
+        ``Cylinder``; world frame, metres) that the arm's capsules must stay out of.
+    link_radius : float, (upper arm, forearm), ArmBody or None
+        Capsule radii (metres) of the arm's body; None: the arm's default
+        (:data:`kinematics.obstacles.DEFAULT_LINK_RADIUS`).
+    clearance_margin : float
+        The corridor keeps the capsules this much further (metres, >= 0) from every keep-out
+        zone, so that the motion between samples stays clear too; the samples themselves are
+        verified with the radii as given.
     """
 
     branch: object = None
@@ -66,6 +80,10 @@ class FollowOptions:
     relinearize: int = 2
     switch_to_x: float = SWITCH_TO_X
     switch_to_z: float = SWITCH_TO_Z
+    elbow: object = None
+    keep_out: tuple = ()
+    link_radius: object = None
+    clearance_margin: float = 0.01
 
     def __post_init__(self):
         """Validate every option (raises :class:`InvalidArgumentError` naming it)."""
@@ -94,6 +112,13 @@ class FollowOptions:
             )
         if isinstance(self.relinearize, bool) or not isinstance(self.relinearize, (int, np.integer)) or self.relinearize < 1:
             raise InvalidArgumentError(f"relinearize must be an integer >= 1, got {self.relinearize!r}", argument="relinearize")
+        set_("elbow", parse_elbow(self.elbow))
+        if self.elbow is not None and self.preferred_psi is not None:
+            raise InvalidArgumentError("give preferred_psi or elbow, not both", argument="elbow")
+        set_("keep_out", as_keep_out(self.keep_out))
+        if self.link_radius is not None:
+            set_("link_radius", arm_body(None, self.link_radius))
+        set_("clearance_margin", positive_number("clearance_margin", self.clearance_margin, allow_zero=True))
         if not isinstance(self.weights, QPWeights):
             raise InvalidArgumentError(f"weights must be a QPWeights, got {self.weights!r}", argument="weights")
 

@@ -3,13 +3,14 @@ every sample of a path (:class:`Samples`), and the refusal of a path that leaves
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from kinematics.arm_angle import geometry_offset
 from kinematics.errors import Status
 from kinematics.geometry import self_motion_geometry
+from kinematics.obstacles import ArmBody, arm_body
 
 from ..errors import InfeasiblePathError
 from ..path import CartesianPath
@@ -39,7 +40,9 @@ REFINE_PROGRESS = 1.0
 @dataclass(frozen=True)
 class Samples:
     """Per-sample arrays of a path: poses (N, 4, 4), use_x (N,) bool, phi and c (N,) radians
-    (chi = psi + c), and the feasible runs (N, 8, MAX_RUNS) of psi per branch."""
+    (chi = psi + c), and the feasible runs (N, 8, MAX_RUNS) of psi per branch (inside the joint
+    limits and, with keep-out zones, with the capsules of ``body`` grown by the clearance
+    margin ``margin`` (m) out of every shape of ``keep_out``)."""
 
     path: CartesianPath
     poses: np.ndarray
@@ -48,6 +51,9 @@ class Samples:
     c: np.ndarray
     run_lo: np.ndarray
     run_hi: np.ndarray
+    keep_out: tuple = ()
+    body: ArmBody | None = None
+    margin: float = 0.0
 
 
 def sample_path(arm, path: CartesianPath, opts: FollowOptions) -> Samples:
@@ -62,12 +68,16 @@ def sample_path(arm, path: CartesianPath, opts: FollowOptions) -> Samples:
     phi = geometry_offset(geo)  # Eq. (36), from the geometry at hand (arm.reference_offset recomputes it)
     run_lo = np.empty((len(poses), 8, MAX_RUNS))
     run_hi = np.empty((len(poses), 8, MAX_RUNS))
+    body = arm_body(arm, opts.link_radius) if opts.keep_out else None
+    grown = replace(body, upper=body.upper + opts.clearance_margin, fore=body.fore + opts.clearance_margin) if body else None
     for flag, ref in ((False, "z"), (True, "x")):
         rows = np.flatnonzero(use_x == flag)
         for part in np.array_split(rows, -(-len(rows) // FEASIBILITY_CHUNK)) if len(rows) else ():
-            fa = arm.feasible_arm_angles(poses[part], ref, margin=opts.joint_margin)
+            fa = arm.feasible_arm_angles(poses[part], ref, margin=opts.joint_margin, keep_out=opts.keep_out or None,
+                                         link_radius=grown)
             run_lo[part], run_hi[part] = fa.runs(MAX_RUNS)
-    return Samples(path, poses, use_x, phi, chi_offsets(use_x, phi), run_lo, run_hi)
+    return Samples(path, poses, use_x, phi, chi_offsets(use_x, phi), run_lo, run_hi, opts.keep_out, body,
+                   opts.clearance_margin)
 
 
 def _unreachable(arm, path: CartesianPath, geo, bad) -> InfeasiblePathError:

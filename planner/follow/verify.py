@@ -11,6 +11,7 @@ from kinematics.angles import wrap_angle
 from kinematics.branches import BRANCHES
 from kinematics.ik import continue_through_singular
 from kinematics.ik.singular import SINGULAR_SINE
+from kinematics.obstacles import body_clearance
 from kinematics.self_motion import self_motion_rates
 
 from .joint_path import branch_joints
@@ -140,7 +141,8 @@ def _ends_from_inside(arm, samples, q, chi, row) -> np.ndarray:
 def verify(arm, samples, row, chi, q0, max_joint_step, branch=None, force=None, q=None) -> Outcome:
     """IK on branch ``row`` (or the per-sample signs ``branch`` (N, 3), with the singular
     samples ``force`` (N, 2)) at chi (N,) and the checks: every joint inside its limits, no
-    joint step above ``max_joint_step`` radians, FK equal to every sample pose to
+    joint step above ``max_joint_step`` radians, the arm's capsules out of the samples'
+    keep-out zones, FK equal to every sample pose to
     ``FK_TOLERANCE`` (singular samples included: :mod:`planner.follow.crossings` locates
     them to rounding). ``q``: the
     joints at chi when already computed (by :func:`optimise`; the same call)."""
@@ -158,6 +160,12 @@ def verify(arm, samples, row, chi, q0, max_joint_step, branch=None, force=None, 
         k, j = np.unravel_index(np.argmax(steps), steps.shape)
         fast = np.flatnonzero(steps.max(axis=1) > max_joint_step)
         return Outcome(q, psi, chi, f"joint {arm.joint_label(j)} jumps {steps[k, j]:.3f} rad between samples {k} and {k + 1}", fast)
+    if samples.keep_out:
+        clear = body_clearance(arm, q, samples.keep_out, samples.body)
+        if np.any(clear < 0):
+            k, o = np.unravel_index(np.argmin(clear), clear.shape)
+            return Outcome(q, psi, chi, f"the arm enters keep-out zone '{samples.keep_out[o].name}' at sample {int(k)} "
+                                        f"(by {-clear[k, o] * 1e3:.1f} mm)")
     fk = arm.fk(q)
     poses = samples.poses
     err = max(np.abs(fk[:, :3, 3] - poses[:, :3, 3]).max(), np.abs(fk[:, :3, :3] - poses[:, :3, :3]).max())

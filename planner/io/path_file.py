@@ -33,6 +33,13 @@
     dt = 0.001                   # seconds
     q0_deg = [0, 30, 0, -60, 0, 60, 0]   # the robot's joints at the start (optional; the path's
                                          # first pose must be theirs)
+    link_radius = 0.07           # metres: the arm's capsules (or [upper arm, forearm]) for keep_out
+    clearance_margin = 0.01      # metres kept beyond the capsules between samples
+
+    [[keep_out]]                 # zones the arm's links stay out of (see planner.io.keep_out_file)
+    type = "plane"               # "plane" (point, normal), "sphere" (center, radius),
+    point = [0, 0, 0.02]         # "box" (center, size, rpy_deg) or "cylinder" (center, radius, height)
+    normal = [0, 0, 1]
 
 Every unknown or ill-typed field is reported by name (:class:`PathFileError`).
 """
@@ -53,6 +60,7 @@ from kinematics.presets import ACCELERATION_PER_VELOCITY, JERK_PER_ACCELERATION,
 
 from ..errors import PathFileError
 from ..path.cartesian import QUATERNION_TOLERANCE
+from .keep_out_file import keep_out_zones
 
 __all__ = ["PathFileError", "load_path_file", "rpy_to_matrix"]
 
@@ -62,7 +70,7 @@ _ROBOT_KEYS = {"preset", "d1", "d3", "d4", "d5", "d7", "lower_deg", "upper_deg",
 _URDF_KEYS = {"urdf", "base_link", "tip_link", "tolerance", "name", "tool_xyz", "tool_rpy_deg", "tool_quaternion"}
 _WAYPOINT_KEYS = {"position", "quaternion", "rpy_deg"}
 _OPTION_KEYS = {"translation_step", "rotation_step_deg", "speed_scale", "cartesian_speed", "preferred_psi_deg",
-                "joint_margin_deg", "max_psi_step_deg", "dt", "q0_deg"}
+                "joint_margin_deg", "max_psi_step_deg", "dt", "q0_deg", "link_radius", "clearance_margin"}
 
 
 def rpy_to_matrix(rpy) -> np.ndarray:
@@ -238,9 +246,12 @@ def _options(d, n_waypoints):
     for key, field, conv in (("translation_step", "translation_step", 1.0), ("rotation_step", "rotation_step_deg", np.pi / 180),
                              ("speed_scale", "speed_scale", 1.0), ("cartesian_speed", "cartesian_speed", 1.0),
                              ("joint_margin", "joint_margin_deg", np.pi / 180), ("max_psi_step", "max_psi_step_deg", np.pi / 180),
-                             ("dt", "dt", 1.0)):
+                             ("dt", "dt", 1.0), ("clearance_margin", "clearance_margin", 1.0)):
         if field in d:
             plan_kw[key] = _number(d[field], f"options.{field}") * conv
+    if "link_radius" in d:  # metres: both capsules, or [upper arm, forearm]
+        v = d["link_radius"]
+        plan_kw["link_radius"] = tuple(_vector(v, 2, "options.link_radius")) if isinstance(v, list) else _number(v, "options.link_radius")
     if "q0_deg" in d:  # the robot's joints at the start, its own joint values
         plan_kw["q0"] = np.deg2rad(_vector(d["q0_deg"], 7, "options.q0_deg"))
     if "preferred_psi_deg" in d:
@@ -272,8 +283,8 @@ def load_path_file(path: str | os.PathLike, urdf: str | os.PathLike | None = Non
     except RecursionError as exc:
         raise PathFileError(f"not valid {kind}: nested too deeply") from exc
     if not isinstance(doc, dict):
-        raise PathFileError(f"the file must be a table (a JSON object) with robot, waypoints and options; got {type(doc).__name__}")
-    _unknown(doc, {"robot", "waypoints", "options"}, "the file")
+        raise PathFileError(f"the file must be a table (a JSON object) with robot, waypoints, options and keep_out; got {type(doc).__name__}")
+    _unknown(doc, {"robot", "waypoints", "options", "keep_out"}, "the file")
     if urdf is not None:
         doc["robot"] = {"urdf": str(Path(urdf).resolve())}
     if "robot" not in doc:
@@ -283,4 +294,6 @@ def load_path_file(path: str | os.PathLike, urdf: str | os.PathLike | None = Non
     arm = _robot(doc["robot"], path.parent)
     W = _waypoints(doc["waypoints"])
     kw = _options(doc.get("options", {}), len(W))
+    if "keep_out" in doc:
+        kw["keep_out"] = keep_out_zones(doc["keep_out"], _vector, _number, _unknown, rpy_to_matrix)
     return arm, W, kw

@@ -4,7 +4,8 @@ local meshcat server) or as one self-contained HTML file that opens offline from
 Scene (world frame, metres): links as grey cylinders between the chain's frame origins, joint
 axes as short orange cylinders, the S-E-W triangle (blue) and the arm plane (translucent
 blue), the reference plane through S, W and the reference vector of the sample (translucent
-green), the TCP path as a red line, the elbow's trace as a blue line. Moving parts are unit
+green), the TCP path as a red line, the elbow's trace as a blue line; a plan's keep-out
+zones (translucent red) and the arm's capsules (translucent green, :mod:`planner.viz.zones`). Moving parts are unit
 primitives placed by affine transforms per animation frame (meshcat animates transforms
 only). The camera looks at the whole motion from the front right and above, close enough
 for it to fill the view; the floor grid lies at the robot base's height. A saved page adds
@@ -27,6 +28,9 @@ from kinematics.chain import chain_frames
 
 from ..io.atomic import atomic_path
 from .hud import with_hud
+from .primitives import segment_transform as _segment_transform
+from .primitives import triangle_transform as _triangle_transform
+from .zones import add_capsules, capsule_objects, draw_keep_out
 
 if TYPE_CHECKING:
     from ..plan import Plan
@@ -43,37 +47,6 @@ _FILL = 0.9
 _VIEW = np.array([1.8, -1.4, 1.1])
 #: The floor plate reaches this far beyond the motion's footprint, metres.
 _FLOOR_MARGIN = 0.25
-
-
-def _segment_transform(a, b, radius):
-    """Affine map of meshcat's unit cylinder (height 1 along y, centred) onto segment a -> b."""
-    d = b - a
-    length = np.linalg.norm(d)
-    T = np.eye(4)
-    if length < 1e-12:
-        T[:3, :3] *= 1e-6
-        T[:3, 3] = a
-        return T
-    y = d / length
-    helper = np.array([1.0, 0.0, 0.0]) if abs(y[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    x = np.cross(helper, y)
-    x /= np.linalg.norm(x)
-    z = np.cross(x, y)
-    T[:3, 0], T[:3, 1], T[:3, 2] = x * radius, y * length, z * radius
-    T[:3, 3] = 0.5 * (a + b)
-    return T
-
-
-def _triangle_transform(p0, p1, p2):
-    """Affine map of the unit triangle (0,0,0), (1,0,0), (0,1,0) onto p0, p1, p2."""
-    T = np.eye(4)
-    e1, e2 = p1 - p0, p2 - p0
-    n = np.cross(e1, e2)
-    nn = np.linalg.norm(n)
-    T[:3, 0], T[:3, 1] = e1, e2
-    T[:3, 2] = n / nn * 1e-3 if nn > 1e-12 else np.array([0, 0, 1e-3])
-    T[:3, 3] = p0
-    return T
 
 
 def _frames_world(arm, q):
@@ -122,6 +95,8 @@ class _Motion:
     branch: np.ndarray
     tcp: np.ndarray
     title: str
+    keep_out: tuple = ()
+    body: object = None
 
 
 def _motion_of(plan_or_traj, arm=None, title=None) -> _Motion:
@@ -143,7 +118,17 @@ def _motion_of(plan_or_traj, arm=None, title=None) -> _Motion:
     psi = np.full(n, np.nan) if tr.psi is None else tr.psi
     branch = np.full(n, "?") if tr.branch is None else tr.branch
     title = title if title is not None else f"{arm.name}: {what}, {tr.duration:.2f} s"
-    return _Motion(arm, tr.t, tr.q, refs, psi, branch, tcp, title)
+    keep_out = tuple(getattr(plan_or_traj, "keep_out", ()))
+    body = getattr(plan_or_traj, "body", None) if keep_out else None
+    return _Motion(arm, tr.t, tr.q, refs, psi, branch, tcp, title, keep_out, body)
+
+
+def _moving(m: _Motion, i: int) -> dict:
+    """Transforms of every moving object at sample i (the arm; its capsules with keep-out zones)."""
+    objs = _frame_objects(m.arm, m.q[i], m.refs[i])
+    if m.body is not None:
+        objs.update(capsule_objects(m.arm, m.body, m.q[i]))
+    return objs
 
 
 def _frame_camera(vis, m: _Motion) -> None:
@@ -240,12 +225,15 @@ def _build(vis, m: _Motion, fps: int) -> None:
     vis["paths/tcp"].set_object(g.Line(g.PointsGeometry(m.tcp.T.astype(np.float32)), g.LineBasicMaterial(color=0xD62728, linewidth=3)))
     elbow = m.arm.sew(m.q[:: max(1, len(m.q) // 2000)])[:, 1].T.astype(np.float32)
     vis["paths/elbow"].set_object(g.Line(g.PointsGeometry(elbow), g.LineBasicMaterial(color=0x1F77B4, linewidth=2)))
-    for name, T in _frame_objects(m.arm, m.q[0], m.refs[0]).items():
+    if m.keep_out:
+        draw_keep_out(vis, m.keep_out, 0.5 * (m.tcp.min(axis=0) + m.tcp.max(axis=0)))
+        add_capsules(vis, m.arm, m.body)
+    for name, T in _moving(m, 0).items():
         vis[name].set_transform(T)
     animation = anim_mod.Animation(default_framerate=fps)
     for f, i in enumerate(_frame_indices(m, fps)):
         with animation.at_frame(vis, f) as frame:
-            for name, T in _frame_objects(m.arm, m.q[i], m.refs[i]).items():
+            for name, T in _moving(m, i).items():
                 frame[name].set_transform(T)
     vis.set_animation(animation, play=True, repetitions=0)
     _frame_camera(vis, m)

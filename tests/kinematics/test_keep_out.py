@@ -1,0 +1,188 @@
+"""Keep-out zones as arm-angle sets, checked against an independent collision library (coal):
+every arm angle a set calls clear is collision-free, every collision-free one (of a dense
+sampling) is in it, and the exact cases end their intervals where the clearance is zero."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from kinematics import BRANCHES, InvalidArgumentError, iiwa7, iiwa14, paper_arm
+from kinematics.obstacles import ArmBody, Box, Cylinder, Plane, Sphere, body_clearance, body_points
+
+from ..helpers import examples
+
+coal = pytest.importorskip("coal")
+
+GRID = np.linspace(-np.pi, np.pi, 361)[:-1]
+#: The sets of certified pairs may miss this much clearance (m) at their boundaries:
+#: the Lipschitz bound's tolerance (1 mrad) times the largest elbow circle (< 1 m).
+CERTIFIED_SLACK = 2e-3
+
+
+def _rotation_z_to(d):
+    """A rotation whose z axis is the unit of d."""
+    z = d / np.linalg.norm(d)
+    x = np.cross(z, [1.0, 0, 0] if abs(z[0]) < 0.9 else [0, 1.0, 0])
+    x /= np.linalg.norm(x)
+    return np.stack([x, np.cross(z, x), z], axis=1)
+
+
+def _coal_shape(shape):
+    """(coal geometry, its transform) of a keep-out shape."""
+    T = coal.Transform3s()
+    if isinstance(shape, Plane):  # coal's half-space n.x <= d is solid: the forbidden side
+        return coal.Halfspace(shape.normal, float(shape.normal @ shape.point)), T
+    T.setTranslation(np.asarray(shape.center, dtype=float))
+    if isinstance(shape, Sphere):
+        return coal.Sphere(shape.radius), T
+    if isinstance(shape, Box):
+        T.setRotation(np.asarray(shape.rotation, dtype=float))
+        return coal.Box(*map(float, shape.size)), T
+    return coal.Cylinder(shape.radius, 1e3 if shape.height is None else shape.height), T
+
+
+def _coal_distance(a, b, radius, shape):
+    """coal's distance (m, negative in contact) between the capsule a-b of ``radius`` and ``shape``."""
+    geo, T = _coal_shape(shape)
+    d = b - a
+    Tc = coal.Transform3s()
+    Tc.setTranslation(0.5 * (a + b))
+    length = float(np.linalg.norm(d))
+    if length > 1e-12:
+        Tc.setRotation(_rotation_z_to(d))
+    cap = coal.Capsule(max(radius, 1e-9), length) if length > 1e-12 else coal.Sphere(max(radius, 1e-9))
+    res = coal.DistanceResult()
+    return coal.distance(coal.CollisionObject(cap, Tc), coal.CollisionObject(geo, T), coal.DistanceRequest(), res)
+
+
+def _oracle(arm, body, q, shapes):
+    """Least coal distance of the body at joint values q (n, 7) from any shape, (n,)."""
+    pts = body_points(arm, q)
+    caps = body.capsules(abs(arm.d4) > 0)
+    return np.array([min(_coal_distance(p[i], p[j], r, s) for i, j, r in caps for s in shapes) for p in pts])
+
+
+_coord = st.floats(-0.8, 0.8)
+
+
+@st.composite
+def _shapes(draw):
+    kind = draw(st.sampled_from(["plane", "sphere", "box", "cylinder", "column"]))
+    c = np.array([draw(_coord), draw(_coord), draw(st.floats(0.0, 1.2))])
+    if kind == "plane":
+        n = np.array([draw(st.floats(-1, 1)), draw(st.floats(-1, 1)), draw(st.floats(0.2, 1))])
+        return Plane(c * [1, 1, 0.2], n)
+    if kind == "sphere":
+        return Sphere(c, draw(st.floats(0.03, 0.3)))
+    if kind == "box":
+        a = draw(st.floats(-np.pi, np.pi))
+        R = np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1.0]])
+        return Box(c, [draw(st.floats(0.05, 0.5)) for _ in range(3)], R)
+    return Cylinder(c, draw(st.floats(0.03, 0.3)), draw(st.floats(0.1, 1.0)) if kind == "cylinder" else None)
+
+
+def _case(arm, body, q, shapes, exact_only=False):
+    """Compare the sets of the pose FK(q) with coal over GRID, both elbow solutions."""
+    T = arm.fk(q)
+    fa = arm.feasible_arm_angles(T, keep_out=shapes, link_radius=body)
+    plain = arm.feasible_arm_angles(T)
+    for row in (0, 2):  # one branch per elbow solution; the body depends only on it
+        qs = arm.ik_branch(np.broadcast_to(T, (len(GRID), 4, 4)), GRID, row, str(fa.reference))
+        dist = _oracle(arm, body, qs, shapes)
+        joint = plain.intervals((), row).contains(GRID)
+        got = fa.intervals((), row).contains(GRID)
+        assert not np.any(got & (dist < -1e-9)), f"a colliding arm angle is called clear ({dist[got].min():.2e} m)"
+        slack = 1e-6 if exact_only else CERTIFIED_SLACK
+        missed = joint & ~got & (dist > slack)
+        assert not np.any(missed), f"clear arm angles missing: {GRID[missed][:4]} (distance {dist[missed][:4]})"
+    return fa, plain
+
+
+@settings(max_examples=examples(8), deadline=None)
+@given(q=st.lists(st.floats(-2.0, 2.0), min_size=7, max_size=7), shapes=st.lists(_shapes(), min_size=1, max_size=3),
+       radius=st.floats(0.0, 0.1), preset=st.sampled_from([iiwa14, paper_arm]))
+def test_sets_agree_with_a_collision_library(q, shapes, radius, preset):
+    arm = preset()
+    _case(arm, ArmBody(radius, radius), np.array(q), shapes)
+
+
+@settings(max_examples=examples(8), deadline=None)
+@given(q=st.lists(st.floats(-2.0, 2.0), min_size=7, max_size=7),
+       shape=st.one_of(_shapes().filter(lambda s: not isinstance(s, Box)),
+                       st.builds(lambda c, s: Box(c, s), st.tuples(_coord, _coord, st.floats(0, 1.2)), st.tuples(*[st.floats(0.05, 0.5)] * 3))))
+def test_the_exact_cases_are_exact(q, shape):
+    """iiwa (no elbow offset): a capsule against a plane, a sphere or a column, and the elbow
+    point against any shape: every clear arm angle is in the set (no tolerance), and every
+    interval ends at a joint limit's critical point or where the clearance is zero (1e-9)."""
+    arm = iiwa14()
+    exact = isinstance(shape, (Plane, Sphere)) or (isinstance(shape, Cylinder) and shape.height is None)
+    body = ArmBody(0.06, 0.05) if exact else ArmBody(0.0, 0.0, elbow_only=True)
+    fa, plain = _case(arm, body, np.array(q), [shape], exact_only=True)
+    T = arm.fk(np.array(q))
+    for row in (0, 2):
+        crit = plain.points[row, : plain.count[row]]
+        for end in fa.intervals((), row).intervals.ravel():
+            if np.min(np.abs(np.angle(np.exp(1j * (crit - end)))), initial=np.inf) < 1e-9 or abs(abs(end) - np.pi) < 1e-12:
+                continue
+            qe = arm.ik_branch(T, end, row, str(fa.reference))
+            c = body_clearance(arm, qe, [shape], body)[0]
+            assert abs(c) < 1e-9, f"interval end {end} has clearance {c:.3e} m"
+
+
+def test_the_elbow_point_against_a_sphere_is_one_circle_arc():
+    """A sphere about a point of the elbow's circle blocks exactly the arc of the circle inside it."""
+    arm = iiwa7()
+    q = np.deg2rad([10, 50, 0, -80, 0, 40, 0])
+    T = arm.fk(q)
+    E = body_points(arm, q)[2]
+    ball = Sphere(E, 0.05)
+    body = ArmBody(0.0, 0.0, elbow_only=True)
+    fa = arm.feasible_arm_angles(T, keep_out=ball, link_radius=body)
+    psi0 = float(arm.arm_angle(q, str(fa.reference)))
+    row = int(np.flatnonzero(np.all(BRANCHES == arm.branch(q), axis=1))[0])
+    assert not fa.intervals((), row).contains(psi0)
+    assert fa.intervals((), row).contains(psi0 + 0.5)
+
+
+def test_far_shapes_change_nothing_and_the_whole_circle_can_be_blocked():
+    arm = iiwa14()
+    T = arm.fk(np.full(7, 0.3))
+    plain = arm.feasible_arm_angles(T)
+    far = arm.feasible_arm_angles(T, keep_out=[Sphere([5, 5, 5], 0.1), Plane([0, 0, -3], [0, 0, 1])])
+    np.testing.assert_array_equal(far.measure(), plain.measure())
+    around = arm.feasible_arm_angles(T, keep_out=Sphere([0, 0, 0.36], 0.05))  # the shoulder is inside
+    assert np.all(around.measure() == 0)
+
+
+def test_batch_and_reference_x_agree_with_single_poses():
+    arm = iiwa14()
+    rng = np.random.default_rng(4)
+    T = arm.fk(rng.uniform(arm.lower, arm.upper, (12, 7)))
+    T[0] = np.diag([1.0, -1.0, -1.0, 1.0])
+    T[0, :3, 3] = [0.0, 0.0, 0.6]  # the wrist centre on the z0 axis: "auto" is psi_x
+    shapes = [Plane([0, 0, 0.2], [0.1, 0, 1]), Sphere([0.4, 0, 0.6], 0.2), Cylinder([0, 0.4, 0.5], 0.1)]
+    batch = arm.feasible_arm_angles(T, keep_out=shapes)
+    assert batch.reference[0] == "x"
+    for i in range(12):
+        one = arm.feasible_arm_angles(T[i], keep_out=shapes)
+        for b in range(8):
+            np.testing.assert_allclose(batch.intervals(i, b).intervals, one.intervals((), b).intervals, atol=1e-12)
+
+
+@pytest.mark.parametrize("make,match", [
+    (lambda: Sphere([0, 0], 0.1), "center must be 3 numbers"),
+    (lambda: Sphere([0, 0, 0], -1), "radius must be finite and > 0"),
+    (lambda: Plane([0, 0, 0], [0, 0, 0]), "normal must not be the zero vector"),
+    (lambda: Box([0, 0, 0], [1, 0, 1]), "size must be positive"),
+    (lambda: Box([0, 0, 0], [1, 1, 1], np.ones((3, 3))), "not a rotation"),
+    (lambda: Cylinder([0, 0, np.nan], 0.1), "center contains NaN"),
+    (lambda: Cylinder([0, 0, 0], 0.1, height=0), "height must be finite and > 0"),
+    (lambda: iiwa14().feasible_arm_angles(np.eye(4), keep_out="table"), "keep_out must be a shape"),
+    (lambda: iiwa14().feasible_arm_angles(np.eye(4), keep_out=[3]), r"keep_out\[0\] must be a Plane"),
+    (lambda: iiwa14().feasible_arm_angles(np.eye(4), keep_out=[], link_radius=(0.1, 0.1, 0.1)), "link_radius must be a number or a pair"),
+    (lambda: iiwa14().feasible_arm_angles(np.eye(4), keep_out=[], link_radius=-0.1), "link_radius must be finite"),
+])
+def test_bad_shapes_and_bodies_are_typed_errors(make, match):
+    with pytest.raises(InvalidArgumentError, match=match):
+        make()

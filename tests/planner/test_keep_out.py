@@ -1,0 +1,160 @@
+"""Planning with keep-out zones: the table-top scenarios on the iiwa14 (a plane that forbids
+where the unconstrained elbow goes, a sphere where it passes), every 1 kHz sample checked
+clear; refusals that name the zone; path-file entries; the preview's zones and capsules."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from kinematics import InvalidArgumentError, iiwa14
+from kinematics.obstacles import Box, Cylinder, Plane, Sphere, body_clearance, body_points
+from planner import FollowOptions, InfeasiblePathError, PathFileError, plan
+from planner.io import load_path_file
+from planner.viz import build_scene
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _pose(p):
+    T = np.diag([1.0, -1.0, -1.0, 1.0])
+    T[:3, 3] = p
+    return T
+
+
+LINE = np.stack([_pose([0.6, -0.25, 0.05]), _pose([0.6, 0.25, 0.05])])
+
+
+@pytest.fixture(scope="module")
+def free():
+    return plan(iiwa14(), LINE)
+
+
+def _assert_clear(p, shapes):
+    clear = body_clearance(p.arm, p.trajectory.q, shapes, p.body)
+    assert clear.min() >= 0.0, f"the arm enters a zone by {-clear.min() * 1e3:.2f} mm"
+    tcp = p.arm.fk(p.trajectory.q[:: 50])[:, :3, 3]
+    assert np.abs(tcp[:, 0] - 0.6).max() < 1e-6 and np.abs(tcp[:, 2] - 0.05).max() < 1e-6  # still on the line
+
+
+def test_a_plane_forbids_the_side_the_free_elbow_takes(free):
+    """The plane runs parallel to the shoulder-wrist line (9 cm from it, clear of S and W) on
+    the side opposite to the unconstrained elbow... facing it: the elbow must turn over."""
+    arm = iiwa14()
+    pts = body_points(arm, free.trajectory.q)
+    S, W = pts[0, 0], pts[len(pts) // 2, 3]
+    n = np.cross(W - S, [0.0, 1.0, 0.0])
+    n /= np.linalg.norm(n)
+    side = np.sign(np.mean((pts[:, 2] - S) @ n))  # the free elbow's side of the line
+    wall = Plane(S + 0.09 * side * n, -side * n, name="fixture")  # the arm must keep to the other side
+    assert body_clearance(arm, free.trajectory.q, [wall]).min() < -0.01  # the free plan would collide
+    p = plan(arm, LINE, keep_out=[wall])
+    _assert_clear(p, [wall])
+    assert np.all((body_points(arm, p.trajectory.q)[:, 2] - S) @ n * side < 0.09)
+
+
+def test_a_sphere_where_the_free_elbow_passes(free):
+    arm = iiwa14()
+    elbow = body_points(arm, free.trajectory.q)[len(free.trajectory.q) // 2, 2]
+    ball = Sphere(elbow, 0.08, name="ball")
+    assert body_clearance(arm, free.trajectory.q, [ball]).min() < -0.1
+    p = plan(arm, LINE, keep_out=ball, link_radius=0.07)
+    _assert_clear(p, [ball])
+    assert p.keep_out == (ball,) and p.body.upper == 0.07
+
+
+def test_a_path_through_a_zone_is_refused_naming_it():
+    box = Box([0.6, 0.0, 0.2], [0.1, 0.1, 0.1], name="vise")  # the wrist centre passes through it
+    with pytest.raises(InfeasiblePathError, match="keep-out zone 'vise'") as info:
+        plan(iiwa14(), LINE, keep_out=[box, Cylinder([-1, -1, 0], 0.1)])
+    assert info.value.reason == "keep-out" and all(z == ["vise"] for z in info.value.zones.values())
+
+
+def test_keep_out_options_are_checked():
+    with pytest.raises(InvalidArgumentError, match="keep_out must be a shape") as info:
+        FollowOptions(keep_out="table")
+    assert info.value.argument == "keep_out"
+    with pytest.raises(InvalidArgumentError, match="clearance_margin"):
+        FollowOptions(clearance_margin=-1.0)
+    with pytest.raises(InvalidArgumentError, match="link_radius"):
+        plan(iiwa14(), LINE, keep_out=[], link_radius="thick")
+
+
+def test_the_example_path_file_plans_clear_of_its_zones(tmp_path):
+    arm, W, kw = load_path_file(ROOT / "examples" / "table_top.toml")
+    assert [type(s).__name__ for s in kw["keep_out"]] == ["Plane", "Sphere", "Cylinder"]
+    assert kw["keep_out"][1].name == "fixture" and kw["link_radius"] == (0.075, 0.07)
+    out = subprocess.run([sys.executable, "-m", "planner.cli", "plan", str(ROOT / "examples" / "table_top.toml"),
+                          "-o", str(tmp_path / "t.csv")], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert "clear of 3 keep-out zone(s) at every sample" in out.stdout
+    free = plan(arm, W, cartesian_speed=kw["cartesian_speed"])
+    assert body_clearance(arm, free.trajectory.q, kw["keep_out"][1:2]).min() < 0  # the fixture matters
+
+
+@pytest.mark.parametrize("entry,field", [
+    ('type = "sphere"\ncenter = [0, 0, 1]', "keep_out[0].radius"),
+    ('type = "cone"', "keep_out[0].type"),
+    ('type = "sphere"\ncenter = [0, 0, 1]\nradius = -2', "keep_out[0].radius"),
+    ('type = "plane"\npoint = [0, 0, 0]\nnormal = [0, 0, 0]', "keep_out[0].normal"),
+    ('type = "box"\ncenter = [0, 0, 1]\nsize = [1, 1]', "keep_out[0].size"),
+    ('type = "cylinder"\ncenter = [0, 0, 1]\nradius = 0.1\nheigth = 1', "heigth"),
+    ('type = "sphere"\ncenter = [0, 0, 1]\nradius = 0.1\nname = 3', "keep_out[0].name"),
+])
+def test_bad_keep_out_entries_name_their_field(tmp_path, entry, field):
+    f = tmp_path / "p.toml"
+    f.write_text('[robot]\npreset = "iiwa14"\n[[waypoints]]\nposition = [0.6, -0.2, 0.1]\nrpy_deg = [180, 0, 0]\n'
+                 '[[waypoints]]\nposition = [0.6, 0.2, 0.1]\nrpy_deg = [180, 0, 0]\n[[keep_out]]\n' + entry + "\n")
+    with pytest.raises(PathFileError) as info:
+        load_path_file(f)
+    assert info.value.field == field, str(info.value)
+
+
+class _Recorder:
+    """A stand-in for a meshcat Visualizer that records the names given objects and transforms."""
+
+    def __init__(self, names=None, path=None):
+        from meshcat.path import Path as ScenePath
+
+        self.names, self.path = (set() if names is None else names), ScenePath() if path is None else path
+
+    def __getitem__(self, key):
+        return _Recorder(self.names, self.path.append(key))
+
+    def set_object(self, *args, **kwargs):
+        self.names.add(self.path.lower())
+
+    def set_transform(self, *args, **kwargs):
+        pass
+
+    def set_property(self, *args, **kwargs):
+        pass
+
+    def set_animation(self, animation, **kwargs):
+        self.animation = animation
+
+
+def test_the_preview_draws_the_zones_and_the_capsules(free):
+    ball = Sphere(body_points(iiwa14(), free.trajectory.q)[len(free.trajectory.q) // 2, 2], 0.08)
+    vis = _Recorder()
+    build_scene(vis, plan(iiwa14(), LINE, keep_out=[ball, Plane([0, 0, 0], [0, 0, 1])]))
+    assert {"/keep_out/0", "/keep_out/1", "/capsules/c0", "/capsules/c1", "/capsules/b3"} <= vis.names
+    vis = _Recorder()
+    build_scene(vis, free)
+    assert not any(n.startswith(("/keep_out", "/capsules")) for n in vis.names)
+
+
+def test_elbow_words_and_points_move_the_elbow():
+    arm = iiwa14()
+    line = np.stack([_pose([0.6, -0.25, 0.3]), _pose([0.6, 0.25, 0.3])])
+    mean_elbow = {e if isinstance(e, str) else "point": body_points(arm, plan(arm, line, elbow=e).trajectory.q)[:, 1].mean(axis=0)
+                  for e in ("up", "down", "left", "right", [0.3, -0.4, 0.3])}
+    assert mean_elbow["up"][2] > mean_elbow["left"][2] > mean_elbow["down"][2] + 0.2
+    assert mean_elbow["left"][1] > mean_elbow["up"][1] > mean_elbow["right"][1] + 0.3
+    assert np.linalg.norm(mean_elbow["point"] - [0.3, -0.4, 0.3]) < np.linalg.norm(mean_elbow["left"] - [0.3, -0.4, 0.3]) - 0.2
+    with pytest.raises(InvalidArgumentError, match="elbow must be one of up, down, left, right"):
+        plan(arm, line, elbow="sideways")
+    with pytest.raises(InvalidArgumentError, match="give preferred_psi or elbow, not both"):
+        plan(arm, line, elbow="up", preferred_psi=0.5)
