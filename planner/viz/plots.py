@@ -84,23 +84,30 @@ def plot_joints(plan: Plan, path: str | os.PathLike) -> str:
 
 def plot_feasibility(plan: Plan, path: str | os.PathLike, n_psi: int = 360) -> str:
     """psi (about each sample's reference) over s for the plan's branch (each sample's, where
-    the path passes through singular points)."""
+    the path passes through singular points): grey where a joint limit is violated, red where
+    only a keep-out zone blocks (a plan with zones)."""
     plt = _plt()
     arm, jp = plan.arm, plan.path
     rows = np.array([branch_index(b) for b in jp.branch_of(np.arange(jp.n_samples))])  # per sample (crossings)
     grid = np.linspace(-np.pi, np.pi, n_psi, endpoint=False)
-    ok = np.zeros((jp.n_samples, n_psi), dtype=bool)
+    joints_ok = np.zeros((jp.n_samples, n_psi), dtype=bool)
+    zones_ok = np.ones((jp.n_samples, n_psi), dtype=bool)
+    zones = tuple(getattr(plan, "keep_out", ()))
     for ref in ("z", "x"):
         m = jp.reference == ref
         if m.any():
-            fa = arm.feasible_arm_angles(jp.poses[m], ref)
             r = rows[m]
-            ok[m] = np.stack([np.take_along_axis(fa.contains(np.full(m.sum(), g)), r[:, None], 1)[:, 0] for g in grid], axis=1)
+            sets = [(joints_ok, arm.feasible_arm_angles(jp.poses[m], ref))]
+            if zones:
+                sets.append((zones_ok, arm.feasible_arm_angles(jp.poses[m], ref, keep_out=zones, link_radius=plan.body)))
+            for out, fa in sets:
+                out[m] = np.stack([np.take_along_axis(fa.contains(np.full(m.sum(), g)), r[:, None], 1)[:, 0] for g in grid], axis=1)
+    zones_ok |= ~joints_ok  # red only where the joints alone would be fine
+    image = np.ones((n_psi, jp.n_samples, 3))
+    image[~joints_ok.T] = (0.62, 0.62, 0.62)
+    image[~zones_ok.T] = (0.93, 0.55, 0.55)
     fig, ax = plt.subplots(figsize=(9, 4.5))
-    ax.imshow(
-        ~ok.T, origin="lower", aspect="auto", cmap="Greys", vmin=0, vmax=2.5,
-        extent=[jp.s[0], jp.s[-1], -180, 180], interpolation="nearest",
-    )
+    ax.imshow(image, origin="lower", aspect="auto", extent=[jp.s[0], jp.s[-1], -180, 180], interpolation="nearest")
     psi = np.rad2deg(jp.psi)
     jumps = np.abs(np.diff(psi)) > 180
     psi_plot = psi.copy()
@@ -111,7 +118,8 @@ def plot_feasibility(plan: Plan, path: str | os.PathLike, n_psi: int = 360) -> s
         ax.axvline(jp.s[k], color="C1", ls=":", lw=1.5, label="reference switch" if i == 0 else None)
     ax.set_xlabel("path parameter s (waypoint index)")
     ax.set_ylabel("psi [deg] (about the sample's reference)")
-    ax.set_title(f"feasible arm angles of branch {branch_name(jp.branch)}\ngrey = a joint limit is violated")
+    why = "grey = a joint limit is violated" + (", red = a keep-out zone blocks" if zones else "")
+    ax.set_title(f"feasible arm angles of branch {branch_name(jp.branch)}\n{why}")
     ax.legend(loc="upper right")
     fig.tight_layout()
     return _save(plt, fig, path)

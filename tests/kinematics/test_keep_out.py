@@ -2,6 +2,7 @@
 every arm angle a set calls clear is collision-free, every collision-free one (of a dense
 sampling) is in it, and the exact cases end their intervals where the clearance is zero."""
 
+import coal  # the independent oracle (a dev dependency): capsule-shape distances
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -11,8 +12,6 @@ from kinematics import BRANCHES, InvalidArgumentError, iiwa7, iiwa14, paper_arm
 from kinematics.obstacles import ArmBody, Box, Cylinder, Plane, Sphere, body_clearance, body_points
 
 from ..helpers import examples
-
-coal = pytest.importorskip("coal")
 
 GRID = np.linspace(-np.pi, np.pi, 361)[:-1]
 #: The sets of certified pairs may miss this much clearance (m) at their boundaries:

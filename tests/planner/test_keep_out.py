@@ -151,10 +151,32 @@ def test_elbow_words_and_points_move_the_elbow():
     line = np.stack([_pose([0.6, -0.25, 0.3]), _pose([0.6, 0.25, 0.3])])
     mean_elbow = {e if isinstance(e, str) else "point": body_points(arm, plan(arm, line, elbow=e).trajectory.q)[:, 1].mean(axis=0)
                   for e in ("up", "down", "left", "right", [0.3, -0.4, 0.3])}
-    assert mean_elbow["up"][2] > mean_elbow["left"][2] > mean_elbow["down"][2] + 0.2
+    assert mean_elbow["up"][2] > mean_elbow["left"][2] > mean_elbow["down"][2] and mean_elbow["up"][2] > mean_elbow["down"][2] + 0.3
     assert mean_elbow["left"][1] > mean_elbow["up"][1] > mean_elbow["right"][1] + 0.3
     assert np.linalg.norm(mean_elbow["point"] - [0.3, -0.4, 0.3]) < np.linalg.norm(mean_elbow["left"] - [0.3, -0.4, 0.3]) - 0.2
     with pytest.raises(InvalidArgumentError, match="elbow must be one of up, down, left, right"):
         plan(arm, line, elbow="sideways")
     with pytest.raises(InvalidArgumentError, match="give preferred_psi or elbow, not both"):
         plan(arm, line, elbow="up", preferred_psi=0.5)
+
+
+def test_the_readme_keep_out_example_runs_unchanged(tmp_path):
+    text = (ROOT / "README.md").read_text()
+    start = text.index("## Keeping the elbow out of the way")
+    code = text[text.index("```python", start) + len("```python"): text.index("```", text.index("```python", start) + 9)]
+    out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+
+
+def test_the_feasibility_plot_shades_zones_apart_from_joint_limits(free, tmp_path):
+    import matplotlib.image as mpimg
+
+    from planner.viz import save_plots
+
+    ball = Sphere(body_points(iiwa14(), free.trajectory.q)[len(free.trajectory.q) // 2, 2], 0.08)
+    red = []
+    for name, p in (("free", free), ("zones", plan(iiwa14(), LINE, keep_out=ball))):
+        save_plots(p, tmp_path / name)
+        img = mpimg.imread(tmp_path / name / "feasibility.png")[..., :3]
+        red.append(np.mean((np.abs(img - (0.93, 0.55, 0.55)) < 0.03).all(axis=-1)))
+    assert red[0] == 0 and red[1] > 0.01
