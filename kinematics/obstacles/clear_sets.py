@@ -89,7 +89,7 @@ def _sphere_cone_roots(shape, C, U, V, capsule):
 
 
 def _column_roots(shape, C, U, V, capsule):
-    """Roots (R, 12) for a capsule with a fixed end A and an unbounded vertical cylinder: in
+    """Roots (R, 16) for a capsule with a fixed end A and an unbounded vertical cylinder: in
     the horizontal plane the distance of the axis to the segment crosses R' only where the
     end B's distance, the distance to the segment's line or the foot's place on it changes
     sign, each a trigonometric polynomial of degree <= 2 in psi."""
@@ -102,8 +102,9 @@ def _column_roots(shape, C, U, V, capsule):
     cross = tuple((x[..., 0] * y[..., 1] - x[..., 1] * y[..., 0])[..., None] for x, y in zip(AB, (cA[0],) * 3))
     ab, ac, bb = np.array(_dot2(AB, AB)), np.array(_dot2(AB, cA)), np.array(_dot2(cB, cB))
     bb[0] -= Rp * Rp
-    polys = [bb, Rp * Rp * ab - np.array(_dot2(cross, cross)), ac, ab - ac]
-    return np.concatenate([trig2_roots(*g) for g in polys], axis=1)
+    polys = np.stack([bb, Rp * Rp * ab - np.array(_dot2(cross, cross)), ac, ab - ac], axis=1)  # (5, 4, R)
+    R = polys.shape[-1]
+    return trig2_roots(*polys.reshape(5, -1)).reshape(4, R, 4).transpose(1, 0, 2).reshape(R, 16)  # one call: 4x less overhead
 
 
 def _exact_roots(shape, C, U, V, capsule):
@@ -183,7 +184,20 @@ def clear_sets(arm, geo, keep_out, body: ArmBody) -> ArcSet:
     C, U, V = body_circles(arm, geo)
     C, U, V = (x.reshape(-1, 4, 3) for x in (C, U, V))
     capsules = body.capsules(abs(arm.d4) > 0.0)
-    return intersect([_pair_set(shape, C, U, V, cap) for shape in keep_out for cap in capsules], len(C))
+    r = max(body.upper, body.fore)
+    sets = []
+    for shape in keep_out:
+        # the upper arm (and the offset) lies within d3 + |d4| + r of S, the forearm (and the
+        # offset) within d5 + |d4| + r of W: rows whose S and W are both further than that from
+        # the shape are clear of it without more work
+        far = ((shape.signed_distance(C[:, 0]) > arm.d3 + abs(arm.d4) + r + 1e-9)
+               & (shape.signed_distance(C[:, 3]) > arm.d5 + abs(arm.d4) + r + 1e-9))
+        near = np.flatnonzero(~far)
+        if len(near) == len(C):
+            sets += [_pair_set(shape, C, U, V, cap) for cap in capsules]
+        elif len(near):
+            sets += [_scatter(_pair_set(shape, C[near], U[near], V[near], cap), near, len(C)) for cap in capsules]
+    return intersect(sets, len(C))
 
 
 def _merge(points, singular, clear: ArcSet, rows, arc_feasible):

@@ -185,3 +185,18 @@ def test_batch_and_reference_x_agree_with_single_poses():
 def test_bad_shapes_and_bodies_are_typed_errors(make, match):
     with pytest.raises(InvalidArgumentError, match=match):
         make()
+
+
+def test_a_shape_beside_the_forearm_only_blocks_it():
+    """A ball far from the shoulder (beyond the upper arm's reach) but on the forearm at one
+    arm angle: that arm angle is blocked (the shortcut for far shapes needs both S and W far)."""
+    arm = iiwa14()
+    q = np.deg2rad([0, 60, 0, -30, 0, 30, 0])
+    S, E, _, W = body_points(arm, q)
+    side = np.cross(E - W, [0, 0, 1])
+    ball = Sphere(W + 0.6 * (E - W) + 0.05 * side / np.linalg.norm(side), 0.06)
+    assert ball.signed_distance(S) > arm.d3 + 0.075
+    body = ArmBody(0.075, 0.07)
+    fa, _ = _case(arm, body, q, [ball])
+    row = int(np.flatnonzero(np.all(BRANCHES == arm.branch(q), axis=1))[0])
+    assert not fa.intervals((), row).contains(float(arm.arm_angle(q, str(fa.reference))))
