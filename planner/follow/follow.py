@@ -177,6 +177,13 @@ def follow_path(arm: SRSArm, path: CartesianPath, options: FollowOptions | None 
     opts = FollowOptions.build(options, **overrides)
     if not isinstance(path, CartesianPath):
         raise InvalidArgumentError(f"path must be a CartesianPath, got {type(path).__name__}", argument="path")
+    if opts.q0 is not None and opts.keep_out:
+        clear = body_clearance(arm, opts.q0, opts.keep_out, opts.link_radius)
+        if np.any(clear < 0):
+            o = int(np.argmin(clear))
+            raise InfeasiblePathError(f"the start configuration q0 puts the arm {-clear[o] * 1e3:.1f} mm inside keep-out zone "
+                                      f"'{opts.keep_out[o].name}'", sample=0, s=0.0, waypoint=0, zones={(): [opts.keep_out[o].name]},
+                                      reason="start configuration")
     tries = [opts]
     if opts.q0 is not None and opts.prefer == "auto" and opts.preferred_psi is None and opts.elbow is None:
         tries = [replace(opts, prefer="start"), replace(opts, prefer="middle")]

@@ -180,3 +180,13 @@ def test_the_feasibility_plot_shades_zones_apart_from_joint_limits(free, tmp_pat
         img = mpimg.imread(tmp_path / name / "feasibility.png")[..., :3]
         red.append(np.mean((np.abs(img - (0.93, 0.55, 0.55)) < 0.03).all(axis=-1)))
     assert red[0] == 0 and red[1] > 0.01
+
+
+def test_a_start_inside_a_zone_is_refused_as_such(free):
+    q0 = free.trajectory.q[0]
+    ball = Sphere(body_points(iiwa14(), q0)[1], 0.05, name="ball")
+    with pytest.raises(InfeasiblePathError, match="start configuration q0 puts the arm .* inside keep-out zone 'ball'") as info:
+        plan(iiwa14(), LINE, q0=q0, keep_out=ball)
+    assert info.value.reason == "start configuration"
+    p = plan(iiwa14(), LINE, q0=q0, keep_out=Sphere(ball.center + [0, 0, 0.3], 0.05))  # clear at the start: followed
+    assert np.abs(p.trajectory.q[0] - q0).max() < 1e-9
