@@ -1,6 +1,9 @@
-"""Helpers shared by the tests: angle and pose differences."""
+"""Helpers shared by the tests: angle and pose differences, README code blocks."""
 
 import os
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -39,3 +42,12 @@ def line_end(arm, q0, rng):
     ax = rng.normal(size=3)
     T1[:3, :3] = rotation_about(ax / np.linalg.norm(ax), np.deg2rad(rng.uniform(10, 60))) @ T1[:3, :3]
     return T1
+
+
+def run_readme_block(heading: str, cwd) -> subprocess.CompletedProcess:
+    """Run the first ```python block after the README's ``heading`` in a fresh interpreter in ``cwd``."""
+    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    start = text.index(heading)
+    begin = text.index("```python", start) + len("```python")
+    code = text[begin: text.index("```", begin)]
+    return subprocess.run([sys.executable, "-c", code], cwd=cwd, capture_output=True, text=True, timeout=300)

@@ -29,15 +29,6 @@ class ArmAngleIntervals:
     intervals: np.ndarray
     singular: np.ndarray
 
-    def arc_feasible(self, psi) -> np.ndarray:
-        """(..., 8, m) bool: the arc holding psi (..., 8, m), one set of angles per branch, is
-        feasible (psi strictly inside arcs: singular arm angles are not looked at)."""
-        p = wrap_lower(np.asarray(psi, dtype=float))
-        valid = np.arange(self.points.shape[-1]) < self.count[..., None]
-        k = np.sum(valid[..., None, :] & (self.points[..., None, :] <= p[..., :, None]), axis=-1) - 1
-        k = np.where(k < 0, self.count[..., None] - 1, k)
-        return np.take_along_axis(self.feasible, np.maximum(k, 0), -1) & (self.count[..., None] > 0)
-
     def contains(self, psi) -> np.ndarray:
         """(...) bool: psi (...) radians lies in an interval and on no singular arm angle."""
         p = wrap_lower(np.asarray(psi, dtype=float))

@@ -1,8 +1,6 @@
 """The public API of the planner after the redesign: options objects validated once, typed
 errors with fields, the README's ten-line example."""
 
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -22,15 +20,14 @@ from planner import (
 )
 from planner.path import demo_waypoints, line_over_base
 
+from ..helpers import run_readme_block
+
 ARM = iiwa14()
 ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_the_readme_example_runs_unchanged(tmp_path):
-    text = (ROOT / "README.md").read_text()
-    start = text.index("## Ten lines of API")
-    code = text[text.index("```python", start) + len("```python"): text.index("```", text.index("```python", start) + 9)]
-    out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    out = run_readme_block("## Ten lines of API", tmp_path)
     assert out.returncode == 0, out.stderr
     assert (tmp_path / "trajectory.csv").stat().st_size > 0
 

@@ -15,6 +15,8 @@ from planner import FollowOptions, InfeasiblePathError, PathFileError, plan
 from planner.io import load_path_file
 from planner.viz import build_scene
 
+from ..helpers import run_readme_block
+
 ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -161,10 +163,7 @@ def test_elbow_words_and_points_move_the_elbow():
 
 
 def test_the_readme_keep_out_example_runs_unchanged(tmp_path):
-    text = (ROOT / "README.md").read_text()
-    start = text.index("## Keeping the elbow out of the way")
-    code = text[text.index("```python", start) + len("```python"): text.index("```", text.index("```python", start) + 9)]
-    out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    out = run_readme_block("## Keeping the elbow out of the way", tmp_path)
     assert out.returncode == 0, out.stderr
 
 
