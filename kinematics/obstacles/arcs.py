@@ -79,6 +79,16 @@ def _midpoints(p, count) -> np.ndarray:
     return 0.5 * (p + nxt)
 
 
+def _compact(points, flags, keep) -> tuple:
+    """(points, flags, count) with only the ``keep`` entries of each row, in order, NaN-padded
+    to the longest row."""
+    order = np.argsort(~keep, axis=1, kind="stable")
+    count = keep.sum(axis=1)
+    M = int(count.max()) if len(count) else 0
+    pts = np.take_along_axis(np.where(keep, points, np.nan), order, 1)[:, :M]
+    return pts, np.take_along_axis(flags & keep, order, 1)[:, :M], count
+
+
 def from_breakpoints(points, decide) -> ArcSet:
     """The set with breakpoints ``points`` (R, k) (NaN ignored) and arcs decided by
     ``decide(psi (R, m)) -> bool (R, m)`` at their middles."""
@@ -97,18 +107,39 @@ def exact_arcs(roots, clearance) -> ArcSet:
 
 def intersect(sets, rows: int) -> ArcSet:
     """The arm angles clear in every one of ``sets`` (each of ``rows`` rows); only the rows
-    with a breakpoint in some set are merged."""
+    with a breakpoint in some set are merged. Every set is sorted, so after one sort of the
+    union the arc of each set holding a merged arc is a running count of that set's points;
+    breakpoints where the result does not change are dropped."""
     sets = [s for s in sets if np.any(s.count > 0) or not np.all(s.whole)]
     whole = np.logical_and.reduce([s.whole for s in sets]) if sets else np.ones(rows, bool)
     if len(sets) <= 1:
         return sets[0] if sets else ArcSet(np.zeros((rows, 0)), np.zeros((rows, 0), bool), np.zeros(rows, np.int64), whole)
     active = np.flatnonzero(np.logical_or.reduce([s.count > 0 for s in sets]))
     pts = np.concatenate([s.points[active] for s in sets], axis=1)
-    part = from_breakpoints(pts, lambda psi: np.logical_and.reduce([s.at(psi, active) for s in sets]))
-    M = part.points.shape[1]
-    points, clear, count = np.full((rows, M), np.nan), np.zeros((rows, M), bool), np.zeros(rows, np.int64)
-    points[active], clear[active], count[active], whole[active] = part.points, part.clear, part.count, part.whole
-    return ArcSet(points, clear, count, whole)
+    tag = np.concatenate([np.full(s.points.shape[1], k) for k, s in enumerate(sets)])
+    order = np.argsort(pts, axis=1)
+    pts = np.take_along_axis(pts, order, 1)
+    valid = np.isfinite(pts)
+    tags = tag[order]
+    clear = np.ones(pts.shape, bool)
+    for k, s in enumerate(sets):
+        idx = np.cumsum((tags == k) & valid, axis=1) - 1
+        cnt = s.count[active]
+        idx = np.where(idx < 0, cnt[:, None] - 1, idx)
+        got = np.take_along_axis(s.clear[active], np.clip(idx, 0, max(s.clear.shape[1] - 1, 0)), 1) if s.clear.shape[1] else idx < -1
+        clear &= np.where(cnt[:, None] > 0, got, s.whole[active][:, None])
+    # drop the earlier of equal points (its arc has no length), then the points where nothing changes
+    dup = np.zeros(pts.shape, bool)
+    dup[:, :-1] = np.diff(pts, axis=1) <= _SAME
+    pts, clear, count = _compact(pts, clear, valid & ~dup)
+    prev = np.take_along_axis(clear, (np.arange(pts.shape[1]) - 1) % np.maximum(count, 1)[:, None], 1)  # cyclic
+    state = clear[:, 0] if pts.shape[1] else np.ones(len(pts), bool)
+    pts, clear, count = _compact(pts, clear, (np.arange(pts.shape[1]) < count[:, None]) & (clear != prev))
+    M = pts.shape[1]
+    points, out_clear, out_count = np.full((rows, M), np.nan), np.zeros((rows, M), bool), np.zeros(rows, np.int64)
+    points[active], out_clear[active], out_count[active] = pts, clear, count
+    whole[active] = state  # the state of rows left without a breakpoint (no change anywhere)
+    return ArcSet(points, out_clear, out_count, whole)
 
 
 def _quartic_roots(a, b, c, d) -> np.ndarray:

@@ -200,29 +200,34 @@ def clear_sets(arm, geo, keep_out, body: ArmBody) -> ArcSet:
     return intersect(sets, len(C))
 
 
-def _merge(points, singular, clear: ArcSet, rows, arc_feasible):
-    """Critical points (n, K) with their singular flags and the clear set's breakpoints of
-    ``rows`` (n,), merged: (points, singular, feasible, count), feasible where the arc is
-    feasible (``arc_feasible(mid (n, m))``) and clear."""
-    n = len(points)
-    merged = np.concatenate([points, clear.points[rows]], axis=1)
+def _merge(points, singular, feasible, count, c_points, c_clear, c_count) -> tuple:
+    """Critical points (n, K) (sorted, NaN-padded) with their singular flags, arc flags and
+    counts, merged with the clear set's breakpoints (n, M), arc flags and counts of the same
+    rows: (points, singular, feasible, count). Both inputs are sorted, so after one sort of
+    the union the arcs of each holding a merged arc are running counts of its own points."""
+    n, K = points.shape
+    merged = np.concatenate([points, c_points], axis=1)
     order = np.argsort(merged, axis=1)
     merged = np.take_along_axis(merged, order, 1)
-    is_sing = np.take_along_axis(np.concatenate([singular, np.zeros(clear.points[rows].shape, bool)], 1), order, 1)
-    # a breakpoint on a critical point adds nothing: drop the later copy (keeping a singular flag)
+    valid = np.isfinite(merged)
+    own = order < K
+    oi = np.cumsum(own & valid, axis=1) - 1  # the last own point at or before each merged one
+    ci = np.cumsum(~own & valid, axis=1) - 1
+    oi = np.where(oi < 0, count[:, None] - 1, oi)  # before the first: on the last arc, round the circle
+    ci = np.where(ci < 0, c_count[:, None] - 1, ci)
+    flags = (np.take_along_axis(feasible, np.clip(oi, 0, K - 1), 1)
+             & np.take_along_axis(c_clear, np.clip(ci, 0, c_clear.shape[1] - 1), 1))
+    sing = np.take_along_axis(np.concatenate([singular, np.zeros(c_points.shape, bool)], 1), order, 1) & valid
+    # equal points: drop the earlier (its arc has no length), keeping its singular flag on the later
     dup = np.zeros(merged.shape, bool)
-    dup[:, 1:] = np.diff(merged, axis=1) <= 1e-12
-    is_sing[:, :-1] |= dup[:, 1:] & is_sing[:, 1:]
-    merged = np.where(dup, np.nan, merged)
-    order = np.argsort(merged, axis=1, kind="stable")
-    merged, is_sing = np.take_along_axis(merged, order, 1), np.take_along_axis(is_sing, order, 1)
-    count = np.sum(np.isfinite(merged), axis=1)
-    nxt = np.concatenate([merged[:, 1:], np.full((n, 1), np.nan)], axis=1)
-    last = np.arange(merged.shape[1]) == (count[:, None] - 1)
-    mid = wrap_lower(0.5 * (merged + np.where(last, merged[:, :1] + TWO_PI, nxt)))
-    mid = np.where(np.isfinite(mid), mid, 0.0)
-    feasible = arc_feasible(mid) & clear.at(mid, rows) & (np.arange(merged.shape[1]) < count[:, None])
-    return merged, is_sing, feasible, count
+    dup[:, :-1] = np.diff(merged, axis=1) <= 1e-12
+    sing[:, 1:] |= dup[:, :-1] & sing[:, :-1]
+    keep = valid & ~dup
+    compact = np.argsort(~keep, axis=1, kind="stable")
+    merged = np.take_along_axis(np.where(keep, merged, np.nan), compact, 1)
+    new_count = keep.sum(axis=1)
+    alive = np.arange(merged.shape[1]) < new_count[:, None]
+    return (merged, np.take_along_axis(sing, compact, 1) & alive, np.take_along_axis(flags, compact, 1) & alive, new_count)
 
 
 def with_keep_out(fa: FeasibleArmAngles, clear: ArcSet) -> FeasibleArmAngles:
@@ -236,11 +241,10 @@ def with_keep_out(fa: FeasibleArmAngles, clear: ArcSet) -> FeasibleArmAngles:
     cut = np.flatnonzero((clear.count[rows] > 0) & (count > 0))
     if len(cut):
         valid = np.arange(K) < count[cut, None]
-        pose, branch = np.divmod(cut, 8)
-        sub = FeasibleArmAngles(points[cut][:, None], sing[cut][:, None], fa.feasible.reshape(P * 8, K)[cut][:, None],
-                                count[cut][:, None], None, None, None)
+        r = rows[cut]
         m_pts, m_sing, m_feas, m_count = _merge(np.where(valid, points[cut], np.nan), np.where(valid, sing[cut], False),
-                                                clear, rows[cut], lambda mid: sub.arc_feasible(mid[:, None])[:, 0])
+                                                fa.feasible.reshape(P * 8, K)[cut], count[cut],
+                                                clear.points[r], clear.clear[r], clear.count[r])
         Kn = max(K, int(m_count.max()))
         pad = lambda a, v: np.concatenate([a, np.full((len(a), Kn - a.shape[1]), v, a.dtype)], 1)  # noqa: E731
         points, sing, feasible = pad(points, np.nan), pad(sing, False), pad(feasible, False)
