@@ -106,15 +106,6 @@ class FeasibleArmAngles:
         k = np.where(k < 0, self.count - 1, k)
         return p[..., 0], np.maximum(k, 0)
 
-    def arc_feasible(self, psi) -> np.ndarray:
-        """(..., 8, m) bool: the arc holding psi (..., 8, m), one set of angles per branch, is
-        feasible (psi strictly inside arcs: singular arm angles are not looked at)."""
-        p = wrap_lower(np.asarray(psi, dtype=float))
-        valid = np.arange(self.points.shape[-1]) < self.count[..., None]
-        k = np.sum(valid[..., None, :] & (self.points[..., None, :] <= p[..., :, None]), axis=-1) - 1
-        k = np.where(k < 0, self.count[..., None] - 1, k)
-        return np.take_along_axis(self.feasible, np.maximum(k, 0), -1) & (self.count[..., None] > 0)
-
     def contains(self, psi) -> np.ndarray:
         """(..., 8) bool: psi (...) is feasible for each branch (False at singular arm angles)."""
         p, k = self._arc_of(psi)

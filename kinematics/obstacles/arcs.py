@@ -48,18 +48,6 @@ class ArcSet:
     count: np.ndarray
     whole: np.ndarray
 
-    def at(self, psi, rows=None) -> np.ndarray:
-        """(m, n) bool: psi (m, n) (any real angles) is clear in rows ``rows`` (m,) (default: all)."""
-        points, clear, count, whole = (self.points, self.clear, self.count, self.whole) if rows is None else (
-            self.points[rows], self.clear[rows], self.count[rows], self.whole[rows])
-        p = wrap_lower(psi)
-        if not points.shape[1]:
-            return np.broadcast_to(whole[:, None], p.shape).copy()
-        k = np.sum(points[:, None, :] <= p[:, :, None], axis=-1) - 1
-        k = np.where(k < 0, count[:, None] - 1, k)
-        got = np.take_along_axis(clear, np.clip(k, 0, points.shape[1] - 1), axis=1)
-        return np.where(count[:, None] > 0, got, whole[:, None])
-
 
 def _sorted_unique(points) -> np.ndarray:
     """(R, M) wrapped, sorted, with (near) duplicates dropped (NaN-padded at the end)."""

@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..angles import TWO_PI, wrap_lower
 from ..branches import BRANCHES
 from ..feasibility.result import FeasibleArmAngles
 from ..feasibility.sinusoids import sinusoid_roots
