@@ -144,7 +144,10 @@ def _rank(arm, smp: Samples, corridor, alive, pref_chi, opts: FollowOptions, sta
 def _preferred_chi(arm, smp: Samples, opts: FollowOptions):
     """The preferred arm angle per sample in chi (N,), or None."""
     if opts.elbow is not None:
-        return elbow_chi(arm, smp.poses, smp.use_x, smp.c, opts.elbow)
+        if isinstance(opts.elbow, tuple) and len(opts.elbow) != len(smp.path.waypoints):
+            raise InvalidArgumentError(f"elbow must be one preference or one per waypoint ({len(smp.path.waypoints)}), "
+                                       f"got {len(opts.elbow)}", argument="elbow")
+        return elbow_chi(arm, smp.poses, smp.use_x, smp.c, opts.elbow, smp.path.s)
     pz = opts.preferred_per_waypoint(len(smp.path.waypoints))
     if pz is None:
         return None

@@ -53,10 +53,11 @@ class FollowOptions:
     switch_to_x, switch_to_z : float
         Hysteresis of the reference choice on ``|w_hat x z0|``:
         ``AUTO_SWITCH_THRESHOLD < switch_to_x < switch_to_z < 1``.
-    elbow : "up", "down", "left", "right", a point (3,) metres, or None
-        Elbow preference in words (world +z, -z, +y, -y) or a target point: the arm angle that
-        puts the elbow furthest that way (nearest the point) at each sample pulls the QP and
-        the branch cost, as ``preferred_psi`` does (give one of the two).
+    elbow : "up", "down", "left", "right", a point (3,) metres, a list of them (one per waypoint), or None
+        Elbow preference in words (the base's +z, -z, +y, -y) or a target point (world): the
+        arm angle that puts the elbow furthest that way (nearest the point) at each sample,
+        blended between waypoints, pulls the QP and the branch cost as ``preferred_psi`` does
+        (give one of the two).
     keep_out : shape or list of shapes
         Keep-out zones (:mod:`kinematics.obstacles`: ``Plane``, ``Sphere``, ``Box``,
         ``Cylinder``; world frame, metres) that the arm's capsules must stay out of.

@@ -27,7 +27,8 @@
     rotation_step_deg = 0.5
     speed_scale = 1.0            # fraction of the velocity/acceleration/jerk limits
     cartesian_speed = 0.3        # m/s (no cap if left out)
-    preferred_psi_deg = 0.0      # elbow preference (psi_z), scalar or one per waypoint
+    preferred_psi_deg = 0.0      # elbow preference (psi_z), scalar or one per waypoint; or
+    # elbow = "up"               # "up", "down", "left", "right" (base axes), [x, y, z] (m), or one per waypoint
     joint_margin_deg = 0.57
     max_psi_step_deg = 2.86
     dt = 0.001                   # seconds
@@ -70,7 +71,7 @@ _ROBOT_KEYS = {"preset", "d1", "d3", "d4", "d5", "d7", "lower_deg", "upper_deg",
 _URDF_KEYS = {"urdf", "base_link", "tip_link", "tolerance", "name", "tool_xyz", "tool_rpy_deg", "tool_quaternion"}
 _WAYPOINT_KEYS = {"position", "quaternion", "rpy_deg"}
 _OPTION_KEYS = {"translation_step", "rotation_step_deg", "speed_scale", "cartesian_speed", "preferred_psi_deg",
-                "joint_margin_deg", "max_psi_step_deg", "dt", "q0_deg", "link_radius", "clearance_margin"}
+                "joint_margin_deg", "max_psi_step_deg", "dt", "q0_deg", "link_radius", "clearance_margin", "elbow"}
 
 
 def rpy_to_matrix(rpy) -> np.ndarray:
@@ -252,6 +253,8 @@ def _options(d, n_waypoints):
     if "link_radius" in d:  # metres: both capsules, or [upper arm, forearm]
         v = d["link_radius"]
         plan_kw["link_radius"] = tuple(_vector(v, 2, "options.link_radius")) if isinstance(v, list) else _number(v, "options.link_radius")
+    if "elbow" in d:  # "up", "down", "left", "right", [x, y, z] (m), or one of those per waypoint
+        plan_kw["elbow"] = _elbow(d["elbow"], n_waypoints)
     if "q0_deg" in d:  # the robot's joints at the start, its own joint values
         plan_kw["q0"] = np.deg2rad(_vector(d["q0_deg"], 7, "options.q0_deg"))
     if "preferred_psi_deg" in d:
@@ -261,6 +264,25 @@ def _options(d, n_waypoints):
         else:
             plan_kw["preferred_psi"] = np.deg2rad(_number(v, "options.preferred_psi_deg"))
     return plan_kw
+
+
+def _elbow(value, n_waypoints):
+    """The ``elbow`` option: a word, a point, or a list of them with one per waypoint."""
+    words = ("up", "down", "left", "right")
+
+    def one(v, field):
+        if isinstance(v, str):
+            if v not in words:
+                raise PathFileError(f"{field} must be one of {', '.join(words)} or a point [x, y, z], got {v!r}"[:160], field=field)
+            return v
+        return _vector(v, 3, field)
+
+    if isinstance(value, list) and value and all(isinstance(v, (str, list)) for v in value):
+        if len(value) != n_waypoints:
+            raise PathFileError(f"options.elbow must be one preference or one per waypoint ({n_waypoints}), "
+                                f"got {len(value)}", field="options.elbow")
+        return [one(v, f"options.elbow[{i}]") for i, v in enumerate(value)]
+    return one(value, "options.elbow")
 
 
 def load_path_file(path: str | os.PathLike, urdf: str | os.PathLike | None = None) -> tuple:

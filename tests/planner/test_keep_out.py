@@ -38,7 +38,8 @@ def _assert_clear(p, shapes):
     clear = body_clearance(p.arm, p.trajectory.q, shapes, p.body)
     assert clear.min() >= 0.0, f"the arm enters a zone by {-clear.min() * 1e3:.2f} mm"
     tcp = p.arm.fk(p.trajectory.q[:: 50])[:, :3, 3]
-    assert np.abs(tcp[:, 0] - 0.6).max() < 1e-6 and np.abs(tcp[:, 2] - 0.05).max() < 1e-6  # still on the line
+    start = p.cartesian.poses[0, :3, 3]
+    assert np.abs(tcp[:, [0, 2]] - start[[0, 2]]).max() < 1e-6  # still on the line (along y)
 
 
 def test_a_plane_forbids_the_side_the_free_elbow_takes(free):
@@ -189,3 +190,41 @@ def test_a_start_inside_a_zone_is_refused_as_such(free):
     assert info.value.reason == "start configuration"
     p = plan(iiwa14(), LINE, q0=q0, keep_out=Sphere(ball.center + [0, 0, 0.3], 0.05))  # clear at the start: followed
     assert np.abs(p.trajectory.q[0] - q0).max() < 1e-9
+
+
+def test_elbow_preferences_per_waypoint_and_a_table_that_lifts_a_low_elbow():
+    """``elbow=["down", "up"]`` lowers the elbow at the start and raises it at the end; a table
+    plane 5 cm below the elbow the "down" preference gives lifts it clear (the plane forbids
+    that elbow height), every 1 kHz sample checked."""
+    arm = iiwa14()
+    line = np.stack([_pose([0.6, -0.25, 0.3]), _pose([0.6, 0.25, 0.3])])
+    z = body_points(arm, plan(arm, line, elbow=["down", "up"]).trajectory.q)[:, 1, 2]
+    assert z[-1] > z[0] + 0.15
+    low = plan(arm, line, elbow="down")
+    z_low = body_points(arm, low.trajectory.q)[:, 1, 2]
+    table = Plane([0, 0, z_low.min() + 0.05 - 0.075], [0, 0, 1], name="table")  # the capsule's radius below
+    assert body_clearance(arm, low.trajectory.q, [table]).min() < -0.04
+    lifted = plan(arm, line, elbow="down", keep_out=table)
+    _assert_clear(lifted, [table])
+    assert body_points(arm, lifted.trajectory.q)[:, 1, 2].min() > z_low.min() + 0.05
+    with pytest.raises(InvalidArgumentError, match=r"one per waypoint \(2\), got 3"):
+        plan(arm, line, elbow=["up", "up", "down"])
+    with pytest.raises(InvalidArgumentError, match=r"elbow\[1\] must be one of"):
+        plan(arm, line, elbow=["up", "above"])
+
+
+@pytest.mark.parametrize("value,expect", [('"up"', "up"), ("[0.3, -0.4, 0.3]", [0.3, -0.4, 0.3]), ('["down", [0.3, 0.2, 0.5]]', ["down", [0.3, 0.2, 0.5]]),
+                                          ('"above"', "options.elbow"), ('["up"]', "options.elbow"), ('["up", "sideways"]', "options.elbow[1]")])
+def test_the_elbow_option_of_a_path_file(tmp_path, value, expect):
+    f = tmp_path / "p.toml"
+    f.write_text('[robot]\npreset = "iiwa14"\n[[waypoints]]\nposition = [0.6, -0.2, 0.3]\nrpy_deg = [180, 0, 0]\n'
+                 f'[[waypoints]]\nposition = [0.6, 0.2, 0.3]\nrpy_deg = [180, 0, 0]\n[options]\nelbow = {value}\n')
+    if isinstance(expect, str) and expect.startswith("options"):
+        with pytest.raises(PathFileError) as info:
+            load_path_file(f)
+        assert info.value.field == expect
+        return
+    arm, W, kw = load_path_file(f)
+    got = kw["elbow"]
+    assert (got == expect) if isinstance(expect, str) else all(np.all(np.asarray(a) == np.asarray(b)) for a, b in zip(got, expect))
+    plan(arm, W, **kw)
