@@ -28,8 +28,9 @@ from ..validation import as_float_array, check_rotation, positive_number, requir
 
 __all__ = ["Plane", "Sphere", "Box", "Cylinder", "SHAPES", "as_keep_out", "segment_distance"]
 
-#: Golden-section steps of :func:`segment_distance` (the bracket shrinks to 0.618^40 ~ 4e-9).
-GOLDEN_STEPS = 40
+#: Golden-section steps of :func:`segment_distance` (the bracket shrinks to 0.618^30 ~ 5e-7 of the
+#: segment: the bound it reports is at most 0.3 um below the distance found for a 0.6 m link).
+GOLDEN_STEPS = 30
 _INV_PHI = (math.sqrt(5.0) - 1.0) / 2.0
 
 

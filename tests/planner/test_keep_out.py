@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from kinematics import InvalidArgumentError, iiwa14
 from kinematics.obstacles import Box, Cylinder, Plane, Sphere, body_clearance, body_points
@@ -15,7 +17,7 @@ from planner import FollowOptions, InfeasiblePathError, PathFileError, plan
 from planner.io import load_path_file
 from planner.viz import build_scene
 
-from ..helpers import run_readme_block
+from ..helpers import examples, run_readme_block
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -228,3 +230,23 @@ def test_the_elbow_option_of_a_path_file(tmp_path, value, expect):
     got = kw["elbow"]
     assert (got == expect) if isinstance(expect, str) else all(np.all(np.asarray(a) == np.asarray(b)) for a, b in zip(got, expect))
     plan(arm, W, **kw)
+
+
+@settings(max_examples=examples(6), deadline=None)
+@given(x=st.floats(0.45, 0.65), y0=st.floats(-0.3, 0.0), z=st.floats(0.05, 0.4), where=st.floats(0.0, 1.0),
+       offset=st.tuples(*[st.floats(-0.08, 0.08)] * 3), radius=st.floats(0.03, 0.12), tilt=st.floats(-0.3, 0.3))
+def test_random_zones_give_a_clear_trajectory_or_a_refusal(x, y0, z, where, offset, radius, tilt):
+    """A ball where the unconstrained elbow passes (moved a little) and a tilted table under
+    the line: the plan keeps every 1 kHz sample clear of both, or refuses naming why."""
+    arm = iiwa14()
+    line = np.stack([_pose([x, y0, z]), _pose([x, y0 + 0.4, z])])
+    free = plan(arm, line)
+    elbow = body_points(arm, free.trajectory.q)[int(where * (len(free.trajectory.q) - 1)), 1]
+    zones = [Sphere(elbow + np.array(offset), radius, name="ball"), Plane([0, 0, -0.02], [tilt, 0, 1], name="table")]
+    try:
+        p = plan(arm, line, keep_out=zones)
+    except InfeasiblePathError as exc:
+        assert exc.reason in ("keep-out", "joint limits", "verification"), exc.reason
+        assert "keep-out" in str(exc) or exc.reason != "keep-out"
+        return
+    assert body_clearance(arm, p.trajectory.q, zones, p.body).min() >= 0.0
