@@ -34,6 +34,7 @@ from ..validation import as_pose
 from .arcs import ArcSet, certified_arcs, exact_arcs, intersect, trig2_roots
 from .body import ArmBody, arm_body, body_circles
 from .shapes import Box, Cylinder, Plane, Sphere, as_keep_out, segment_distance
+from .single import single_pose_keep_out
 
 __all__ = ["clear_sets", "with_keep_out", "capsule_clearance", "keep_out_of"]
 
@@ -262,6 +263,10 @@ def keep_out_of(arm, pose, fa: FeasibleArmAngles, keep_out, link_radius=None) ->
     if not shapes:
         return fa
     T = as_pose(pose, "pose")
+    if T.ndim == 2:
+        fast = single_pose_keep_out(arm, T, fa, shapes, body)
+        if fast is not None:
+            return fast
     shape = T.shape[:-2]
     flat = arm.flange_pose(T).reshape(-1, 4, 4)
     use_x = np.asarray(fa.reference).reshape(-1) == "x"

@@ -155,18 +155,23 @@ def test_far_shapes_change_nothing_and_the_whole_circle_can_be_blocked():
 
 
 def test_batch_and_reference_x_agree_with_single_poses():
+    """The batch (NumPy) path and the one-pose float path give the same sets."""
     arm = iiwa14()
     rng = np.random.default_rng(4)
     T = arm.fk(rng.uniform(arm.lower, arm.upper, (12, 7)))
     T[0] = np.diag([1.0, -1.0, -1.0, 1.0])
     T[0, :3, 3] = [0.0, 0.0, 0.6]  # the wrist centre on the z0 axis: "auto" is psi_x
     shapes = [Plane([0, 0, 0.2], [0.1, 0, 1]), Sphere([0.4, 0, 0.6], 0.2), Cylinder([0, 0.4, 0.5], 0.1)]
-    batch = arm.feasible_arm_angles(T, keep_out=shapes)
-    assert batch.reference[0] == "x"
-    for i in range(12):
-        one = arm.feasible_arm_angles(T[i], keep_out=shapes)
-        for b in range(8):
-            np.testing.assert_allclose(batch.intervals(i, b).intervals, one.intervals((), b).intervals, atol=1e-12)
+    elbow = [Box([0.3, 0.3, 0.5], [0.4, 0.3, 0.3]), Cylinder([0.2, -0.3, 0.5], 0.2, 0.3), Sphere([0, 0.3, 0.6], 0.1)]
+    mounted = iiwa14(base=np.array([[0, -1, 0, 0.1], [1, 0, 0, 0.2], [0, 0, 1, 0.3], [0, 0, 0, 1.0]]))
+    for robot, zones, body in ((arm, shapes, None), (arm, elbow, ArmBody(0.0, 0.0, elbow_only=True)), (mounted, shapes, 0.05)):
+        poses = T if robot is arm else robot.fk(rng.uniform(arm.lower, arm.upper, (12, 7)))
+        batch = robot.feasible_arm_angles(poses, keep_out=zones, link_radius=body)  # the NumPy path
+        assert robot is not arm or batch.reference[0] == "x"
+        for i in range(12):
+            one = robot.feasible_arm_angles(poses[i], keep_out=zones, link_radius=body)  # the float path
+            for b in range(8):
+                np.testing.assert_allclose(batch.intervals(i, b).intervals, one.intervals((), b).intervals, atol=1e-9)
 
 
 @pytest.mark.parametrize("make,match", [
