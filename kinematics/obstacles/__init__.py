@@ -6,7 +6,7 @@ capsule out of a shape becomes an inequality in psi. Modules: ``shapes`` (the ke
 shapes: :class:`Plane`, :class:`Sphere`, :class:`Box`, :class:`Cylinder`), ``body`` (the
 arm's capsules, :class:`ArmBody`, and their circles), ``arcs`` (sets of arm angles, exact
 and certified), ``clear_sets`` (the clear arm angles of poses, merged into the feasible
-sets), ``clearance`` (the clearance of joint values, to verify trajectories).
+sets), ``single`` (the one-pose float path), ``clearance`` (the clearance of joint values, to verify trajectories).
 """
 
 from .body import DEFAULT_LINK_RADIUS, ArmBody, arm_body, body_points
