@@ -269,6 +269,8 @@ def keep_out_of(arm, pose, fa: FeasibleArmAngles, keep_out, link_radius=None) ->
             return fast
     shape = T.shape[:-2]
     flat = arm.flange_pose(T).reshape(-1, 4, 4)
+    if not len(flat):
+        return fa  # an empty batch
     use_x = np.asarray(fa.reference).reshape(-1) == "x"
     parts = []
     for flag in (False, True):  # each pose in the reference of its arm angles

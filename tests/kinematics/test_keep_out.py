@@ -205,3 +205,13 @@ def test_a_shape_beside_the_forearm_only_blocks_it():
     fa, _ = _case(arm, body, q, [ball])
     row = int(np.flatnonzero(np.all(BRANCHES == arm.branch(q), axis=1))[0])
     assert not fa.intervals((), row).contains(float(arm.arm_angle(q, str(fa.reference))))
+
+
+def test_empty_and_partly_unreachable_batches():
+    arm = iiwa14()
+    zones = [Sphere([0.3, 0, 0.5], 0.1), Plane([0, 0, 0], [0, 0, 1])]
+    assert arm.feasible_arm_angles(np.zeros((0, 4, 4)), keep_out=zones).points.shape[0] == 0
+    T = arm.fk(np.full((2, 3, 7), 0.2))
+    T[0, 1, :3, 3] = [5.0, 5.0, 5.0]  # out of reach: no arm angle, and no error in a batch
+    fa = arm.feasible_arm_angles(T, keep_out=zones)
+    assert fa.measure().shape == (2, 3, 8) and np.all(fa.measure()[0, 1] == 0) and np.all(fa.measure()[1] > 0)
