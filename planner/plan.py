@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -64,6 +64,7 @@ def plan(
     if opts.keep_out:
         body = arm_body(arm, opts.link_radius)
         _check_clear(arm, traj, opts.keep_out, body)
+        traj = replace(traj, keep_out=opts.keep_out, body=body)  # trajectory files record them
     return Plan(path=jp, trajectory=traj, cartesian=cart, arm=arm, keep_out=opts.keep_out, body=body)
 
 

@@ -35,6 +35,8 @@ def write_csv(tmp: Path, a: dict, fmt: str) -> None:
     with open(tmp, "w", newline="") as fh:
         fh.write(f"# {fmt} rows={len(numbers)}\n")
         fh.write(f"# robot: {json.dumps(a['robot'])}\n")
+        if a.get("keep_out") is not None:
+            fh.write(f"# keep_out: {json.dumps(a['keep_out'])}\n")
         fh.write(_UNITS_LINE + "\n")
         w = csv.writer(fh)
         w.writerow(CSV_HEADER)
@@ -43,23 +45,25 @@ def write_csv(tmp: Path, a: dict, fmt: str) -> None:
 
 
 def _header_lines(path: Path, lines: list, fmt: str) -> tuple:
-    """(format, rows said, robot description, index of the header line) of a CSV's lines."""
+    """(format, rows said, {robot, keep_out} descriptions (None where absent), index of the
+    header line) of a CSV's lines."""
     if not lines or not lines[0].startswith("#"):
         return "armangle-trajectory-1", None, None, 0
     meta = lines[0][1:].split()
     if not meta or meta[0] not in ("armangle-trajectory-1", fmt) or not any(m.startswith("rows=") for m in meta):
         raise TrajectoryFileError(f"{path}: line 1 must be '# {fmt} rows=N', got {' '.join(meta)[:60]!r}", path=str(path))
     rows = int(next(m for m in meta if m.startswith("rows="))[5:])
-    robot, i = None, 1
+    found, i = {"robot": None, "keep_out": None}, 1
     while i < len(lines) and lines[i].startswith("#"):
-        if lines[i].startswith("# robot:"):
-            try:
-                robot = json.loads(lines[i][len("# robot:"):])
-            except ValueError as exc:
-                raise TrajectoryFileError(f"{path}: line {i + 1}: the robot is not valid JSON: {exc}",
-                                          path=str(path), field="robot") from exc
+        for key in found:
+            if lines[i].startswith(f"# {key}:"):
+                try:
+                    found[key] = json.loads(lines[i][len(key) + 3:])
+                except ValueError as exc:
+                    raise TrajectoryFileError(f"{path}: line {i + 1}: the {key} line is not valid JSON: {exc}",
+                                              path=str(path), field=key) from exc
         i += 1
-    return meta[0], rows, robot, i
+    return meta[0], rows, found, i
 
 
 def _numbers(path: Path, body: list, header: list, first_line: int, n_numeric: int) -> np.ndarray:
@@ -82,11 +86,11 @@ def _numbers(path: Path, body: list, header: list, first_line: int, n_numeric: i
 
 
 def read_csv(path: Path, fmt: str) -> dict:
-    """The arrays of a CSV trajectory of either format, with ``rows`` (None if not said) and
-    ``robot`` (the description, or None) for the caller to check."""
+    """The arrays of a CSV trajectory of either format, with ``rows`` (None if not said),
+    ``robot`` and ``keep_out`` (the descriptions, or None) for the caller to check."""
     with open(path, newline="", encoding="utf-8") as fh:
         lines = fh.read().splitlines()
-    found, rows, robot, h = _header_lines(path, lines, fmt)
+    found, rows, described, h = _header_lines(path, lines, fmt)
     header = CSV_HEADER if found == fmt else CSV_HEADER_1
     if h >= len(lines):
         raise TrajectoryFileError(f"{path}: the CSV header is missing", path=str(path))
@@ -104,6 +108,6 @@ def read_csv(path: Path, fmt: str) -> dict:
         raise TrajectoryFileError(f"{path}: the last row is not at rest (a trajectory cut short?)", path=str(path))
     out = {"t": data[:, 0], "q": data[:, 1:8], "qd": data[:, 8:15], "qdd": data[:, 15:22], "rows": rows}
     if found == fmt:
-        out.update(jerk=data[:, 22:29], s=data[:, 29], psi=data[:, 30], robot=robot,
+        out.update(jerk=data[:, 22:29], s=data[:, 29], psi=data[:, 30], **described,
                    reference=[c[31] for c in body], branch=[c[32] for c in body])
     return out

@@ -4,7 +4,10 @@ Every format (``armangle-trajectory-2``) stores, per sample: the time, the joint
 velocities, accelerations and jerks (robot joint values), the path parameter ``s``, the arm
 angle ``psi`` with its reference (``z`` or ``x``) and the branch (signs of shoulder, elbow,
 wrist, e.g. ``+-+``); and once: the arm (:func:`kinematics.arm_description`: preset, geometry,
-joint names and map, limits, base and tool). Units: s, rad, rad/s, rad/s^2, rad/s^3.
+joint names and map, limits, base and tool) and, for a plan with keep-out zones, the zones
+and the capsules (:func:`kinematics.obstacles.keep_out_description`; CSV: a line
+``# keep_out: {...}`` after the robot's; JSON, YAML, MCAP metadata and NPZ: ``keep_out``,
+null without zones). Units: s, rad, rad/s, rad/s^2, rad/s^3; metres.
 
 * CSV: line 1 ``# armangle-trajectory-2 rows=N``, line 2 ``# robot: {...}`` (the description
   as JSON), line 3 a comment naming the units, then the header
@@ -41,6 +44,7 @@ import yaml
 from kinematics import BRANCHES, arm_description, arm_from_description, short_branch_names
 from kinematics.arm import DEFAULT_JOINT_NAMES
 from kinematics.errors import ArmangleError
+from kinematics.obstacles import keep_out_description, keep_out_from_description
 
 from ..errors import TrajectoryFileError
 from .atomic import atomic_path
@@ -81,6 +85,8 @@ def _filled(arrays: dict) -> dict:
     for key in ("reference", "branch"):
         out[key] = np.full(n, "") if arrays.get(key) is None else np.asarray(arrays[key]).astype(str)
     out["robot"] = None if arrays.get("arm") is None else arm_description(arrays["arm"])
+    zones = arrays.get("keep_out") or ()
+    out["keep_out"] = keep_out_description(zones, arrays["body"]) if zones else None
     return out
 
 
@@ -96,7 +102,8 @@ def write_arrays(path: str | os.PathLike, arrays: dict, fmt: str | None = None) 
         elif ext == ".npz":
             with open(tmp, "wb") as fh:
                 np.savez(fh, **{k: a[k] for k in ("t", "q", "qd", "qdd", "jerk", "s", "psi", "reference", "branch")},
-                         rows=np.array(len(a["t"])), format=np.array(FORMAT), robot=np.array(json.dumps(a["robot"])))
+                         rows=np.array(len(a["t"])), format=np.array(FORMAT), robot=np.array(json.dumps(a["robot"])),
+                         keep_out=np.array(json.dumps(a["keep_out"])))
         elif ext == ".json":
             tmp.write_text(json.dumps(_json_doc(a)))
         elif ext == ".yaml":
@@ -104,7 +111,7 @@ def write_arrays(path: str | os.PathLike, arrays: dict, fmt: str | None = None) 
                 yaml.dump(_json_doc(a), fh, Dumper=_YAML_DUMPER, sort_keys=False, default_flow_style=None, width=1 << 30)
         else:
             doc = _json_doc(a)
-            write_mcap(tmp, doc.pop("joint_trajectory"), {k: doc[k] for k in ("format", "rows", "dt", "robot", "units")})
+            write_mcap(tmp, doc.pop("joint_trajectory"), {k: doc[k] for k in ("format", "rows", "dt", "robot", "units", "keep_out")})
 
 
 def _json_doc(a: dict) -> dict:
@@ -115,7 +122,7 @@ def _json_doc(a: dict) -> dict:
         "format": FORMAT, "rows": len(t), "dt": float(t[1] - t[0]) if len(t) > 1 else 0.0, "robot": a["robot"],
         "units": UNITS, "joint_trajectory": joint_trajectory(t, a["q"], a["qd"], a["qdd"], names),
         "jerk": a["jerk"].tolist(), "s": _nullable(a["s"]), "psi": _nullable(a["psi"]),
-        "reference": a["reference"].tolist(), "branch": a["branch"].tolist(),
+        "reference": a["reference"].tolist(), "branch": a["branch"].tolist(), "keep_out": a["keep_out"],
     }
 
 
@@ -148,7 +155,7 @@ def _json(path: Path) -> dict:
         "q": [p["positions"] for p in points], "qd": [p["velocities"] for p in points],
         "qdd": [p["accelerations"] for p in points], "jerk": d["jerk"], "s": _from_nullable(d["s"]),
         "psi": _from_nullable(d["psi"]), "reference": d["reference"], "branch": d["branch"], "robot": d["robot"],
-        "rows": d.get("rows"),
+        "rows": d.get("rows"), "keep_out": d.get("keep_out"),
     }
     if not (d["robot"] is None or isinstance(d["robot"], dict)):
         raise TrajectoryFileError(f"{path}: robot must be a table of the arm's fields, got {type(d['robot']).__name__}",
@@ -166,6 +173,7 @@ def _npz(path: Path) -> dict:
         if "format" in d and str(d["format"]) == FORMAT:
             out.update({k: d[k] for k in ("psi", "reference", "branch")})
             out["robot"] = json.loads(str(d["robot"]))
+            out["keep_out"] = json.loads(str(d["keep_out"])) if "keep_out" in d else None
         out["rows"] = int(d["rows"]) if "rows" in d else None
     return out
 
@@ -182,6 +190,11 @@ def _checked(path: Path, d: dict) -> dict:
         d["arm"] = None if robot is None else arm_from_description(robot)
     except ArmangleError as exc:
         raise TrajectoryFileError(f"{path}: {exc}", path=str(path), field="robot") from exc
+    zones = d.pop("keep_out", None)
+    try:
+        d["keep_out"], d["body"] = ((), None) if zones is None else keep_out_from_description(zones)
+    except ArmangleError as exc:
+        raise TrajectoryFileError(f"{path}: {exc}", path=str(path), field="keep_out") from exc
     if "reference" not in d:
         return d
     ref, branch = np.asarray(d["reference"]).astype(str), np.asarray(d["branch"]).astype(str)

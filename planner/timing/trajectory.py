@@ -15,6 +15,7 @@ from numpy.typing import ArrayLike
 
 from kinematics import SRSArm
 from kinematics.arm import DEFAULT_JOINT_NAMES
+from kinematics.obstacles import ArmBody
 
 from ..errors import TrajectoryFileError
 from ..io.ros import joint_trajectory
@@ -32,6 +33,8 @@ class Trajectory:
     ``psi`` (T,) the arm angle, radians, about ``reference`` (T,) ("z" or "x"); ``branch`` (T,)
     the branch of each sample as its signs (shoulder, elbow, wrist), e.g. ``"+-+"``; ``arm``
     the arm it was planned for. The last four are None when unknown (a file of the first format).
+    ``keep_out`` the keep-out zones it was planned clear of and ``body`` the arm's capsules
+    checked against them (:mod:`kinematics.obstacles`; empty and None without zones).
     """
 
     t: np.ndarray
@@ -44,6 +47,8 @@ class Trajectory:
     reference: np.ndarray | None = None
     branch: np.ndarray | None = None
     arm: SRSArm | None = None
+    keep_out: tuple = ()
+    body: ArmBody | None = None
 
     @property
     def dt(self) -> float:
@@ -72,7 +77,8 @@ class Trajectory:
 
     def _arrays(self) -> dict:
         """The fields as :func:`planner.io.trajectory_file.write_arrays` takes them."""
-        return {k: getattr(self, k) for k in ("t", "q", "qd", "qdd", "jerk", "s", "psi", "reference", "branch", "arm")}
+        return {k: getattr(self, k) for k in ("t", "q", "qd", "qdd", "jerk", "s", "psi", "reference", "branch", "arm",
+                                             "keep_out", "body")}
 
     def to_joint_trajectory(self) -> dict:
         """The trajectory as a ROS 2 ``trajectory_msgs/msg/JointTrajectory`` in a plain dict
@@ -112,6 +118,7 @@ def read_trajectory(path: str | os.PathLike) -> Trajectory:
         extra = {k: None if d.get(k) is None else np.asarray(d[k]).reshape(len(t)) for k in ("psi", "reference", "branch")}
         if extra["psi"] is not None:
             extra["psi"] = extra["psi"].astype(float)
-        return Trajectory(t, q, qd, qdd, np.asarray(jerk, float).reshape(len(t), 7), s, arm=d.get("arm"), **extra)
+        return Trajectory(t, q, qd, qdd, np.asarray(jerk, float).reshape(len(t), 7), s, arm=d.get("arm"),
+                          keep_out=d.get("keep_out", ()), body=d.get("body"), **extra)
     except (ValueError, TypeError) as exc:
         raise TrajectoryFileError(f"{path}: malformed trajectory file: {exc}", path=str(path)) from exc

@@ -250,3 +250,39 @@ def test_random_zones_give_a_clear_trajectory_or_a_refusal(x, y0, z, where, offs
         assert "keep-out" in str(exc) or exc.reason != "keep-out"
         return
     assert body_clearance(arm, p.trajectory.q, zones, p.body).min() >= 0.0
+
+
+@pytest.mark.parametrize("ext", ["csv", "npz", "json", "yaml"])
+def test_trajectory_files_record_the_zones_and_the_preview_draws_them(tmp_path, ext):
+    import json
+
+    from planner import TrajectoryFileError, read_trajectory
+
+    zones = (Plane([0, 0, 0], [0, 0.1, 1], name="table"), Box([0.9, 0.2, 0.3], [0.1, 0.2, 0.3], np.eye(3), name="bin"),
+             Cylinder([-0.5, 0.5, 0.4], 0.1, 0.8, name="post"), Sphere([0.9, -0.6, 0.6], 0.05))
+    p = plan(iiwa14(), LINE, keep_out=zones, link_radius=(0.07, 0.06))
+    p.trajectory.save(tmp_path / f"t.{ext}")
+    tr = read_trajectory(tmp_path / f"t.{ext}")
+    assert [type(z) for z in tr.keep_out] == [type(z) for z in zones] and [z.name for z in tr.keep_out] == [z.name for z in zones]
+    for a, b in zip(tr.keep_out, zones):
+        for f in ("point", "normal", "center", "radius", "size", "rotation", "height"):
+            assert np.array_equal(getattr(a, f, None), getattr(b, f, None))
+    assert (tr.body.upper, tr.body.fore) == (0.07, 0.06)
+    vis = _Recorder()
+    build_scene(vis, tr)
+    assert {"/keep_out/0", "/keep_out/3", "/capsules/c1"} <= vis.names
+    if ext == "json":
+        doc = json.loads((tmp_path / "t.json").read_text())
+        doc["keep_out"]["zones"][1]["size"] = [1, -1, 1]
+        (tmp_path / "bad.json").write_text(json.dumps(doc))
+        with pytest.raises(TrajectoryFileError, match=r"keep_out.zones\[1\].*size must be positive") as info:
+            read_trajectory(tmp_path / "bad.json")
+        assert info.value.field == "keep_out"
+
+
+def test_a_trajectory_without_zones_records_none(free, tmp_path):
+    from planner import read_trajectory
+
+    free.trajectory.save(tmp_path / "t.csv")
+    assert "# keep_out:" not in (tmp_path / "t.csv").read_text()[:5000]
+    assert read_trajectory(tmp_path / "t.csv").keep_out == () and read_trajectory(tmp_path / "t.csv").body is None
