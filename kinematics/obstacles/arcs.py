@@ -27,7 +27,8 @@ import numpy as np
 from ..angles import TWO_PI, wrap_lower
 from ..feasibility.sinusoids import sinusoid_roots
 
-__all__ = ["ArcSet", "exact_arcs", "certified_arcs", "intersect", "trig2_roots", "CERTIFIED_TOLERANCE", "START_CELLS"]
+__all__ = ["ArcSet", "exact_arcs", "certified_arcs", "intersect", "sorted_union", "arc_flags", "compact", "trig2_roots",
+           "CERTIFIED_TOLERANCE", "START_CELLS"]
 
 #: Width (rad) below which :func:`certified_arcs` stops halving an undecided cell.
 CERTIFIED_TOLERANCE = 1e-3
@@ -67,14 +68,42 @@ def _midpoints(p, count) -> np.ndarray:
     return 0.5 * (p + nxt)
 
 
-def _compact(points, flags, keep) -> tuple:
-    """(points, flags, count) with only the ``keep`` entries of each row, in order, NaN-padded
-    to the longest row."""
+def compact(points, keep, *flags) -> tuple:
+    """(points, count, *flags) with only the ``keep`` entries of each row, in order, NaN-padded
+    (flags False) to the longest row."""
     order = np.argsort(~keep, axis=1, kind="stable")
     count = keep.sum(axis=1)
     M = int(count.max()) if len(count) else 0
     pts = np.take_along_axis(np.where(keep, points, np.nan), order, 1)[:, :M]
-    return pts, np.take_along_axis(flags & keep, order, 1)[:, :M], count
+    return (pts, count, *(np.take_along_axis(f & keep, order, 1)[:, :M] for f in flags))
+
+
+def sorted_union(point_sets, counts) -> tuple:
+    """The union of per-row sorted, NaN-padded point sets (each (n, K_k), ``counts`` (n,) each).
+
+    Returns ``(points, order, valid, dup, index)``: the sorted union (n, M) (NaN last), the
+    argsort that made it, where it is a point, where a point equals the next one (the
+    earlier of equal points: its arc has no length), and per set the index (n, M) of its last
+    point at or before each merged one (before its first: its last, round the circle) — the
+    arc of that set that holds the merged arc starting there."""
+    pts = np.concatenate(point_sets, axis=1)
+    tag = np.concatenate([np.full(p.shape[1], k) for k, p in enumerate(point_sets)])
+    order = np.argsort(pts, axis=1)
+    pts = np.take_along_axis(pts, order, 1)
+    valid = np.isfinite(pts)
+    tags = tag[order]
+    index = []
+    for k, cnt in enumerate(counts):
+        idx = np.cumsum((tags == k) & valid, axis=1) - 1
+        index.append(np.where(idx < 0, cnt[:, None] - 1, idx))
+    dup = np.zeros(pts.shape, bool)
+    dup[:, :-1] = np.diff(pts, axis=1) <= _SAME
+    return pts, order, valid, dup, index
+
+
+def arc_flags(flags, index) -> np.ndarray:
+    """``flags`` (n, K) of a set's arcs at ``index`` (n, M) from :func:`sorted_union`."""
+    return np.take_along_axis(flags, np.clip(index, 0, max(flags.shape[1] - 1, 0)), 1) if flags.shape[1] else index < -1
 
 
 def from_breakpoints(points, decide) -> ArcSet:
@@ -95,34 +124,22 @@ def exact_arcs(roots, clearance) -> ArcSet:
 
 def intersect(sets, rows: int) -> ArcSet:
     """The arm angles clear in every one of ``sets`` (each of ``rows`` rows); only the rows
-    with a breakpoint in some set are merged. Every set is sorted, so after one sort of the
-    union the arc of each set holding a merged arc is a running count of that set's points;
-    breakpoints where the result does not change are dropped."""
+    with a breakpoint in some set are merged (:func:`sorted_union`); breakpoints where the
+    result does not change are dropped."""
     sets = [s for s in sets if np.any(s.count > 0) or not np.all(s.whole)]
     whole = np.logical_and.reduce([s.whole for s in sets]) if sets else np.ones(rows, bool)
     if len(sets) <= 1:
         return sets[0] if sets else ArcSet(np.zeros((rows, 0)), np.zeros((rows, 0), bool), np.zeros(rows, np.int64), whole)
     active = np.flatnonzero(np.logical_or.reduce([s.count > 0 for s in sets]))
-    pts = np.concatenate([s.points[active] for s in sets], axis=1)
-    tag = np.concatenate([np.full(s.points.shape[1], k) for k, s in enumerate(sets)])
-    order = np.argsort(pts, axis=1)
-    pts = np.take_along_axis(pts, order, 1)
-    valid = np.isfinite(pts)
-    tags = tag[order]
+    pts, _, valid, dup, index = sorted_union([s.points[active] for s in sets], [s.count[active] for s in sets])
     clear = np.ones(pts.shape, bool)
-    for k, s in enumerate(sets):
-        idx = np.cumsum((tags == k) & valid, axis=1) - 1
-        cnt = s.count[active]
-        idx = np.where(idx < 0, cnt[:, None] - 1, idx)
-        got = np.take_along_axis(s.clear[active], np.clip(idx, 0, max(s.clear.shape[1] - 1, 0)), 1) if s.clear.shape[1] else idx < -1
-        clear &= np.where(cnt[:, None] > 0, got, s.whole[active][:, None])
-    # drop the earlier of equal points (its arc has no length), then the points where nothing changes
-    dup = np.zeros(pts.shape, bool)
-    dup[:, :-1] = np.diff(pts, axis=1) <= _SAME
-    pts, clear, count = _compact(pts, clear, valid & ~dup)
+    for s, idx in zip(sets, index):
+        clear &= np.where(s.count[active][:, None] > 0, arc_flags(s.clear[active], idx), s.whole[active][:, None])
+    # drop the earlier of equal points, then the points where nothing changes
+    pts, count, clear = compact(pts, valid & ~dup, clear)
     prev = np.take_along_axis(clear, (np.arange(pts.shape[1]) - 1) % np.maximum(count, 1)[:, None], 1)  # cyclic
     state = clear[:, 0] if pts.shape[1] else np.ones(len(pts), bool)
-    pts, clear, count = _compact(pts, clear, (np.arange(pts.shape[1]) < count[:, None]) & (clear != prev))
+    pts, count, clear = compact(pts, (np.arange(pts.shape[1]) < count[:, None]) & (clear != prev), clear)
     M = pts.shape[1]
     points, out_clear, out_count = np.full((rows, M), np.nan), np.zeros((rows, M), bool), np.zeros(rows, np.int64)
     points[active], out_clear[active], out_count[active] = pts, clear, count

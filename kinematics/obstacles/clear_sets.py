@@ -31,7 +31,7 @@ from ..feasibility.result import FeasibleArmAngles
 from ..feasibility.sinusoids import sinusoid_roots
 from ..geometry import self_motion_geometry
 from ..validation import as_pose
-from .arcs import ArcSet, certified_arcs, exact_arcs, intersect, trig2_roots
+from .arcs import ArcSet, arc_flags, certified_arcs, compact, exact_arcs, intersect, sorted_union, trig2_roots
 from .body import ArmBody, arm_body, body_circles
 from .shapes import Box, Cylinder, Plane, Sphere, as_keep_out, segment_distance
 from .single import single_pose_keep_out
@@ -203,31 +203,12 @@ def clear_sets(arm, geo, keep_out, body: ArmBody) -> ArcSet:
 def _merge(points, singular, feasible, count, c_points, c_clear, c_count) -> tuple:
     """Critical points (n, K) (sorted, NaN-padded) with their singular flags, arc flags and
     counts, merged with the clear set's breakpoints (n, M), arc flags and counts of the same
-    rows: (points, singular, feasible, count). Both inputs are sorted, so after one sort of
-    the union the arcs of each holding a merged arc are running counts of its own points."""
-    n, K = points.shape
-    merged = np.concatenate([points, c_points], axis=1)
-    order = np.argsort(merged, axis=1)
-    merged = np.take_along_axis(merged, order, 1)
-    valid = np.isfinite(merged)
-    own = order < K
-    oi = np.cumsum(own & valid, axis=1) - 1  # the last own point at or before each merged one
-    ci = np.cumsum(~own & valid, axis=1) - 1
-    oi = np.where(oi < 0, count[:, None] - 1, oi)  # before the first: on the last arc, round the circle
-    ci = np.where(ci < 0, c_count[:, None] - 1, ci)
-    flags = (np.take_along_axis(feasible, np.clip(oi, 0, K - 1), 1)
-             & np.take_along_axis(c_clear, np.clip(ci, 0, c_clear.shape[1] - 1), 1))
+    rows (:func:`~kinematics.obstacles.arcs.sorted_union`): (points, count, singular, feasible)."""
+    merged, order, valid, dup, (oi, ci) = sorted_union([points, c_points], [count, c_count])
+    flags = arc_flags(feasible, oi) & arc_flags(c_clear, ci)
     sing = np.take_along_axis(np.concatenate([singular, np.zeros(c_points.shape, bool)], 1), order, 1) & valid
-    # equal points: drop the earlier (its arc has no length), keeping its singular flag on the later
-    dup = np.zeros(merged.shape, bool)
-    dup[:, :-1] = np.diff(merged, axis=1) <= 1e-12
-    sing[:, 1:] |= dup[:, :-1] & sing[:, :-1]
-    keep = valid & ~dup
-    compact = np.argsort(~keep, axis=1, kind="stable")
-    merged = np.take_along_axis(np.where(keep, merged, np.nan), compact, 1)
-    new_count = keep.sum(axis=1)
-    alive = np.arange(merged.shape[1]) < new_count[:, None]
-    return (merged, np.take_along_axis(sing, compact, 1) & alive, np.take_along_axis(flags, compact, 1) & alive, new_count)
+    sing[:, 1:] |= dup[:, :-1] & sing[:, :-1]  # an equal point dropped hands its singular flag on
+    return compact(merged, valid & ~dup, sing, flags)
 
 
 def with_keep_out(fa: FeasibleArmAngles, clear: ArcSet) -> FeasibleArmAngles:
@@ -242,13 +223,13 @@ def with_keep_out(fa: FeasibleArmAngles, clear: ArcSet) -> FeasibleArmAngles:
     if len(cut):
         valid = np.arange(K) < count[cut, None]
         r = rows[cut]
-        m_pts, m_sing, m_feas, m_count = _merge(np.where(valid, points[cut], np.nan), np.where(valid, sing[cut], False),
+        m_pts, m_count, m_sing, m_feas = _merge(np.where(valid, points[cut], np.nan), np.where(valid, sing[cut], False),
                                                 fa.feasible.reshape(P * 8, K)[cut], count[cut],
                                                 clear.points[r], clear.clear[r], clear.count[r])
-        Kn = max(K, int(m_count.max()))
+        Kn = max(K, m_pts.shape[1])
         pad = lambda a, v: np.concatenate([a, np.full((len(a), Kn - a.shape[1]), v, a.dtype)], 1)  # noqa: E731
         points, sing, feasible = pad(points, np.nan), pad(sing, False), pad(feasible, False)
-        points[cut], sing[cut], feasible[cut], count[cut] = m_pts[:, :Kn], m_sing[:, :Kn], m_feas[:, :Kn], m_count
+        points[cut], sing[cut], feasible[cut], count[cut] = pad(m_pts, np.nan), pad(m_sing, False), pad(m_feas, False), m_count
         K = Kn
     return FeasibleArmAngles(points.reshape(P, 8, K), sing.reshape(P, 8, K), feasible.reshape(P, 8, K),
                              count.reshape(P, 8), fa.reference, fa.status, fa.method)
