@@ -10,12 +10,13 @@ from __future__ import annotations
 
 from ..errors import ArmangleError, InvalidArgumentError
 from .body import ArmBody
-from .shapes import Box, Cylinder, Plane, Sphere
+from .shapes import SHAPE_TYPES
 
 __all__ = ["keep_out_description", "keep_out_from_description"]
 
-_TYPES = {"plane": (Plane, ("point", "normal")), "sphere": (Sphere, ("center", "radius")),
-          "box": (Box, ("center", "size", "rotation")), "cylinder": (Cylinder, ("center", "radius", "height"))}
+#: The fields each type records.
+_FIELDS = {"plane": ("point", "normal"), "sphere": ("center", "radius"), "box": ("center", "size", "rotation"),
+           "cylinder": ("center", "radius", "height")}
 
 
 def _value(v):
@@ -26,8 +27,8 @@ def keep_out_description(shapes, body: ArmBody) -> dict:
     """The plain dict of keep-out ``shapes`` and the ``body`` checked against them."""
     zones = []
     for s in shapes:
-        kind = next(k for k, (cls, _) in _TYPES.items() if isinstance(s, cls))
-        zones.append({"type": kind, "name": s.name, **{f: _value(getattr(s, f)) for f in _TYPES[kind][1]}})
+        kind = next(k for k, cls in SHAPE_TYPES.items() if isinstance(s, cls))
+        zones.append({"type": kind, "name": s.name, **{f: _value(getattr(s, f)) for f in _FIELDS[kind]}})
     return {"zones": zones, "link_radius": [body.upper, body.fore], "elbow_only": body.elbow_only}
 
 
@@ -37,10 +38,10 @@ def keep_out_from_description(d) -> tuple:
         raise InvalidArgumentError("keep_out must be a table with a list of zones", argument="keep_out")
     shapes = []
     for i, z in enumerate(d["zones"]):
-        if not isinstance(z, dict) or z.get("type") not in _TYPES:
-            raise InvalidArgumentError(f"keep_out.zones[{i}] must be a table whose type is one of {', '.join(_TYPES)}",
+        if not isinstance(z, dict) or z.get("type") not in SHAPE_TYPES:
+            raise InvalidArgumentError(f"keep_out.zones[{i}] must be a table whose type is one of {', '.join(SHAPE_TYPES)}",
                                        argument="keep_out")
-        cls, fields = _TYPES[z["type"]]
+        cls, fields = SHAPE_TYPES[z["type"]], _FIELDS[z["type"]]
         try:
             shapes.append(cls(name=z.get("name", z["type"]), **{f: z[f] for f in fields if f in z}))
         except (ArmangleError, TypeError) as exc:

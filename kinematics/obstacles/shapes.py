@@ -26,7 +26,7 @@ import numpy as np
 from ..errors import ArmangleError, InvalidArgumentError
 from ..validation import as_float_array, check_rotation, positive_number, require_finite
 
-__all__ = ["Plane", "Sphere", "Box", "Cylinder", "SHAPES", "as_keep_out", "segment_distance"]
+__all__ = ["Plane", "Sphere", "Box", "Cylinder", "SHAPES", "SHAPE_TYPES", "as_keep_out", "segment_distance"]
 
 #: Golden-section steps of :func:`segment_distance` (the bracket shrinks to 0.618^30 ~ 5e-7 of the
 #: segment: the bound it reports is at most 0.3 um below the distance found for a 0.6 m link).
@@ -165,6 +165,8 @@ class Cylinder:
 
 
 SHAPES = (Plane, Sphere, Box, Cylinder)
+#: The shapes by the type names that path and trajectory files use.
+SHAPE_TYPES = {"plane": Plane, "sphere": Sphere, "box": Box, "cylinder": Cylinder}
 
 
 def as_keep_out(value, name: str = "keep_out") -> tuple:

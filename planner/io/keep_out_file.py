@@ -34,7 +34,7 @@ from __future__ import annotations
 import numpy as np
 
 from kinematics.errors import ArmangleError
-from kinematics.obstacles import Box, Cylinder, Plane, Sphere
+from kinematics.obstacles.shapes import SHAPE_TYPES
 
 from ..errors import PathFileError
 
@@ -47,7 +47,6 @@ KEEP_OUT_FIELDS = {
     "box": {"center": True, "size": True, "rpy_deg": False},
     "cylinder": {"center": True, "radius": True, "height": False},
 }
-_MAKERS = {"plane": Plane, "sphere": Sphere, "box": Box, "cylinder": Cylinder}
 
 
 def keep_out_zones(items, vector, number, unknown, rpy_to_matrix) -> tuple:
@@ -83,7 +82,7 @@ def keep_out_zones(items, vector, number, unknown, rpy_to_matrix) -> tuple:
         if not isinstance(name, str):
             raise PathFileError(f"{where}.name must be a string, got {name!r}"[:120], field=f"{where}.name")
         try:
-            shapes.append(_MAKERS[kind](name=name, **kw))
+            shapes.append(SHAPE_TYPES[kind](name=name, **kw))
         except ArmangleError as exc:
             field = getattr(exc, "argument", None)
             raise PathFileError(f"{where}.{field or kind}: {exc}", field=f"{where}.{field}" if field else where) from exc

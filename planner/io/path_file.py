@@ -60,6 +60,7 @@ from kinematics.errors import ArmangleError
 from kinematics.presets import ACCELERATION_PER_VELOCITY, JERK_PER_ACCELERATION, PRESETS
 
 from ..errors import PathFileError
+from ..follow.elbow import ELBOW_DIRECTIONS
 from ..path.cartesian import QUATERNION_TOLERANCE
 from .keep_out_file import keep_out_zones
 
@@ -268,12 +269,11 @@ def _options(d, n_waypoints):
 
 def _elbow(value, n_waypoints):
     """The ``elbow`` option: a word, a point, or a list of them with one per waypoint."""
-    words = ("up", "down", "left", "right")
-
     def one(v, field):
         if isinstance(v, str):
-            if v not in words:
-                raise PathFileError(f"{field} must be one of {', '.join(words)} or a point [x, y, z], got {v!r}"[:160], field=field)
+            if v not in ELBOW_DIRECTIONS:
+                raise PathFileError(f"{field} must be one of {', '.join(ELBOW_DIRECTIONS)} or a point [x, y, z], got {v!r}"[:160],
+                                    field=field)
             return v
         return _vector(v, 3, field)
 
