@@ -30,7 +30,6 @@ import numpy as np
 
 import kinematics
 from kinematics import PRESETS, ArmangleError, InvalidArgumentError, arm_differences, branch_name, preset
-from kinematics.obstacles import body_clearance
 from kinematics.paper import paper_case_pose
 
 from .errors import InfeasiblePathError, PathFileError
@@ -158,7 +157,7 @@ def _summary(p, t0):
     tr, jp = p.trajectory, p.path
     zones = ""
     if p.keep_out:
-        least = body_clearance(p.arm, tr.q, p.keep_out, p.body).min(axis=0)
+        least = p.clearance
         k = int(np.argmin(least))
         zones = (f"clear of {len(p.keep_out)} keep-out zone(s) at every sample (least clearance "
                  f"{least[k] * 1e3:.1f} mm, from '{p.keep_out[k].name}'); ")

@@ -23,7 +23,8 @@ class Plan:
     """``path``: the :class:`JointPath`; ``trajectory``: the timed :class:`Trajectory`;
     ``cartesian``: the sampled :class:`CartesianPath`; ``arm``: the arm planned for;
     ``keep_out``: the keep-out zones it keeps clear of, ``body``: the arm's capsules
-    (:class:`~kinematics.obstacles.ArmBody`, None without zones)."""
+    (:class:`~kinematics.obstacles.ArmBody`, None without zones), ``clearance``: the least
+    clearance (m) of the trajectory's samples from each zone (None without zones)."""
 
     path: JointPath
     trajectory: Trajectory
@@ -31,6 +32,7 @@ class Plan:
     arm: SRSArm
     keep_out: tuple = ()
     body: ArmBody | None = None
+    clearance: np.ndarray | None = None
 
 
 def plan(
@@ -60,17 +62,18 @@ def plan(
     cart = CartesianPath.from_poses(waypoints, translation_step, rotation_step)
     jp = follow_path(arm, cart, opts)
     traj = time_parameterize(arm, jp, dt=dt, speed_scale=speed_scale, cartesian_speed=cartesian_speed, config=timing)
-    body = None
+    body = clearance = None
     if opts.keep_out:
         body = arm_body(arm, opts.link_radius)
-        _check_clear(arm, traj, opts.keep_out, body)
+        clearance = _check_clear(arm, traj, opts.keep_out, body)
         traj = replace(traj, keep_out=opts.keep_out, body=body)  # trajectory files record them
-    return Plan(path=jp, trajectory=traj, cartesian=cart, arm=arm, keep_out=opts.keep_out, body=body)
+    return Plan(path=jp, trajectory=traj, cartesian=cart, arm=arm, keep_out=opts.keep_out, body=body, clearance=clearance)
 
 
-def _check_clear(arm: SRSArm, traj: Trajectory, keep_out: tuple, body: ArmBody) -> None:
-    """Every trajectory sample keeps the arm's capsules out of every keep-out zone, or an
-    :class:`InfeasiblePathError` names the first sample, its time and the zone."""
+def _check_clear(arm: SRSArm, traj: Trajectory, keep_out: tuple, body: ArmBody) -> np.ndarray:
+    """The least clearance (m) of the trajectory's samples from each keep-out zone, when every
+    sample keeps the arm's capsules out of every zone; else an :class:`InfeasiblePathError`
+    names the first sample, its time and the zone."""
     clear = body_clearance(arm, traj.q, keep_out, body)
     if np.any(clear < 0):
         k, o = np.argwhere(clear < 0)[0]
@@ -78,3 +81,4 @@ def _check_clear(arm: SRSArm, traj: Trajectory, keep_out: tuple, body: ArmBody) 
             f"the timed trajectory enters keep-out zone '{keep_out[o].name}' at t = {traj.t[k]:.3f} s "
             f"(sample {int(k)}, by {-clear[k, o] * 1e3:.2f} mm): raise clearance_margin", sample=int(k),
             s=float(traj.s[k]), reason="keep-out")
+    return clear.min(axis=0)

@@ -68,6 +68,7 @@ def test_a_sphere_where_the_free_elbow_passes(free):
     p = plan(arm, LINE, keep_out=ball, link_radius=0.07)
     _assert_clear(p, [ball])
     assert p.keep_out == (ball,) and p.body.upper == 0.07
+    assert p.clearance.shape == (1,) and p.clearance[0] == body_clearance(p.arm, p.trajectory.q, [ball], p.body).min()
 
 
 def test_a_path_through_a_zone_is_refused_naming_it():
