@@ -99,46 +99,36 @@ _PANDA = [  # franka_description's joints: xyz, rpy (offset elbow and wrist: not
 ]
 
 
+def _serial_urdf(robot: str, link: str, joint: str, rows, tip: tuple) -> str:
+    """A serial chain's URDF text: links ``link.format(k)`` for k = 0..7, revolute joints
+    ``joint.format(k)`` for k = 1..7 from ``rows`` (xyz, rpy, lower, upper, effort, velocity),
+    then a fixed joint ``tip[0]`` to the link ``tip[1]`` at ``tip[2]`` (xyz)."""
+    parts = [f'<link name="{link.format(0)}"/>']
+    for k, (xyz, rpy, lower, upper, effort, velocity) in enumerate(rows, start=1):
+        parts.append(f'<joint name="{joint.format(k)}" type="revolute"><parent link="{link.format(k - 1)}"/>'
+                     f'<child link="{link.format(k)}"/><origin xyz="{xyz}" rpy="{rpy}"/><axis xyz="0 0 1"/>'
+                     f'<limit lower="{lower}" upper="{upper}" effort="{effort}" velocity="{velocity}"/></joint>'
+                     f'<link name="{link.format(k)}"/>')
+    name, child, xyz = tip
+    parts.append(f'<joint name="{name}" type="fixed"><parent link="{link.format(len(rows))}"/><child link="{child}"/>'
+                 f'<origin xyz="{xyz}" rpy="0 0 0"/></joint><link name="{child}"/>')
+    return f'<?xml version="1.0"?>\n<robot name="{robot}">\n' + "\n".join(parts) + "\n</robot>\n"
+
+
 def panda_urdf() -> str:
     """The kinematic part of a Franka Panda URDF (an offset elbow and an offset wrist)."""
-    parts, parent = ['<link name="panda_link0"/>'], "panda_link0"
-    for k, (xyz, rpy) in enumerate(_PANDA):
-        parts.append(f'<joint name="panda_joint{k + 1}" type="revolute"><parent link="{parent}"/>'
-                     f'<child link="panda_link{k + 1}"/><origin xyz="{xyz}" rpy="{rpy}"/><axis xyz="0 0 1"/>'
-                     f'<limit lower="-2.8" upper="2.8" effort="87" velocity="2.1"/></joint><link name="panda_link{k + 1}"/>')
-        parent = f"panda_link{k + 1}"
-    parts.append('<joint name="panda_joint8" type="fixed"><parent link="panda_link7"/><child link="panda_link8"/>'
-                 '<origin xyz="0 0 0.107" rpy="0 0 0"/></joint><link name="panda_link8"/>')
-    return '<?xml version="1.0"?>\n<robot name="panda">\n' + "\n".join(parts) + "\n</robot>\n"
+    return _serial_urdf("panda", "panda_link{}", "panda_joint{}", [(xyz, rpy, -2.8, 2.8, 87, 2.1) for xyz, rpy in _PANDA],
+                        ("panda_joint8", "panda_link8", "0 0 0.107"))
 
 
+_PI, _HALF = "3.141592653589793", "1.5707963267948966"
 #: An iiwa14 in the rotated-frame convention of the common ROS descriptions (iiwa_stack).
-IIWA14_URDF = """<?xml version="1.0"?>
-<robot name="iiwa14">
-  <link name="iiwa_link_0"/>
-  <joint name="iiwa_joint_1" type="revolute"><parent link="iiwa_link_0"/><child link="iiwa_link_1"/>
-    <origin xyz="0 0 0.1575" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="-2.96706" upper="2.96706" effort="320" velocity="1.483529864"/></joint>
-  <link name="iiwa_link_1"/>
-  <joint name="iiwa_joint_2" type="revolute"><parent link="iiwa_link_1"/><child link="iiwa_link_2"/>
-    <origin xyz="0 0 0.2025" rpy="1.5707963267948966 0 3.141592653589793"/><axis xyz="0 0 1"/><limit lower="-2.0944" upper="2.0944" effort="320" velocity="1.483529864"/></joint>
-  <link name="iiwa_link_2"/>
-  <joint name="iiwa_joint_3" type="revolute"><parent link="iiwa_link_2"/><child link="iiwa_link_3"/>
-    <origin xyz="0 0.2045 0" rpy="1.5707963267948966 0 3.141592653589793"/><axis xyz="0 0 1"/><limit lower="-2.96706" upper="2.96706" effort="176" velocity="1.745329252"/></joint>
-  <link name="iiwa_link_3"/>
-  <joint name="iiwa_joint_4" type="revolute"><parent link="iiwa_link_3"/><child link="iiwa_link_4"/>
-    <origin xyz="0 0 0.2155" rpy="1.5707963267948966 0 0"/><axis xyz="0 0 1"/><limit lower="-2.0944" upper="2.0944" effort="176" velocity="1.308996939"/></joint>
-  <link name="iiwa_link_4"/>
-  <joint name="iiwa_joint_5" type="revolute"><parent link="iiwa_link_4"/><child link="iiwa_link_5"/>
-    <origin xyz="0 0.1845 0" rpy="-1.5707963267948966 3.141592653589793 0"/><axis xyz="0 0 1"/><limit lower="-2.96706" upper="2.96706" effort="110" velocity="2.268928028"/></joint>
-  <link name="iiwa_link_5"/>
-  <joint name="iiwa_joint_6" type="revolute"><parent link="iiwa_link_5"/><child link="iiwa_link_6"/>
-    <origin xyz="0 0 0.2155" rpy="1.5707963267948966 0 0"/><axis xyz="0 0 1"/><limit lower="-2.0944" upper="2.0944" effort="40" velocity="2.35619449"/></joint>
-  <link name="iiwa_link_6"/>
-  <joint name="iiwa_joint_7" type="revolute"><parent link="iiwa_link_6"/><child link="iiwa_link_7"/>
-    <origin xyz="0 0.081 0" rpy="-1.5707963267948966 3.141592653589793 0"/><axis xyz="0 0 1"/><limit lower="-3.05433" upper="3.05433" effort="40" velocity="2.35619449"/></joint>
-  <link name="iiwa_link_7"/>
-  <joint name="iiwa_joint_ee" type="fixed"><parent link="iiwa_link_7"/><child link="iiwa_link_ee"/>
-    <origin xyz="0 0 0.045" rpy="0 0 0"/></joint>
-  <link name="iiwa_link_ee"/>
-</robot>
-"""
+IIWA14_URDF = _serial_urdf("iiwa14", "iiwa_link_{}", "iiwa_joint_{}", [
+    ("0 0 0.1575", "0 0 0", -2.96706, 2.96706, 320, 1.483529864),
+    ("0 0 0.2025", f"{_HALF} 0 {_PI}", -2.0944, 2.0944, 320, 1.483529864),
+    ("0 0.2045 0", f"{_HALF} 0 {_PI}", -2.96706, 2.96706, 176, 1.745329252),
+    ("0 0 0.2155", f"{_HALF} 0 0", -2.0944, 2.0944, 176, 1.308996939),
+    ("0 0.1845 0", f"-{_HALF} {_PI} 0", -2.96706, 2.96706, 110, 2.268928028),
+    ("0 0 0.2155", f"{_HALF} 0 0", -2.0944, 2.0944, 40, 2.35619449),
+    ("0 0.081 0", f"-{_HALF} {_PI} 0", -3.05433, 3.05433, 40, 2.35619449),
+], ("iiwa_joint_ee", "iiwa_link_ee", "0 0 0.045"))
