@@ -207,7 +207,12 @@ def _merge(points, singular, feasible, count, c_points, c_clear, c_count) -> tup
     merged, order, valid, dup, (oi, ci) = sorted_union([points, c_points], [count, c_count])
     flags = arc_flags(feasible, oi) & arc_flags(c_clear, ci)
     sing = np.take_along_axis(np.concatenate([singular, np.zeros(c_points.shape, bool)], 1), order, 1) & valid
-    sing[:, 1:] |= dup[:, :-1] & sing[:, :-1]  # an equal point dropped hands its singular flag on
+    # an equal point dropped hands its singular flag on, and a critical point its exact value
+    # (a clear set's breakpoint within 1e-12 of it must not move a singular arm angle)
+    own = order < points.shape[1]
+    hand = dup[:, :-1] & own[:, :-1]
+    sing[:, 1:] |= dup[:, :-1] & sing[:, :-1]
+    merged[:, 1:] = np.where(hand, merged[:, :-1], merged[:, 1:])
     return compact(merged, valid & ~dup, sing, flags)
 
 

@@ -281,7 +281,7 @@ def _merge_row(own, sing, feas, q, g):
     merged = sorted([(p, 0, k) for k, p in enumerate(own)] + [(p, 1, k) for k, p in enumerate(q)])
     oi, ci = len(own) - 1, len(q) - 1  # before the first point: the last arcs, round the circle
     pts, sg, fl = [], [], []
-    carry = False
+    carry, value = False, None
     for n, (p, kind, k) in enumerate(merged):
         if kind == 0:
             oi = k
@@ -289,10 +289,12 @@ def _merge_row(own, sing, feas, q, g):
             ci = k
         is_sing = kind == 0 and sing[k]
         if n + 1 < len(merged) and merged[n + 1][0] - p <= 1e-12:
-            carry = carry or is_sing  # the earlier of equal points: no arc, its singular flag carried on
+            # the earlier of equal points: no arc; its singular flag (and a critical point's exact
+            # value) carried on to the later
+            carry, value = carry or is_sing, p if kind == 0 else value
             continue
-        pts.append(p)
+        pts.append(value if value is not None and kind == 1 else p)
         sg.append(is_sing or carry)
         fl.append(feas[oi] and g[ci])
-        carry = False
+        carry, value = False, None
     return pts, sg, fl

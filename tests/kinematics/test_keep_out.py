@@ -215,3 +215,16 @@ def test_empty_and_partly_unreachable_batches():
     T[0, 1, :3, 3] = [5.0, 5.0, 5.0]  # out of reach: no arm angle, and no error in a batch
     fa = arm.feasible_arm_angles(T, keep_out=zones)
     assert fa.measure().shape == (2, 3, 8) and np.all(fa.measure()[0, 1] == 0) and np.all(fa.measure()[1] > 0)
+
+
+def test_a_breakpoint_on_a_singular_arm_angle_does_not_move_it():
+    """q6 = 0: the pose's own arm angle (here ~0) is a singular one; a zone's breakpoint within
+    1e-15 of it must leave it where the joint sets put it (found by the deep profile)."""
+    arm = iiwa14()
+    q = np.array([0.0, -1.5726411902708346, 0.0, -1.7586470397392358, 0.0, 0.0, 0.0])
+    shapes = [Sphere([0, 0, 0], 0.10419340251345936), Plane([0, 0, 0], [0, 0, 1]), Cylinder([2.22044605e-16, -0.25, 0], 0.125)]
+    fa, plain = _case(arm, ArmBody(0.0, 0.0), q, shapes)
+    T = arm.fk(q)
+    batch = arm.feasible_arm_angles(T[None], keep_out=shapes, link_radius=ArmBody(0.0, 0.0))
+    for sets in (fa.intervals((), 0), batch.intervals(0, 0)):
+        np.testing.assert_array_equal(sets.singular, plain.intervals((), 0).singular)
