@@ -1,4 +1,5 @@
-"""Helpers shared by the tests: angle and pose differences, README code blocks."""
+"""Helpers shared by the tests: angle and pose differences, README code blocks, the CLI in
+this process."""
 
 import os
 import subprocess
@@ -51,6 +52,31 @@ def run_readme_block(heading: str, cwd) -> subprocess.CompletedProcess:
     begin = text.index("```python", start) + len("```python")
     code = text[begin: text.index("```", begin)]
     return subprocess.run([sys.executable, "-c", code], cwd=cwd, capture_output=True, text=True, timeout=300)
+
+
+def cli(*args, cwd=None) -> subprocess.CompletedProcess:
+    """Run ``armangle *args`` in this process (``planner.cli.main``, as the console script
+    does, with stdout and stderr captured and argparse's exits kept), optionally in ``cwd``:
+    the result of a subprocess without an interpreter's start and imports (about 1.5 s each).
+    The tests that need a process of their own (signals, the console script itself) start one."""
+    import contextlib
+    import io
+
+    from planner.cli import main
+
+    out, err = io.StringIO(), io.StringIO()
+    old = os.getcwd()
+    try:
+        if cwd is not None:
+            os.chdir(cwd)
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                rc = main([str(a) for a in args])
+            except SystemExit as exc:  # argparse: --help, --version, a usage error
+                rc = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+    finally:
+        os.chdir(old)
+    return subprocess.CompletedProcess(["armangle", *map(str, args)], rc, out.getvalue(), err.getvalue())
 
 
 class SceneRecorder:

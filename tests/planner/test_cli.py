@@ -1,9 +1,6 @@
-import subprocess
-import sys
+"""``armangle ik`` and the CLI's messages (in this process: :func:`tests.helpers.cli`)."""
 
-
-def _run(*args):
-    return subprocess.run([sys.executable, "-m", "planner.cli", *args], capture_output=True, text=True, timeout=120)
+from ..helpers import cli as _run
 
 
 def test_cli_ik_default_is_paper_case():

@@ -1,4 +1,5 @@
-"""Every armangle command, through subprocess."""
+"""Every armangle command: the demo and Ctrl-C through a subprocess, the others in this
+process (``tests.helpers.cli``, ``planner.cli.main`` as the console script calls it)."""
 
 import csv
 import subprocess
@@ -7,15 +8,17 @@ from pathlib import Path
 
 import pytest
 
+from ..helpers import cli
+
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def _run(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "planner.cli", *args], capture_output=True, text=True, timeout=600, cwd=cwd)
+_run = cli
 
 
 def test_demo_writes_trajectory_preview_and_plots(tmp_path):
-    out = _run("demo", "--out", str(tmp_path / "demo"))
+    out = subprocess.run([sys.executable, "-m", "planner.cli", "demo", "--out", str(tmp_path / "demo")],
+                         capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr
     d = tmp_path / "demo"
     assert (d / "preview.html").stat().st_size > 100_000

@@ -10,7 +10,7 @@ from kinematics import iiwa14
 from planner import InfeasiblePathError, TimingError, plan
 from planner.io import load_path_file
 
-from ..helpers import examples
+from ..helpers import cli, examples
 
 ARM = iiwa14()
 T0 = ARM.fk(np.deg2rad([0, 40, 0, -80, 0, 60, 0]))
@@ -199,17 +199,13 @@ def test_the_preview_draws_the_commanded_corners_of_a_blended_path():
 
 
 def test_the_cli_prints_the_share_at_the_process_speed_and_the_clipped_blends(tmp_path):
-    import subprocess
-    import sys
-
     f = tmp_path / "square.toml"
     corners = (np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]) - [0.5, 0.5, 0]) * 0.2 + T0[:3, 3]
     text = '[robot]\npreset = "iiwa14"\n[options]\ncartesian_speed = 0.2\nblend_radius = 0.15\n'
     for c in corners:
         text += f"[[waypoints]]\nposition = {c.tolist()}\nrpy_deg = [180, 0, 0]\n"
     f.write_text(text)
-    out = subprocess.run([sys.executable, "-m", "planner.cli", "plan", str(f), "-o", str(tmp_path / "t.csv")],
-                         capture_output=True, text=True, timeout=600)
+    out = cli("plan", f, "-o", tmp_path / "t.csv")
     assert out.returncode == 0, out.stderr
     assert "blend radius clipped to half the neighbouring segments at 2 waypoint(s)" in out.stdout
     assert "passes 2 waypoint(s) without stopping (0 stop(s) inside)" in out.stdout and "TCP at 0.2 m/s over" in out.stdout
@@ -219,8 +215,7 @@ def test_the_cli_prints_the_share_at_the_process_speed_and_the_clipped_blends(tm
         f"[[waypoints]]\nposition = {(T0[:3, 3] + 0.1 * np.array([np.cos(t) - 1, np.sin(t), 0])).tolist()}\nrpy_deg = [180, 0, 0]\n"
         for t in a)
     f.write_text(text)
-    out = subprocess.run([sys.executable, "-m", "planner.cli", "plan", str(f), "-o", str(tmp_path / "t.csv")],
-                         capture_output=True, text=True, timeout=600)
+    out = cli("plan", f, "-o", tmp_path / "t.csv")
     assert out.returncode == 0, out.stderr
     assert "at 39 waypoint(s)" in out.stdout and "a dense polygon: spline = true in [options]" in out.stdout
 

@@ -2,8 +2,6 @@
 where the unconstrained elbow goes, a sphere where it passes), every 1 kHz sample checked
 clear; refusals that name the zone; path-file entries; the preview's zones and capsules."""
 
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -17,7 +15,7 @@ from planner import FollowOptions, InfeasiblePathError, PathFileError, plan
 from planner.io import load_path_file
 from planner.viz import build_scene
 
-from ..helpers import SceneRecorder, examples, run_readme_block
+from ..helpers import SceneRecorder, cli, examples, run_readme_block
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -92,8 +90,7 @@ def test_the_example_path_file_plans_clear_of_its_zones(tmp_path):
     arm, W, kw = load_path_file(ROOT / "examples" / "table_top.toml")
     assert [type(s).__name__ for s in kw["keep_out"]] == ["Plane", "Sphere", "Cylinder"]
     assert kw["keep_out"][1].name == "fixture" and kw["link_radius"] == (0.075, 0.07)
-    out = subprocess.run([sys.executable, "-m", "planner.cli", "plan", str(ROOT / "examples" / "table_top.toml"),
-                          "-o", str(tmp_path / "t.csv")], capture_output=True, text=True, timeout=300)
+    out = cli("plan", ROOT / "examples" / "table_top.toml", "-o", tmp_path / "t.csv")
     assert out.returncode == 0, out.stderr
     assert "clear of 3 keep-out zone(s) at every sample" in out.stdout
     free = plan(arm, W, cartesian_speed=kw["cartesian_speed"])

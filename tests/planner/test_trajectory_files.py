@@ -3,8 +3,6 @@ the preview draws the recorded arm and refuses another; files of the first forma
 
 import csv
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -15,7 +13,7 @@ from kinematics import arm_description, arm_differences, iiwa14, paper_arm, rota
 from planner import CartesianPath, TrajectoryFileError, follow_path, read_trajectory, time_parameterize
 from planner.io.trajectory_yaml import yaml_text
 
-from ..helpers import examples
+from ..helpers import cli, examples
 
 _NAMES = ("base_yaw", "shoulder", "upper_roll", "elbow", "fore_roll", "wrist", "flange")
 
@@ -76,10 +74,12 @@ def test_yaml_reads_as_the_json_document_with_awkward_numbers_and_names(tmp_path
     from planner.io.trajectory_yaml import yaml_document
 
     _, tr = custom
-    qd, psi, s, branch = tr.qd.copy(), tr.psi.copy(), tr.s.copy(), tr.branch.copy()
+    n = 60  # the first samples (PyYAML's pure-Python loader reads the file seven times)
+    cut = {f: getattr(tr, f)[:n].copy() for f in ("t", "q", "qd", "qdd", "jerk", "s", "psi", "reference", "branch")}
+    qd, psi, s, branch = cut["qd"], cut["psi"], cut["s"], cut["branch"]
     qd[3, :5] = [1e-05, 1e16, -0.0, 5e-324, -2e-300]
     psi[2], s[4], branch[1] = -0.0, np.nan, "---"
-    odd = dataclasses.replace(tr, qd=qd, psi=psi, s=s, branch=branch,
+    odd = dataclasses.replace(tr, **cut,
                               keep_out=(Plane([0, 0, 0.1], [0, 0, 1], name="table"), Sphere([0.4, 0, 0.5], 0.1)),
                               body=ArmBody(0.05, 0.04))
     odd.save(tmp_path / "t.yaml")
@@ -123,8 +123,7 @@ def test_json_is_a_ros_joint_trajectory_and_csv_names_its_units(tmp_path, custom
     assert arm_description(iiwa14())["preset"] == "iiwa14"  # a preset is named as well
 
 
-def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "planner.cli", *args], capture_output=True, text=True, timeout=300)
+_cli = cli
 
 
 def test_preview_draws_the_recorded_arm_and_refuses_another(tmp_path, custom):

@@ -12,7 +12,7 @@ from planner import plan
 from planner.viz import build_scene
 from planner.viz.meshes import urdf_visual_transforms
 
-from ..helpers import SceneRecorder
+from ..helpers import SceneRecorder, cli
 from ..urdf_writer import IIWA14_URDF
 
 OBJ = "v 0 0 0\nv 0.05 0 0\nv 0 0.05 0\nv 0 0 0.05\nf 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n"
@@ -96,9 +96,6 @@ def test_the_preview_draws_the_urdf_visuals_or_else_the_built_in_links(tmp_path,
 
 
 def test_the_cli_draws_the_urdf_meshes_when_they_resolve(tmp_path, package):
-    import subprocess
-    import sys
-
     from planner.io import urdf_visuals_of
 
     f = _urdf_with_visuals(tmp_path, "package://iiwa_description/meshes/link3.obj")
@@ -111,8 +108,7 @@ def test_the_cli_draws_the_urdf_meshes_when_they_resolve(tmp_path, package):
     path_file.write_text(f'[robot]\nurdf = "iiwa.urdf"\n{rows}')
     assert not urdf_visuals_of(path_file).complete and urdf_visuals_of(path_file, package_roots=[package]).complete
 
-    def run(*extra):
-        return subprocess.run([sys.executable, "-m", "planner.cli", *extra], capture_output=True, text=True, timeout=600)
+    run = cli
 
     out = run("plan", str(path_file), "-o", str(tmp_path / "t.csv"), "--html", str(tmp_path / "p.html"))
     assert out.returncode == 0, out.stderr

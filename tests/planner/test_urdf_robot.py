@@ -1,8 +1,6 @@
 """Your own robot from a URDF through the path file and the CLI: the example URDF arm plans
 end to end, its joint names reach the trajectory file, and the TCP is where the URDF says."""
 
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +11,7 @@ from kinematics import iiwa14
 from planner import PathFileError, read_trajectory
 from planner.io import load_path_file
 
+from ..helpers import cli
 from ..urdf_writer import IIWA14_URDF
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -28,10 +27,9 @@ def _urdf_tcp(path, q):
 
 
 def test_the_example_urdf_arm_plans_end_to_end(tmp_path):
-    out = subprocess.run([sys.executable, "-m", "planner.cli", "plan", str(ROOT / "examples" / "my_arm_seam.toml"),
-                          "-o", str(tmp_path / "seam.yaml")], capture_output=True, text=True, timeout=300)
+    out = cli("plan", ROOT / "examples" / "my_arm_seam.toml", "-o", tmp_path / "seam.yaml")
     assert out.returncode == 0, out.stderr
-    doc = yaml.safe_load((tmp_path / "seam.yaml").read_text())
+    doc = yaml.load((tmp_path / "seam.yaml").read_text(), Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))  # libyaml: fast
     assert doc["joint_trajectory"]["joint_names"] == [f"lwr_joint_{k}" for k in range(1, 8)]
     tr = read_trajectory(tmp_path / "seam.yaml")
     arm, W, _ = load_path_file(ROOT / "examples" / "my_arm_seam.toml")
@@ -75,8 +73,7 @@ def test_messages_name_the_robots_own_joints():
 
 
 def test_ik_of_a_urdf_arm_names_its_joints_and_finds_its_example():
-    out = subprocess.run([sys.executable, "-m", "planner.cli", "ik", "--urdf", str(ROOT / "examples" / "my_arm.urdf")],
-                         capture_output=True, text=True, timeout=120)
+    out = cli("ik", "--urdf", ROOT / "examples" / "my_arm.urdf")
     assert out.returncode == 0, out.stderr
     assert out.stdout.startswith("robot lwr4;") and "q4 (lwr_joint_4)" in out.stdout
     rows = [ln.split() for ln in out.stdout.splitlines() if ln.strip()[:1].isdigit() and ln.split()[-1] != "rad:"]

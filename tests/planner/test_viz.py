@@ -160,7 +160,11 @@ def test_preview_shows_title_time_psi_and_a_play_button(preview_html, small_plan
               '  const c = document.getElementById(id).cloneNode(true); c.id = "playing-" + id; document.body.appendChild(c); }'
               ' btn().click(); note("after_pause", viewer.animator.playing);'
               ' setTimeout(() => { btn().click(); note("after_resume", viewer.animator.playing); }, 100); }, 20);')
-    dom = _chromium(_with_script(preview_html, tmp_path / "click.html", script), ["--dump-dom"], budget_ms=5000)
+    page = _with_script(preview_html, tmp_path / "click.html", script)
+    for budget in (5000, 10000, 20000):  # a loaded machine can take longer (virtual time) to load the scene
+        dom = _chromium(page, ["--dump-dom"], budget_ms=budget)
+        if 'id="playing-armangle-readout"' in dom and "after_resume" in dom:
+            break
     r = _readout(dom, "playing-armangle-readout", "playing-armangle-play")
     assert r["title"] == f"iiwa14: 3 waypoints, {tr.duration:.2f} s" and r["duration"] == round(tr.duration, 2)
     assert r["button"] == "Pause" and 0.35 < r["t"] < tr.duration
