@@ -28,6 +28,7 @@ from .errors import (
 from .feasibility import ArmAngleIntervals, FeasibleArmAngles
 from .geometry import AUTO_SWITCH_THRESHOLD
 from .ik import IKResult
+from .kuka import KukaRedundancy, kuka_redundancy
 from .presets import PRESETS, iiwa7, iiwa14, paper_arm, preset
 from .rotations import nearest_pose, rotation_about
 from .urdf import from_urdf
@@ -62,6 +63,8 @@ __all__ = [
     "InvalidModelError",
     "NotSRSError",
     "from_urdf",
+    "KukaRedundancy",
+    "kuka_redundancy",
     "UnreachablePoseError",
     "SingularReferenceError",
 ]

@@ -15,17 +15,21 @@ import numpy as np
 
 from ..errors import TrajectoryFileError
 
-__all__ = ["CSV_HEADER", "CSV_HEADER_1", "write_csv", "read_csv"]
+__all__ = ["CSV_HEADER", "CSV_HEADER_1", "KUKA_COLUMNS", "write_csv", "read_csv"]
 
 _J = range(1, 8)
 #: The columns of the second format.
 CSV_HEADER = (["t_s"] + [f"q{j}_rad" for j in _J] + [f"qd{j}_rad_s" for j in _J] + [f"qdd{j}_rad_s2" for j in _J]
               + [f"jerk{j}_rad_s3" for j in _J] + ["s", "psi_rad", "psi_reference", "branch"])
+#: The columns an iiwa's file has after :data:`CSV_HEADER` (:func:`kinematics.kuka_redundancy`).
+KUKA_COLUMNS = ["e1_rad", "kuka_status", "kuka_turn"]
 #: The columns of the first format.
 CSV_HEADER_1 = ["t"] + [f"q{j}" for j in _J] + [f"qd{j}" for j in _J] + [f"qdd{j}" for j in _J]
 _UNITS_LINE = ("# t_s = time_from_start; q, qd, qdd, jerk = positions (rad), velocities (rad/s), accelerations "
                "(rad/s^2), jerks (rad/s^3) of the joints robot.joint_names in order; s = stretch index + fraction (stretches run from rest to rest); "
                "psi_rad = arm angle about psi_reference (z or x); branch = signs of (shoulder, elbow, wrist)")
+_KUKA_UNITS = ("; e1_rad, kuka_status, kuka_turn = the KUKA LBR iiwa's redundancy angle (A3), status and turn bits "
+               "(see the README), derived from q")
 _NUMERIC = 31  # the numeric columns of the second format (t .. psi)
 
 
@@ -37,12 +41,16 @@ def write_csv(tmp: Path, a: dict, fmt: str) -> None:
         fh.write(f"# robot: {json.dumps(a['robot'])}\n")
         if a.get("keep_out") is not None:
             fh.write(f"# keep_out: {json.dumps(a['keep_out'])}\n")
-        fh.write(_UNITS_LINE + "\n")
-        csv.writer(fh).writerow(CSV_HEADER)
+        kuka = a.get("kuka")
+        fh.write(_UNITS_LINE + ("" if kuka is None else _KUKA_UNITS) + "\n")
+        csv.writer(fh).writerow(CSV_HEADER + ([] if kuka is None else KUKA_COLUMNS))
         # the numbers by float.__repr__ (the shortest text that reads back exactly), joined by
         # hand (rows end in \r\n, as the csv module ends the header): references and branch
         # names need no quoting; in blocks, to bound the memory
         rows, refs, branches = numbers.tolist(), a["reference"].tolist(), a["branch"].tolist()
+        if kuka is not None:  # the iiwa's columns after the branch
+            branches = [f"{br},{float.__repr__(e1)},{st},{tu}" for br, e1, st, tu in
+                        zip(branches, kuka.e1.tolist(), kuka.status.tolist(), kuka.turn.tolist())]
         for k in range(0, len(rows), _BLOCK):
             fh.write("".join(f"{','.join(map(float.__repr__, row))},{ref},{br}\r\n"
                              for row, ref, br in zip(rows[k : k + _BLOCK], refs[k : k + _BLOCK], branches[k : k + _BLOCK])))
@@ -102,6 +110,8 @@ def read_csv(path: Path, fmt: str) -> dict:
     header = CSV_HEADER if found == fmt else CSV_HEADER_1
     if h >= len(lines):
         raise TrajectoryFileError(f"{path}: the CSV header is missing", path=str(path))
+    if found == fmt and lines[h].split(",") == header + KUKA_COLUMNS:
+        header = header + KUKA_COLUMNS  # an iiwa's file: its derived columns are not read back
     if lines[h].split(",") != header:
         raise TrajectoryFileError(f"{path}: line {h + 1}: the CSV header must be {','.join(header)}", path=str(path))
     body = list(csv.reader([ln for ln in lines[h + 1:] if ln.strip()]))

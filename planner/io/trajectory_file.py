@@ -3,8 +3,10 @@
 Every format (``armangle-trajectory-2``) stores, per sample: the time, the joints' positions,
 velocities, accelerations and jerks (robot joint values), the path parameter ``s``, the arm
 angle ``psi`` with its reference (``z`` or ``x``) and the branch (signs of shoulder, elbow,
-wrist, e.g. ``+-+``); and once: the arm (:func:`kinematics.arm_description`: preset, geometry,
-joint names and map, limits, base and tool) and, for a plan with keep-out zones, the zones
+wrist, e.g. ``+-+``); for a KUKA LBR iiwa also E1, status and turn
+(:func:`kinematics.kuka_redundancy`: derived from q for other tools, not read back); and
+once: the arm (:func:`kinematics.arm_description`: preset, geometry, joint names and map,
+limits, base and tool) and, for a plan with keep-out zones, the zones
 and the capsules (:func:`kinematics.obstacles.keep_out_description`; CSV: a line
 ``# keep_out: {...}`` after the robot's; JSON, YAML, MCAP metadata and NPZ: ``keep_out``,
 null without zones). Units: s, rad, rad/s, rad/s^2, rad/s^3; metres.
@@ -12,15 +14,17 @@ null without zones). Units: s, rad, rad/s, rad/s^2, rad/s^3; metres.
 * CSV: line 1 ``# armangle-trajectory-2 rows=N``, line 2 ``# robot: {...}`` (the description
   as JSON), line 3 a comment naming the units, then the header
   ``t_s, q1_rad..q7_rad, qd1_rad_s.., qdd1_rad_s2.., jerk1_rad_s3.., s, psi_rad,
-  psi_reference, branch``; numbers with 17 significant digits.
+  psi_reference, branch`` (an iiwa's: then ``e1_rad, kuka_status, kuka_turn``); numbers with
+  17 significant digits.
 * JSON: ``format``, ``rows``, ``dt``, ``robot``, ``units``, and ``joint_trajectory`` in the
   form of a ROS ``trajectory_msgs/JointTrajectory`` (``joint_names``, ``points`` with
   ``positions``, ``velocities``, ``accelerations`` and ``time_from_start`` {sec, nanosec}),
-  beside ``jerk``, ``s``, ``psi``, ``reference`` and ``branch`` per point.
+  beside ``jerk``, ``s``, ``psi``, ``reference`` and ``branch`` per point, and ``kuka``
+  (``{e1, status, turn}`` lists for an iiwa, else null).
 * YAML: the JSON document in YAML (libyaml's dumper where PyYAML has it); its
   ``joint_trajectory`` is the message a ROS 2 tool takes.
 * NPZ: arrays t, q, qd, qdd, jerk, s, psi, reference, branch, rows, format and robot (the
-  description as a JSON string); no pickles.
+  description as a JSON string), an iiwa's kuka_e1, kuka_status, kuka_turn; no pickles.
 * MCAP (written, not read here): ROS 2 messages, see :mod:`planner.io.ros`.
 
 Each reads back what it stores without loss (JSON's time to the nanosecond). Files of the
@@ -41,9 +45,10 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from kinematics import BRANCHES, arm_description, arm_from_description, short_branch_names
+from kinematics import BRANCHES, arm_description, arm_from_description, kuka_redundancy, short_branch_names
 from kinematics.arm import DEFAULT_JOINT_NAMES
 from kinematics.errors import ArmangleError
+from kinematics.kuka import is_lbr_iiwa
 from kinematics.obstacles import keep_out_description, keep_out_from_description
 
 from ..errors import TrajectoryFileError
@@ -75,14 +80,17 @@ def _extension(path) -> str:
 
 
 def _filled(arrays: dict) -> dict:
-    """``arrays`` with psi (NaN), reference and branch ("") filled in where unknown, and the
-    arm's description (None if unknown) under ``robot``."""
+    """``arrays`` with psi (NaN), reference and branch ("") filled in where unknown, the
+    arm's description (None if unknown) under ``robot`` and an iiwa's E1, status and turn
+    (:func:`kinematics.kuka_redundancy`, else None) under ``kuka``."""
     n = len(arrays["t"])
     out = dict(arrays)
     out["psi"] = np.full(n, np.nan) if arrays.get("psi") is None else np.asarray(arrays["psi"], float)
     for key in ("reference", "branch"):
         out[key] = np.full(n, "") if arrays.get(key) is None else np.asarray(arrays[key]).astype(str)
-    out["robot"] = None if arrays.get("arm") is None else arm_description(arrays["arm"])
+    arm = arrays.get("arm")
+    out["robot"] = None if arm is None else arm_description(arm)
+    out["kuka"] = kuka_redundancy(arm, arrays["q"]) if arm is not None and is_lbr_iiwa(arm) else None
     zones = arrays.get("keep_out") or ()
     out["keep_out"] = keep_out_description(zones, arrays["body"]) if zones else None
     return out
@@ -99,9 +107,10 @@ def write_arrays(path: str | os.PathLike, arrays: dict, fmt: str | None = None) 
             write_csv(tmp, a, FORMAT)
         elif ext == ".npz":
             with open(tmp, "wb") as fh:
+                kuka = {} if a["kuka"] is None else {f"kuka_{k}": v for k, v in a["kuka"]._asdict().items()}
                 np.savez(fh, **{k: a[k] for k in ("t", "q", "qd", "qdd", "jerk", "s", "psi", "reference", "branch")},
                          rows=np.array(len(a["t"])), format=np.array(FORMAT), robot=np.array(json.dumps(a["robot"])),
-                         keep_out=np.array(json.dumps(a["keep_out"])))
+                         keep_out=np.array(json.dumps(a["keep_out"])), **kuka)
         elif ext == ".json":
             tmp.write_text(json.dumps(_json_doc(a)))
         elif ext == ".yaml":
@@ -120,6 +129,7 @@ def _json_doc(a: dict) -> dict:
         "units": UNITS, "joint_trajectory": joint_trajectory(t, a["q"], a["qd"], a["qdd"], names),
         "jerk": a["jerk"].tolist(), "s": _nullable(a["s"]), "psi": _nullable(a["psi"]),
         "reference": a["reference"].tolist(), "branch": a["branch"].tolist(), "keep_out": a["keep_out"],
+        "kuka": None if a["kuka"] is None else {k: v.tolist() for k, v in a["kuka"]._asdict().items()},
     }
 
 

@@ -57,6 +57,10 @@ def _numbers(values) -> str:
     return "[" + (_BARE_EXPONENT.sub(r"\1.0e", text) if "e" in text else text) + "]"
 
 
+def _ints(values) -> str:
+    return "[" + ", ".join(str(int(v)) for v in values) + "]"
+
+
 def _strings(values) -> str:
     return "[" + ", ".join("'" + str(v).replace("'", "''") + "'" for v in values) + "]"
 
@@ -64,7 +68,7 @@ def _strings(values) -> str:
 def yaml_text(doc: dict) -> str:
     """The YAML text of a trajectory document (the dict of ``_json_doc``: its keys in order,
     ``joint_trajectory.points`` and the per-sample lists ``jerk``, ``s``, ``psi``,
-    ``reference``, ``branch`` written by hand)."""
+    ``reference``, ``branch`` and ``kuka``'s written by hand)."""
     jt = doc["joint_trajectory"]
     lines = [_dump({k: doc[k] for k in ("format", "rows", "dt", "robot", "units")}).rstrip("\n")]
     lines.append("joint_trajectory:")
@@ -81,6 +85,11 @@ def yaml_text(doc: dict) -> str:
               f"branch: {_strings(doc['branch'])}"]
     # (a mapping of scalars only would be dumped in flow style: {keep_out: null})
     lines.append("keep_out: null" if doc["keep_out"] is None else _dump({"keep_out": doc["keep_out"]}).rstrip("\n"))
+    kuka = doc.get("kuka")
+    if kuka is not None:
+        lines += ["kuka:", f"  e1: {_numbers(kuka['e1'])}", f"  status: {_ints(kuka['status'])}", f"  turn: {_ints(kuka['turn'])}"]
+    elif "kuka" in doc:
+        lines.append("kuka: null")
     return "\n".join(lines) + "\n"
 
 

@@ -13,8 +13,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from kinematics import SRSArm
+from kinematics import SRSArm, kuka_redundancy
 from kinematics.arm import DEFAULT_JOINT_NAMES
+from kinematics.errors import InvalidArgumentError
+from kinematics.kuka import is_lbr_iiwa
 from kinematics.obstacles import ArmBody
 
 from ..errors import TrajectoryFileError
@@ -85,6 +87,17 @@ class Trajectory:
         (see :func:`planner.io.ros.joint_trajectory`), with the arm's joint names."""
         names = DEFAULT_JOINT_NAMES if self.arm is None else self.arm.joint_names
         return joint_trajectory(self.t, self.q, self.qd, self.qdd, names)
+
+    def kuka_redundancy(self):
+        """A KUKA LBR iiwa's E1 (T,) radians, status (T,) and turn (T,) per sample
+        (:func:`kinematics.kuka_redundancy`: the definitions and their source); the files of an
+        iiwa's trajectory carry them too. Raises :class:`~kinematics.errors.InvalidArgumentError`
+        for a trajectory without an arm or of an arm that is not an iiwa."""
+        if self.arm is None or not is_lbr_iiwa(self.arm):
+            name = "no arm" if self.arm is None else f"the arm {self.arm.name!r}"
+            raise InvalidArgumentError(f"E1, status and turn are defined for the KUKA LBR iiwa; this trajectory has {name}",
+                                       argument="arm")
+        return kuka_redundancy(self.arm, self.q)
 
     def save(self, path: str | os.PathLike) -> None:
         """Write by extension: .csv, .npz, .json, .yaml or .mcap (see :mod:`planner.io.trajectory_file`)."""

@@ -29,8 +29,9 @@ def test_demo_writes_trajectory_preview_and_plots(tmp_path):
     assert rows[0][0] == f"# armangle-trajectory-2 rows={len(rows) - 4}"  # the row count, robot, units, header
     assert rows[1][0].startswith("# robot: {") and rows[2][0].startswith("# t_s = time_from_start")
     rows = rows[3:]
-    assert rows[0][:3] == ["t_s", "q1_rad", "q2_rad"] and rows[0][-3:] == ["psi_rad", "psi_reference", "branch"]
-    assert len(rows[0]) == 33 and len(rows) > 1000
+    assert rows[0][:3] == ["t_s", "q1_rad", "q2_rad"] and rows[0][30:33] == ["psi_rad", "psi_reference", "branch"]
+    assert rows[0][33:] == ["e1_rad", "kuka_status", "kuka_turn"]  # the demo's arm is an iiwa14
+    assert len(rows[0]) == 36 and len(rows) > 1000
     assert "planned" in out.stdout and "[armangle]" in out.stderr  # progress on stderr
 
 

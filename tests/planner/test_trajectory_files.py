@@ -101,6 +101,47 @@ def test_yaml_reads_as_the_json_document_with_awkward_numbers_and_names(tmp_path
     assert keep_out_description(back.keep_out, back.body) == keep_out_description(odd.keep_out, odd.body)
 
 
+def test_an_iiwas_files_carry_e1_status_and_turn_and_other_arms_do_not(tmp_path, custom):
+    """Every format of an iiwa's trajectory carries kuka_redundancy(q) per sample (CSV: three
+    columns after the branch, named in the units line; JSON and YAML: ``kuka``; NPZ: kuka_*
+    arrays) and still reads back whole; another arm's files have none, and asking its
+    trajectory raises the library's error."""
+    from kinematics import InvalidArgumentError, iiwa14, kuka_redundancy
+    from planner import plan
+    from planner.path import line_over_base
+
+    tr = plan(iiwa14(), line_over_base()).trajectory
+    r = kuka_redundancy(iiwa14(), tr.q)
+    np.testing.assert_array_equal(tr.kuka_redundancy().turn, r.turn)
+    for ext in ("csv", "json", "yaml", "npz"):
+        tr.save(tmp_path / f"k.{ext}")
+        back = read_trajectory(tmp_path / f"k.{ext}")
+        np.testing.assert_array_equal(back.q, tr.q)
+        np.testing.assert_array_equal(back.kuka_redundancy().status, r.status)
+    lines = (tmp_path / "k.csv").read_text().splitlines()
+    assert "kuka_status" in lines[2] and lines[3].split(",")[-3:] == ["e1_rad", "kuka_status", "kuka_turn"]
+    body = np.array([ln.split(",")[-3:] for ln in lines[4:]], float)
+    np.testing.assert_array_equal(body[:, 0], r.e1)
+    np.testing.assert_array_equal(body[:, 1:].astype(int), np.column_stack([r.status, r.turn]))
+    for ext in ("json", "yaml"):
+        doc = (json.loads if ext == "json" else _yaml_load)((tmp_path / f"k.{ext}").read_text())
+        assert doc["kuka"] == {"e1": r.e1.tolist(), "status": r.status.tolist(), "turn": r.turn.tolist()}
+    with np.load(tmp_path / "k.npz") as z:
+        np.testing.assert_array_equal(z["kuka_turn"], r.turn)
+    _, other = custom
+    other.save(tmp_path / "o.csv")
+    other.save(tmp_path / "o.json")
+    assert "kuka" not in (tmp_path / "o.csv").read_text() and json.loads((tmp_path / "o.json").read_text())["kuka"] is None
+    with pytest.raises(InvalidArgumentError, match="KUKA LBR iiwa"):
+        other.kuka_redundancy()
+
+
+def _yaml_load(text):
+    import yaml
+
+    return yaml.load(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
+
+
 def test_json_is_a_ros_joint_trajectory_and_csv_names_its_units(tmp_path, custom):
     arm, tr = custom
     tr.save(tmp_path / "t.json")
