@@ -29,7 +29,8 @@ from pathlib import Path
 import numpy as np
 
 import kinematics
-from kinematics import PRESETS, ArmangleError, InvalidArgumentError, arm_differences, branch_name, from_urdf, preset
+from kinematics import PRESETS, ArmangleError, InvalidArgumentError, arm_differences, branch_name, from_urdf, kuka_redundancy, preset
+from kinematics.kuka import is_lbr_iiwa
 from kinematics.paper import paper_case_pose
 
 from .errors import InfeasiblePathError, PathFileError
@@ -130,10 +131,22 @@ def _cmd_ik(args) -> int:
         qs = "  ".join(f"{v:8.2f}" for v in np.rad2deg(res.q[i]))
         print(f"{i + 1:>3}  {sh:>8} {el:>5} {wr:>5}  {qs}  {'yes' if res.within_limits[i] else 'no':>9}  {feasible[i]}")
     print("joint values in degrees, robot convention; branch signs are the chain's (theta2, theta4, theta6)")
+    if is_lbr_iiwa(arm):
+        _print_kuka_redundancy(arm, res.q)
     if not np.any(res.within_limits):
         print(f"no solution is within the joint limits at psi = {args.psi:g} deg: choose --psi inside a branch's "
               "feasible interval above")
     return 0
+
+
+def _print_kuka_redundancy(arm, q) -> None:
+    """The KUKA Sunrise redundancy values (E1, status, turn) of the solutions q (8, 7) of an iiwa."""
+    ok = np.all(np.isfinite(q), axis=1)
+    r = kuka_redundancy(arm, np.where(ok[:, None], q, 0.0))
+    print("KUKA Sunrise redundancy of each row (E1 = q3; status, turn bits: see the README):")
+    print("row  E1 (deg)  status       turn")
+    for i in np.flatnonzero(ok):
+        print(f"{i + 1:>3}  {np.rad2deg(r.e1[i]):8.2f}   {int(r.status[i]):#05b}  {int(r.turn[i]):#09b}")
 
 
 def _visuals_note(visuals):

@@ -16,6 +16,10 @@ def test_cli_ik_defaults_to_each_robots_own_pose():
         out = _run("ik", "--robot", robot)
         assert out.returncode == 0, out.stderr
         assert f"the {robot} at q = " in out.stdout and " yes " in out.stdout
+        # an iiwa's rows with KUKA's E1, status and turn: row 3 is the example (A4 < 0 only)
+        table = out.stdout.split("KUKA Sunrise redundancy of each row")[1].splitlines()
+        assert table[4].split() == ["3", "0.00", "0b010", "0b0001000"]
+    assert "KUKA" not in _run("ik").stdout  # not for the paper's arm
 
 
 def test_cli_ik_unreachable_pose_reports():
