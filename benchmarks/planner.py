@@ -183,6 +183,7 @@ def main(argv=None):
     from_q0_suite(arm, m // 2, "q2 and q6 near 0 (1e-4 to 0.05 rad)", singular=((1, 5), "near"))
     from_q0_suite(arm, m // 2, "q2 = 0 exactly", singular=((1,), "exact"))
     from_q0_suite(arm, m // 2, "q6 = 0 exactly", singular=((5,), "exact"))
+    from_q0_suite(arm, m // 5, "q2 = q6 = 0 exactly (a coupled pair may turn first, the TCP held)", singular=((1, 5), "exact"))
     long = CartesianPath.from_poses(demo_waypoints(), translation_step=0.0025)
     t = min(_time(lambda: follow_path(arm, long)) for _ in range(3))
     print(f"planning time of a {long.n_samples}-sample path (demo path at 2.5 mm): {1e3 * t:.0f} ms (target <= 100 ms)")

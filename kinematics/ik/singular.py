@@ -13,7 +13,7 @@ import numpy as np
 
 from ..angles import wrap_angle
 
-__all__ = ["SINGULAR_JOINT", "SINGULAR_SINE", "split_coupled", "continue_through_singular"]
+__all__ = ["SINGULAR_JOINT", "SINGULAR_SINE", "PAIRS", "split_coupled", "pair_turn", "turn_pair", "continue_through_singular"]
 
 #: IK treats a shoulder (wrist) as singular where |sin theta2| (|sin theta6|) is below this.
 SINGULAR_JOINT = 1e-12
@@ -37,6 +37,38 @@ def split_coupled(first, second, kappa, singular, o_first, o_second) -> tuple:
     )
 
 
+#: The coupled pairs: (first joint, second joint, the singular joint between them), indices.
+PAIRS = {"shoulder": (0, 2, 1), "wrist": (4, 6, 5)}
+
+
+def _kappa(arm, q, mid) -> np.ndarray:
+    """kappa (...) of the pair around joint ``mid``: theta_a + kappa theta_b is what the pose fixes
+    (shoulder: -cos theta2; wrist: +cos theta6, as signs)."""
+    return np.sign(np.cos(arm.to_chain(q)[..., mid])) * (-1.0 if mid == 1 else 1.0)
+
+
+def pair_turn(arm, q, towards, pair: str) -> float:
+    """The turn t (radians of the chain's theta_a) along the null direction of ``pair``
+    ("shoulder" or "wrist") of a singular q (7,) that brings its split nearest that of
+    ``towards`` (7,) (see :func:`turn_pair`)."""
+    a, b, mid = PAIRS[pair]
+    sign = arm.joint_sign
+    ra, rb = wrap_angle(towards[a] - q[a]), wrap_angle(towards[b] - q[b])
+    return float(0.5 * (sign[a] * ra - _kappa(arm, q, mid) * sign[b] * rb))
+
+
+def turn_pair(arm, q, pair: str, t) -> np.ndarray:
+    """q (7,) with ``pair`` turned by t along its null direction (``d theta_a = t``, ``d theta_b =
+    -kappa t``; no wrapping): at a singular shoulder (wrist) the pose does not change, and the
+    joints between q and the result, on the straight line, keep it too."""
+    a, b, mid = PAIRS[pair]
+    sign = arm.joint_sign
+    out = np.array(q, dtype=float, copy=True)
+    out[a] = out[a] + sign[a] * t
+    out[b] = out[b] - _kappa(arm, q, mid) * sign[b] * t
+    return out
+
+
 def continue_through_singular(arm, q, force=None) -> np.ndarray:
     """Make a joint sequence (N, 7) continuous through exactly singular samples.
 
@@ -51,21 +83,13 @@ def continue_through_singular(arm, q, force=None) -> np.ndarray:
     if len(q) < 2:
         return q
     theta = arm.to_chain(q)
-    sign = arm.joint_sign
-    for col, (a, b, mid) in enumerate(((0, 2, 1), (4, 6, 5))):
+    for col, pair in enumerate(PAIRS):
+        a, b, mid = PAIRS[pair]
         sing = np.abs(np.sin(theta[:, mid])) < SINGULAR_SINE
         if force is not None:
             sing |= np.asarray(force, dtype=bool)[:, col]
-        if not sing.any():
-            continue
-        # kappa: theta_a + kappa theta_b is fixed (shoulder: -cos theta2; wrist: +cos theta6)
-        kappa = np.sign(np.cos(theta[:, mid])) * (-1.0 if mid == 1 else 1.0)
         for k in np.flatnonzero(sing):
             ref = q[k - 1] if k > 0 else q[k + 1]
-            ra, rb = wrap_angle(ref[a] - q[k, a]), wrap_angle(ref[b] - q[k, b])
-            # d q_a = s_a t, d q_b = -kappa s_b t  (d theta_a = t, d theta_b = -kappa t)
-            t = 0.5 * (sign[a] * ra - kappa[k] * sign[b] * rb)
-            q[k, a] = q[k, a] + sign[a] * t
-            q[k, b] = q[k, b] - kappa[k] * sign[b] * t
+            q[k] = turn_pair(arm, q[k], pair, pair_turn(arm, q[k], ref, pair))
             q[k, [a, b]] = wrap_angle(q[k, [a, b]])
     return q

@@ -31,6 +31,9 @@ with the arm angle held near q0's (the QP's pull and the branch cost), then, if 
 refused, with it kept mid-range; a singular q0's first step leaves it as the damped least
 squares step from q0 does (:func:`planner.follow.start.leaving_chi`). Last, from q0,
 :func:`planner.follow.greedy.from_greedy` seeds the QP with the greedy numerical follower's arm angles.
+A q0 singular at the shoulder and the wrist at once that no direction leaves continuing both
+coupled pairs is followed from a start q0* that a turn of one pair reaches with the TCP held
+(:mod:`planner.follow.reconfigure`; ``JointPath.start_motion``).
 """
 
 from __future__ import annotations
@@ -43,6 +46,7 @@ from kinematics import SRSArm
 from kinematics.angles import TWO_PI, wrap_angle
 from kinematics.branches import BRANCHES, branch_index, branch_name
 from kinematics.errors import InvalidArgumentError
+from kinematics.geometry import self_motion_geometry
 from kinematics.obstacles import body_clearance
 
 from ..errors import InfeasiblePathError
@@ -52,6 +56,8 @@ from .elbow import elbow_chi
 from .greedy import from_greedy
 from .joint_path import JointPath, joint_path_of
 from .options import FollowOptions
+from .reconfigure import doubly_singular, reconfigured_starts
+from .references import choose_references
 from .samples import MAX_REFINEMENTS, MIN_STEP_RATIO, REFINE_PARTS, REFINE_PROGRESS, Samples, sample_path
 from .start import leaves, leaving_chi, start_of, start_rows
 from .verify import Candidate, optimise, verify
@@ -187,6 +193,34 @@ def follow_path(arm: SRSArm, path: CartesianPath, options: FollowOptions | None 
             raise InfeasiblePathError(f"the start configuration q0 puts the arm {-clear[o] * 1e3:.1f} mm inside keep-out zone "
                                       f"'{opts.keep_out[o].name}'", sample=0, s=0.0, waypoint=0, zones={(): [opts.keep_out[o].name]},
                                       reason="start configuration")
+    if opts.q0 is not None and doubly_singular(arm, opts.q0):
+        return _follow_doubly_singular(arm, path, opts)
+    return _follow_from(arm, path, opts)
+
+
+def _follow_doubly_singular(arm, path: CartesianPath, opts: FollowOptions) -> JointPath:
+    """From a q0 singular at the shoulder and the wrist: the path followed from q0 itself
+    where a direction leaves it continuing both pairs, else from the first of the start
+    configurations q0* that a turn of one coupled pair reaches with the TCP held
+    (:mod:`planner.follow.reconfigure`) that plans, with ``start_motion = [q0, q0*]``; if none
+    does, q0's own refusal."""
+    geo = self_motion_geometry(arm, arm.flange_pose(path.poses[:1]), "z")
+    w_hat = geo.w[0] / geo.w_norm[0]
+    use_x0 = bool(choose_references([np.hypot(w_hat[0], w_hat[1])], opts.switch_to_x, opts.switch_to_z)[0])
+    direct, starts = reconfigured_starts(arm, path, opts.q0, use_x0)
+    if direct or not starts:
+        return _follow_from(arm, path, opts)
+    for q_star in starts:
+        try:
+            jp = _follow_from(arm, path, replace(opts, q0=q_star))
+        except InfeasiblePathError:
+            continue
+        return replace(jp, start_motion=np.stack([opts.q0, q_star]))
+    return _follow_from(arm, path, opts)  # refused: q0's own reason
+
+
+def _follow_from(arm, path: CartesianPath, opts: FollowOptions) -> JointPath:
+    """Stages 1-6 with each preference (see the module docstring), then the greedy seed."""
     tries = [opts]
     if opts.q0 is not None and opts.prefer == "auto" and opts.preferred_psi is None and opts.elbow is None:
         tries = [replace(opts, prefer="start"), replace(opts, prefer="middle")]

@@ -75,6 +75,10 @@ class JointPath:
         shoulder or wrist singularity (the sign of sin theta2 or sin theta6 flips there, the
         joints stay continuous); None if ``branch`` holds everywhere.
     crossings : (C,) or None, the samples at those singular points (located to rounding).
+    start_motion : (2, 7) or None, [q0, q[0]]: from a start configuration q0 singular at the
+        shoulder and the wrist at once, the turn of one coupled pair (the TCP held, on the
+        straight joint line between them) to the first sample ``q[0]``, which the timing puts
+        before the path (:mod:`planner.follow.reconfigure`); None otherwise (``q[0]`` is q0).
     """
 
     s: np.ndarray
@@ -90,6 +94,7 @@ class JointPath:
     start_slope: float | None = None
     branches: np.ndarray | None = None
     crossings: np.ndarray | None = None
+    start_motion: np.ndarray | None = None
 
     def branch_of(self, k) -> np.ndarray:
         """(..., 3) the branch of samples k (the one of the interval that starts there): ``branch``

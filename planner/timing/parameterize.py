@@ -53,6 +53,10 @@ Method (one time law s(t) of the path parameter; the joints follow from IK):
    when the uniform slowdown the worst ratio asks for exceeds ``max_slowdown``, when a
    segment would take longer than ``max_segment_duration``, or when the fallback stops
    improving.
+11. **A start motion.** From a start singular at the shoulder and the wrist, a JointPath can
+   begin with the turn of one coupled pair, the TCP held (``JointPath.start_motion``): it is
+   timed from rest to rest on its straight joint line (:mod:`planner.timing.start_motion`) and
+   put before the path's first sample.
 
 Steps 4-7 live in :class:`planner.timing.law.TimeLaw`, the rates in :mod:`planner.timing.rates`,
 step 9 in :mod:`planner.timing.fallback`; the shares and bounds named here are fields of
@@ -78,6 +82,7 @@ from .fallback import ruckig_segment
 from .grid import PathGrid
 from .law import TimeLaw, base_caps
 from .rates import join, predicted_ratios, rate_error, sample_ratios, segments_over, slowdown_needed
+from .start_motion import start_motion_samples
 from .trajectory import Trajectory
 
 if TYPE_CHECKING:
@@ -278,6 +283,9 @@ def time_parameterize(
         repeat = np.ones(len(s), dtype=np.int64)
         repeat[at] += rests
         s, q = np.repeat(s, repeat), np.repeat(q, repeat, axis=0)
+    if joint_path.start_motion is not None:  # a coupled pair's turn before the path, the TCP held
+        pre = start_motion_samples(joint_path.start_motion, lim, dt, cfg.target_ratio)
+        s, q = np.concatenate([np.full(len(pre), s[0]), s]), np.vstack([pre, q])
     return _trajectory(arm, joint_path, s, q, dt)
 
 

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from kinematics import iiwa14, wrap_angle
 from kinematics.numerical import dls_ik, greedy_follow
-from planner import CartesianPath, InfeasiblePathError, follow_path, plan
+from planner import CartesianPath, InfeasiblePathError, follow_path, plan, time_parameterize
 
 from ..helpers import DEEP_FACTOR, line_end
 
@@ -130,6 +130,49 @@ def test_an_exactly_singular_start_is_followed_and_timed_from_q0(joints, seed):
     assert np.array_equal(p.trajectory.q[0], q0) and np.all(ARM.within_limits(p.trajectory.q))
 
 
+@pytest.mark.parametrize("seed, pair", [(0, "wrist"), (2, "shoulder")])
+def test_a_start_singular_at_shoulder_and_wrist_turns_one_pair_first(seed, pair):
+    """q2 = q6 = 0 at once: no direction continues both coupled pairs of q0 (refused before),
+    but one pair can turn with the TCP held. The JointPath starts at q0* (that pair turned),
+    ``start_motion`` is [q0, q0*]; the trajectory starts at q0 exactly, holds the TCP (1e-12 m)
+    while only that pair turns, then follows the path; every rate within its limit on every
+    sample (finite differences)."""
+    q0, path = _singular_start((1, 5), seed)
+    jp = follow_path(ARM, path, q0=q0)
+    assert jp.start_motion is not None and np.array_equal(jp.start_motion[0], q0)
+    q_star = jp.start_motion[1]
+    _check(jp, q_star)
+    moved = np.flatnonzero(q_star != q0)
+    assert moved.tolist() == ([4, 6] if pair == "wrist" else [0, 2])
+    assert np.abs(ARM.fk(q_star) - ARM.fk(q0)).max() < 1e-12
+    tr = time_parameterize(ARM, jp)
+    assert np.array_equal(tr.q[0], q0)
+    before = np.flatnonzero(tr.s == tr.s[0])  # the turn, then the rest at q0*
+    assert np.abs(ARM.fk(tr.q[before]) - ARM.fk(q0)).max() < 1e-12
+    assert np.array_equal(np.flatnonzero(np.ptp(tr.q[before], axis=0) > 0), moved)
+    assert tr.dt * len(before) > 0.1 and np.array_equal(tr.q[before[-1]], q_star)
+    for k, lim in enumerate((ARM.max_velocity, ARM.max_acceleration, ARM.max_jerk), start=1):
+        assert np.all(np.abs(np.diff(tr.q, k, axis=0)) / tr.dt**k <= lim * (1 + 1e-9))
+
+
+def test_the_cli_says_when_the_start_turns_a_pair_first(tmp_path):
+    from scipy.spatial.transform import Rotation
+
+    from ..helpers import cli
+
+    q0, path = _singular_start((1, 5), 0)
+    rows = ""
+    for T in (path.waypoints[0], path.waypoints[-1]):
+        x, y, z, w = Rotation.from_matrix(T[:3, :3]).as_quat()
+        rows += f"[[waypoints]]\nposition = {T[:3, 3].tolist()}\nquaternion = {[float(v) for v in (w, x, y, z)]}\n"
+    f = tmp_path / "candle.toml"
+    f.write_text(f'[robot]\npreset = "iiwa14"\n[options]\nq0_deg = {np.rad2deg(q0).tolist()}\n{rows}')
+    out = cli("plan", f, "-o", tmp_path / "t.csv")
+    assert out.returncode == 0, out.stderr
+    assert "q0 is singular at the shoulder and the wrist (q2 = q6 = 0)" in out.stdout
+    assert "turns q5 by -26.5 deg and q7 by +26.5 deg with the TCP held" in out.stdout
+
+
 def test_a_singular_start_that_no_branch_leaves_continuously_is_refused():
     """Before, such a start 'planned' with a hidden step (0.17 rad) in its first interval,
     which the timing then could not time; now the refusal says why."""
@@ -225,6 +268,9 @@ def test_a_refused_line_is_one_the_greedy_follower_cannot_follow(seed, q2, q6):
         greedy = greedy_follow(ARM, path.poses, q0, max_joint_step=0.2, margin=0.01)
         assert not greedy.ok, "the greedy follower follows a refused line"
         return
+    if jp.start_motion is not None:  # q2 = q6 = 0: a coupled pair turns first, the TCP held
+        assert np.array_equal(jp.start_motion[0], q0) and np.abs(ARM.fk(jp.q[0]) - ARM.fk(q0)).max() < 1e-12
+        q0 = jp.start_motion[1]
     _check(jp, q0)
 
 

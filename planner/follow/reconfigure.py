@@ -1,0 +1,102 @@
+"""A start configuration singular at the shoulder and at the wrist at once (q2 = q6 = 0 with
+q0, as in the iiwa's upright poses): the turn of one coupled pair, the TCP held, before the path.
+
+As a path leaves a singular q0, the limit of the joints (s -> 0+) depends on the direction
+``d chi / ds`` by which the arm angle leaves (:func:`planner.follow.start.leaving_slope`): one
+direction continues q0's split of the shoulder pair (q1, q3), another its split of the wrist
+pair (q5, q7), and in general no direction continues both, so no path leaves q0 without a
+jump. But at q2 = 0 the axes of joints 1 and 3 line up (at q6 = 0 those of 5 and 7): the pair
+can turn along its null direction with every link beyond it, and the TCP, held
+(:func:`kinematics.ik.singular.turn_pair`). So a continuous motion exists: first turn one pair
+to the split that the direction continuing the other pair ends in, then follow the path from
+that configuration q0*. :func:`reconfigured_starts` finds the q0* (for each branch q0 lies on
+and each pair kept: the direction that continues the kept pair, refined as in
+:func:`~planner.follow.start.leaving_slope`, and the turn of the other pair to its limit,
+taken the shortest way that stays inside the joint limits), the smallest turns first;
+:func:`planner.follow_path` tries them when q0 itself is refused, and the timing puts the turn
+before the path as a straight, jerk-limited joint motion from rest to rest
+(:attr:`planner.follow.JointPath.start_motion`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+
+from kinematics.angles import TWO_PI, wrap_angle
+from kinematics.ik.singular import PAIRS, SINGULAR_SINE, pair_turn, turn_pair
+
+from ..path import CartesianPath
+from .start import LEAVING_OFFSET, LEAVING_SAMPLES, LEAVING_TOLERANCE, start_rows
+
+__all__ = ["doubly_singular", "reconfigured_starts", "MAX_RECONFIGURATIONS"]
+
+#: At most this many reconfigured starts are tried (the smallest turns first).
+MAX_RECONFIGURATIONS = 4
+
+
+def doubly_singular(arm, q0) -> bool:
+    """True if q0 (7,) is exactly singular at the shoulder and at the wrist (|sin| of theta2
+    and theta6 below ``SINGULAR_SINE``)."""
+    theta = arm.to_chain(np.asarray(q0, dtype=float))
+    return bool(np.all(np.abs(np.sin(theta[[1, 5]])) < SINGULAR_SINE))
+
+
+def _limit(arm, pose, psi0, eps, row, ref, keep_idx, q0):
+    """(miss, joints (7,)) of the direction that best continues the joints ``keep_idx`` of q0:
+    the largest difference on them at s = eps over every direction of the half plane s > 0
+    (a grid of slopes ``tan(phi)``), the best refined by a bounded scalar search."""
+    def joints(m):
+        m = np.atleast_1d(m)
+        return arm.ik_branch(np.broadcast_to(pose, (len(m), 4, 4)), psi0 + m * eps, row, ref)
+
+    def misses(m):
+        d = np.abs(wrap_angle(joints(m) - q0))[:, keep_idx].max(axis=1)
+        return np.where(np.isfinite(d), d, np.inf)
+
+    phi = np.linspace(-0.5 * np.pi, 0.5 * np.pi, LEAVING_SAMPLES)[1:-1]
+    grid = misses(np.tan(phi))
+    i = int(np.argmin(grid))
+    res = minimize_scalar(lambda p: float(misses(np.tan(p))[0]), bounds=(phi[max(i - 1, 0)], phi[min(i + 1, len(phi) - 1)]),
+                          method="bounded", options={"xatol": 1e-12})
+    best = np.tan(res.x) if res.fun <= grid[i] else np.tan(phi[i])
+    return float(min(res.fun, grid[i])), joints(best)[0]
+
+
+def reconfigured_starts(arm, path: CartesianPath, q0, use_x0: bool) -> tuple:
+    """(direct, starts): ``direct`` True if a path can leave the doubly singular q0 itself
+    continuing both pairs (on some branch q0 lies on); ``starts`` the start configurations q0*
+    (7,) that a turn of one coupled pair reaches from q0 (the TCP held) from which a path
+    leaving along ``path`` continues both pairs, inside the joint limits, the smallest turn
+    first (at most ``MAX_RECONFIGURATIONS``). ``use_x0``: the first sample's reference.
+    (False, []) if q0 is not doubly singular."""
+    q0 = np.asarray(q0, dtype=float)
+    if not doubly_singular(arm, q0) or path.n_samples < 2:
+        return False, []
+    ref = "x" if use_x0 else "z"
+    psi0 = float(arm.arm_angle(q0, ref))
+    eps = LEAVING_OFFSET * (path.s[1] - path.s[0])
+    pose = path.pose_at(np.array([path.s[0] + eps]))[0]
+    found, direct = [], False
+    for row in start_rows(arm, q0):
+        for turn in ("wrist", "shoulder"):  # keep the shoulder pair and turn the wrist pair, or the other way
+            a, b, _ = PAIRS[turn]
+            keep_idx = [j for j in range(7) if j not in (a, b)]
+            miss, q_lim = _limit(arm, pose, psi0, eps, row, ref, keep_idx, q0)
+            if miss > LEAVING_TOLERANCE:
+                continue
+            t = pair_turn(arm, q0, q_lim, turn)
+            if abs(t) <= LEAVING_TOLERANCE:
+                direct = True  # this direction continues both pairs of q0 itself
+                continue
+            for tt in sorted((t, t - TWO_PI, t + TWO_PI), key=abs):
+                q_star = turn_pair(arm, q0, turn, tt)
+                if arm.within_limits(q_star):
+                    found.append((abs(tt), q_star))
+                    break
+    found.sort(key=lambda f: f[0])
+    unique = []
+    for _, q_star in found:
+        if not any(np.allclose(q_star, u, atol=1e-9) for u in unique):
+            unique.append(q_star)
+    return direct, unique[:MAX_RECONFIGURATIONS]
