@@ -31,6 +31,12 @@ with the arm angle held near q0's (the QP's pull and the branch cost), then, if 
 refused, with it kept mid-range; a singular q0's first step leaves it as the damped least
 squares step from q0 does (:func:`planner.follow.start.leaving_chi`). Last, from q0,
 :func:`planner.follow.greedy.from_greedy` seeds the QP with the greedy numerical follower's arm angles.
+7. If a jump still refuses the path (and it has at most ``UNIFORM_MAX_SAMPLES`` samples, none
+   finer than ``UNIFORM_PARTS`` times the minimum step), the whole path is planned once more
+   with every interval cut into ``UNIFORM_PARTS`` (from q0 the greedy seed first, then the
+   first preference with stage 6): where the local cuts of stage 6 went after one jump while
+   the path needed finer steps elsewhere.
+
 A q0 singular at the shoulder and the wrist at once that no direction leaves continuing both
 coupled pairs is followed from a start q0* that a turn of one pair reaches with the TCP held
 (:mod:`planner.follow.reconfigure`; ``JointPath.start_motion``).
@@ -58,7 +64,7 @@ from .joint_path import JointPath, joint_path_of
 from .options import FollowOptions
 from .reconfigure import doubly_singular, reconfigured_starts
 from .references import choose_references
-from .samples import MAX_REFINEMENTS, MIN_STEP_RATIO, REFINE_PARTS, REFINE_PROGRESS, Samples, sample_path
+from .samples import MAX_REFINEMENTS, MIN_STEP_RATIO, REFINE_PARTS, REFINE_PROGRESS, UNIFORM_MAX_SAMPLES, UNIFORM_PARTS, Samples, sample_path
 from .start import leaves, leaving_chi, start_of, start_rows
 from .verify import Candidate, optimise, verify
 
@@ -210,20 +216,30 @@ def _follow_doubly_singular(arm, path: CartesianPath, opts: FollowOptions) -> Jo
     direct, starts = reconfigured_starts(arm, path, opts.q0, use_x0)
     if direct or not starts:
         return _follow_from(arm, path, opts)
-    for q_star in starts:
+    # each start's first try (its first preference, as sampled), then each one's whole cascade
+    for q_star, quick in [(q, True) for q in starts] + [(q, False) for q in starts]:
+        o = replace(opts, q0=q_star)
         try:
-            jp = _follow_from(arm, path, replace(opts, q0=q_star))
+            jp = _follow_refining(arm, path, _preferences(o)[0], 0) if quick else _follow_from(arm, path, o)
         except InfeasiblePathError:
             continue
         return replace(jp, start_motion=np.stack([opts.q0, q_star]))
     return _follow_from(arm, path, opts)  # refused: q0's own reason
 
 
-def _follow_from(arm, path: CartesianPath, opts: FollowOptions) -> JointPath:
-    """Stages 1-6 with each preference (see the module docstring), then the greedy seed."""
-    tries = [opts]
+def _preferences(opts: FollowOptions) -> list:
+    """The options of each preference tried in turn: from q0 without a preference, holding q0's
+    arm angle and then keeping it mid-range; else ``opts`` alone."""
     if opts.q0 is not None and opts.prefer == "auto" and opts.preferred_psi is None and opts.elbow is None:
-        tries = [replace(opts, prefer="start"), replace(opts, prefer="middle")]
+        return [replace(opts, prefer="start"), replace(opts, prefer="middle")]
+    return [opts]
+
+
+def _follow_from(arm, path: CartesianPath, opts: FollowOptions) -> JointPath:
+    """Stages 1-6 with each preference (see the module docstring), then the greedy seed; then,
+    if a jump refused it, the whole path with every interval cut: the greedy seed and the
+    first preference, refined (stage 7)."""
+    tries = _preferences(opts)
     errors = []
     # each preference as sampled first, then each with the sampling refined where it jumped
     for o, rounds in [(o, 0) for o in tries] + ([(o, MAX_REFINEMENTS) for o in tries] if len(tries) > 1 else []):
@@ -238,7 +254,19 @@ def _follow_from(arm, path: CartesianPath, opts: FollowOptions) -> JointPath:
     seeded = from_greedy(arm, path, opts) if opts.q0 is not None else None
     if seeded is not None:
         return seeded
-    raise errors[len(tries)] if len(errors) > len(tries) else errors[0]  # the first preference, refined
+    error = errors[len(tries)] if len(errors) > len(tries) else errors[0]  # the first preference, refined
+    coarse = MIN_STEP_RATIO * UNIFORM_PARTS * (1 - 1e-9)
+    if any(e.reason == "verification" for e in errors) and path.n_samples <= UNIFORM_MAX_SAMPLES and np.all(
+            path.step_ratio > coarse):
+        finer = path.refined(np.arange(path.n_samples - 1), UNIFORM_PARTS)
+        seeded = from_greedy(arm, finer, opts) if opts.q0 is not None else None
+        if seeded is not None:
+            return seeded
+        try:  # (the other preference never followed what these two did not, on the suites)
+            return _follow_refining(arm, finer, tries[0], MAX_REFINEMENTS)
+        except InfeasiblePathError:
+            pass
+    raise error
 
 
 def _follow_refining(arm, path: CartesianPath, opts: FollowOptions, rounds: int) -> JointPath:

@@ -17,7 +17,8 @@ from ..path import CartesianPath
 from .options import FollowOptions
 from .references import chi_offsets, choose_references
 
-__all__ = ["Samples", "sample_path", "MAX_RUNS", "FEASIBILITY_CHUNK", "REFINE_PARTS", "MAX_REFINEMENTS", "MIN_STEP_RATIO", "REFINE_PROGRESS"]
+__all__ = ["Samples", "sample_path", "MAX_RUNS", "FEASIBILITY_CHUNK", "REFINE_PARTS", "MAX_REFINEMENTS", "MIN_STEP_RATIO", "REFINE_PROGRESS",
+           "UNIFORM_PARTS", "UNIFORM_MAX_SAMPLES"]
 
 #: Feasible runs kept per sample and branch.
 MAX_RUNS = 6
@@ -35,6 +36,12 @@ MIN_STEP_RATIO = 1.0 / 256
 #: ... and only while each round shrinks the largest jump (below this fraction of the last's;
 #: 0.75 stopped too early near singular starts: 25 instead of 34 of 50 near-singular lines).
 REFINE_PROGRESS = 1.0
+#: Last, a path refused for a jump is planned once more with every interval cut into this many
+#: (where the local cuts went elsewhere: 5 of 24 refused near-singular and q6 = 0 lines of
+#: ``benchmarks/planner.py`` are followed at 1 mm), if it has at most ``UNIFORM_MAX_SAMPLES``
+#: samples (the retry costs about this many times the planning).
+UNIFORM_PARTS = 5
+UNIFORM_MAX_SAMPLES = 2000
 
 
 @dataclass(frozen=True)

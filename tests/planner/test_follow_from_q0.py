@@ -173,12 +173,39 @@ def test_the_cli_says_when_the_start_turns_a_pair_first(tmp_path):
     assert "turns q5 by -26.5 deg and q7 by +26.5 deg with the TCP held" in out.stdout
 
 
-def test_a_singular_start_that_no_branch_leaves_continuously_is_refused():
-    """Before, such a start 'planned' with a hidden step (0.17 rad) in its first interval,
-    which the timing then could not time; now the refusal says why."""
+# A line of benchmarks/planner.py's q6 = 0 suite refused before stage 7 of follow_path: the
+# local cuts went after one jump while the path needed finer steps elsewhere; followed at 1 mm.
+WHOLE_PATH_FINER = (
+    [0.8704747474504453, -0.06983660301600736, 1.2659731832237342, 0.972095381268087, 1.738894681070693, 0.0,
+     0.7549204747976832],
+    [[-0.1951534228245848, 0.690291339148082, 0.6967158736938582, 0.4405271711037953],
+     [-0.9577184563485807, 0.018993119770353225, -0.28707946595094685, -0.3891067440211056],
+     [-0.21140127702816905, -0.7232821914706157, 0.6573981834263941, 0.9297792757162568], [0, 0, 0, 1]],
+)
+
+
+def test_a_path_refused_for_a_jump_is_planned_again_with_every_interval_cut():
+    q0, T1 = (np.array(v, dtype=float) for v in WHOLE_PATH_FINER)
+    path = _line(q0, T1)
+    jp = follow_path(ARM, path, q0=q0)
+    _check(jp, q0)
+    assert jp.n_samples >= 5 * (path.n_samples - 1) + 1  # every interval cut into five (at least)
+    assert np.all(np.isin(path.s, jp.s))  # the path's own samples kept
+
+
+def test_a_singular_start_refused_as_sampled_leaves_continuously_when_cut_finer():
+    """Refused at first ("no direction leaves the singular q0 on this branch without a jump";
+    before that it 'planned' with a hidden step of 0.17 rad in its first interval): with every
+    interval cut into five (stage 7) a branch leaves q0 continuously, the joints within 1e-4
+    of q0 at a millionth of the first interval, and the path is timed from q0."""
     q0, path = _singular_start((1,), 10)
-    with pytest.raises(InfeasiblePathError, match="without a jump"):
-        follow_path(ARM, path, q0=q0)
+    jp = follow_path(ARM, path, q0=q0)
+    _check(jp, q0)
+    assert jp.n_samples > path.n_samples and jp.start_slope is not None
+    inside = jp.configuration_at(ARM, np.array([0.0, 1e-9, 1e-6]) * jp.s[1])
+    assert np.array_equal(inside[0], q0) and np.abs(inside[1:] - q0).max() < 1e-4
+    tr = time_parameterize(ARM, jp)
+    assert np.array_equal(tr.q[0], q0) and np.all(ARM.within_limits(tr.q))
 
 
 # Lines of benchmarks/planner.py's from-q0 suite that only a path through a shoulder (wrist)
