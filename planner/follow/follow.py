@@ -216,11 +216,17 @@ def _follow_doubly_singular(arm, path: CartesianPath, opts: FollowOptions) -> Jo
     direct, starts = reconfigured_starts(arm, path, opts.q0, use_x0)
     if direct or not starts:
         return _follow_from(arm, path, opts)
-    # each start's first try (its first preference, as sampled), then each one's whole cascade
-    for q_star, quick in [(q, True) for q in starts] + [(q, False) for q in starts]:
+    # each start's first try (its first preference, as sampled), then each one's greedy seed
+    # (what followed most of them on the suites), then each one's whole cascade
+    for q_star, how in [(q, h) for h in ("first", "greedy", "all") for q in starts]:
         o = replace(opts, q0=q_star)
         try:
-            jp = _follow_refining(arm, path, _preferences(o)[0], 0) if quick else _follow_from(arm, path, o)
+            if how == "greedy":
+                jp = from_greedy(arm, path, o)
+                if jp is None:
+                    continue
+            else:
+                jp = _follow_refining(arm, path, _preferences(o)[0], 0) if how == "first" else _follow_from(arm, path, o)
         except InfeasiblePathError:
             continue
         return replace(jp, start_motion=np.stack([opts.q0, q_star]))
