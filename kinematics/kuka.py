@@ -29,6 +29,8 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .arm import SRSArm
+from .errors import InvalidArgumentError
 from .validation import as_joints
 
 __all__ = ["KukaRedundancy", "kuka_redundancy", "is_lbr_iiwa", "ON_AXIS"]
@@ -55,9 +57,11 @@ def is_lbr_iiwa(arm) -> bool:
 def kuka_redundancy(arm, q: ArrayLike) -> KukaRedundancy:
     """E1, status and turn (see the module docstring) of joint values ``q`` (..., 7), radians.
 
-    Raises the library's errors (:class:`~kinematics.errors.ArmangleError`) for joint values
-    of the wrong shape or not finite.
+    Raises the library's errors (:class:`~kinematics.errors.ArmangleError`) for an ``arm`` that
+    is not an :class:`~kinematics.SRSArm` and joint values of the wrong shape or not finite.
     """
+    if not isinstance(arm, SRSArm):
+        raise InvalidArgumentError(f"arm must be an SRSArm, got {type(arm).__name__}", argument="arm")
     q = as_joints(q, "q")
     w = arm.sew(q)[..., 2, :]  # world frame
     if arm.base is not None:

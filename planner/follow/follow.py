@@ -63,7 +63,7 @@ from .greedy import from_greedy
 from .joint_path import JointPath, joint_path_of
 from .options import FollowOptions
 from .reconfigure import doubly_singular, reconfigured_starts
-from .references import choose_references
+from .references import references_of
 from .samples import MAX_REFINEMENTS, MIN_STEP_RATIO, REFINE_PARTS, REFINE_PROGRESS, UNIFORM_MAX_SAMPLES, UNIFORM_PARTS, Samples, sample_path
 from .start import leaves, leaving_chi, start_of, start_rows
 from .verify import Candidate, optimise, verify
@@ -211,25 +211,22 @@ def _follow_doubly_singular(arm, path: CartesianPath, opts: FollowOptions) -> Jo
     (:mod:`planner.follow.reconfigure`) that plans, with ``start_motion = [q0, q0*]``; if none
     does, q0's own refusal."""
     geo = self_motion_geometry(arm, arm.flange_pose(path.poses[:1]), "z")
-    w_hat = geo.w[0] / geo.w_norm[0]
-    use_x0 = bool(choose_references([np.hypot(w_hat[0], w_hat[1])], opts.switch_to_x, opts.switch_to_z)[0])
+    use_x0 = bool(references_of(geo, opts.switch_to_x, opts.switch_to_z)[0])
     direct, starts = reconfigured_starts(arm, path, opts.q0, use_x0)
     if direct or not starts:
         return _follow_from(arm, path, opts)
     # each start's first try (its first preference, as sampled), then each one's greedy seed
     # (what followed most of them on the suites), then each one's whole cascade
-    for q_star, how in [(q, h) for h in ("first", "greedy", "all") for q in starts]:
-        o = replace(opts, q0=q_star)
-        try:
-            if how == "greedy":
-                jp = from_greedy(arm, path, o)
-                if jp is None:
-                    continue
-            else:
-                jp = _follow_refining(arm, path, _preferences(o)[0], 0) if how == "first" else _follow_from(arm, path, o)
-        except InfeasiblePathError:
-            continue
-        return replace(jp, start_motion=np.stack([opts.q0, q_star]))
+    attempts = (lambda o: _follow_refining(arm, path, _preferences(o)[0], 0), lambda o: from_greedy(arm, path, o),
+                lambda o: _follow_from(arm, path, o))
+    for attempt in attempts:
+        for q_star in starts:
+            try:
+                jp = attempt(replace(opts, q0=q_star))
+            except InfeasiblePathError:
+                continue
+            if jp is not None:  # (the greedy seed's None: it did not follow)
+                return replace(jp, start_motion=np.stack([opts.q0, q_star]))
     return _follow_from(arm, path, opts)  # refused: q0's own reason
 
 

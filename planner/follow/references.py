@@ -16,7 +16,7 @@ import numpy as np
 
 from kinematics.errors import InvalidArgumentError
 
-__all__ = ["choose_references", "chi_offsets", "SWITCH_TO_X", "SWITCH_TO_Z"]
+__all__ = ["choose_references", "references_of", "chi_offsets", "SWITCH_TO_X", "SWITCH_TO_Z"]
 
 #: Use the x reference where |w_hat x z0| drops below this (about 2.9 degrees from the axis)...
 SWITCH_TO_X = 0.05
@@ -42,6 +42,13 @@ def choose_references(kz, switch_to_x=SWITCH_TO_X, switch_to_z=SWITCH_TO_Z) -> n
         flags[k] = state
     use_x[:] = flags
     return use_x
+
+
+def references_of(geo, switch_to_x=SWITCH_TO_X, switch_to_z=SWITCH_TO_Z) -> np.ndarray:
+    """(N,) bool, True where a pose uses the x reference, from the self-motion geometry ``geo``
+    (z reference) of N reachable poses: :func:`choose_references` on ``|w_hat x z0|``."""
+    w_hat = geo.w / geo.w_norm[:, None]
+    return choose_references(np.hypot(w_hat[:, 0], w_hat[:, 1]), switch_to_x, switch_to_z)
 
 
 def chi_offsets(use_x, phi) -> np.ndarray:

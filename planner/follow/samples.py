@@ -15,7 +15,7 @@ from kinematics.obstacles import ArmBody, arm_body
 from ..errors import InfeasiblePathError
 from ..path import CartesianPath
 from .options import FollowOptions
-from .references import chi_offsets, choose_references
+from .references import chi_offsets, references_of
 
 __all__ = ["Samples", "sample_path", "MAX_RUNS", "FEASIBILITY_CHUNK", "REFINE_PARTS", "MAX_REFINEMENTS", "MIN_STEP_RATIO", "REFINE_PROGRESS",
            "UNIFORM_PARTS", "UNIFORM_MAX_SAMPLES"]
@@ -70,8 +70,7 @@ def sample_path(arm, path: CartesianPath, opts: FollowOptions) -> Samples:
     bad = np.flatnonzero((geo.status != Status.OK) & (geo.status != Status.SINGULAR_REFERENCE))
     if len(bad):
         raise _unreachable(arm, path, geo, bad)
-    w_hat = geo.w / geo.w_norm[:, None]
-    use_x = choose_references(np.hypot(w_hat[:, 0], w_hat[:, 1]), opts.switch_to_x, opts.switch_to_z)
+    use_x = references_of(geo, opts.switch_to_x, opts.switch_to_z)
     phi = geometry_offset(geo)  # Eq. (36), from the geometry at hand (arm.reference_offset recomputes it)
     run_lo = np.empty((len(poses), 8, MAX_RUNS))
     run_hi = np.empty((len(poses), 8, MAX_RUNS))

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from kinematics import SRSArm, kuka_redundancy
+from kinematics import KukaRedundancy, SRSArm, kuka_redundancy
 from kinematics.arm import DEFAULT_JOINT_NAMES
 from kinematics.errors import InvalidArgumentError
 from kinematics.kuka import is_lbr_iiwa
@@ -88,7 +88,7 @@ class Trajectory:
         names = DEFAULT_JOINT_NAMES if self.arm is None else self.arm.joint_names
         return joint_trajectory(self.t, self.q, self.qd, self.qdd, names)
 
-    def kuka_redundancy(self):
+    def kuka_redundancy(self) -> KukaRedundancy:
         """A KUKA LBR iiwa's E1 (T,) radians, status (T,) and turn (T,) per sample
         (:func:`kinematics.kuka_redundancy`: the definitions and their source); the files of an
         iiwa's trajectory carry them too. Raises :class:`~kinematics.errors.InvalidArgumentError`

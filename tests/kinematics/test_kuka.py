@@ -78,3 +78,5 @@ def test_only_iiwas_are_iiwas_and_bad_joints_are_typed_errors():
     for bad in (np.zeros(6), [0, 0, 0, np.nan, 0, 0, 0], "q"):
         with pytest.raises(ArmangleError, match="q"):
             kuka_redundancy(iiwa14(), bad)
+    with pytest.raises(ArmangleError, match="arm must be an SRSArm"):
+        kuka_redundancy("iiwa14", np.zeros(7))
