@@ -1,13 +1,16 @@
-"""Timing quality and speed: armangle's jerk-limited timing (time-optimal speed profile with
-plateaus, piecewise moving-average jerk filter, local repairs, Ruckig fallback; see
-planner/timing.py) vs the time-optimal duration of the same
+"""Timing quality and speed: armangle's jerk-limited timing (the jerk-limited profile by
+sequential linear programming on paths of a bounded grid, else the time-optimal speed profile
+with plateaus and a piecewise moving-average jerk filter; local repairs, Ruckig fallback; see
+planner/timing/parameterize.py) vs the time-optimal duration of the same
 joint path under the same velocity and acceleration limits, computed with TOPP-RA (``toppra``,
 a bench-only dependency: ``pip install -e ".[bench]"``) in the same run.
 
 Both time every segment between waypoints rest-to-rest (the path has corners there) on the
 same q(s) (IK on the Cartesian path with the planned arm angle); TOPP-RA ignores jerk, so
-the ratio also prices the jerk limit. Also prints the largest deviation of the timed TCP from
-the path, and the time to time a 1000-sample path.
+the ratio also prices the jerk limit. The baseline in the same run is the filtered law alone
+(``TimingConfig(jerk_profile_points=0)``, the timing before the jerk-limited profile). Also
+prints the largest deviation of the timed TCP from the path, and the time to time a
+1000-sample path.
 
 Run: python benchmarks/timing.py [--quick]
 """
@@ -30,6 +33,7 @@ from kinematics.errors import ArmangleError  # noqa: E402
 from kinematics.rotations import rotation_about, rotation_angle_between  # noqa: E402
 from planner import CartesianPath, follow_path, time_parameterize  # noqa: E402
 from planner.path import demo_waypoints, line_over_base  # noqa: E402
+from planner.timing import TimingConfig  # noqa: E402
 
 
 def toppra_duration(arm, jp, n_grid=400):
@@ -54,11 +58,15 @@ def toppra_duration(arm, jp, n_grid=400):
     return total
 
 
+FILTER_ONLY = TimingConfig(jerk_profile_points=0)
+
+
 def _short_line_suite(arm, n, seed=2026):
     """Issue 13's suite: n seeded random short straight lines (0.1-0.3 m, 10-60 degrees, from
-    q0 uniform in 80% of the limits), rest to rest; duration / TOPP-RA's per line."""
+    q0 uniform in 80% of the limits), rest to rest; duration / TOPP-RA's per line, and the
+    time to time a line, by the default timing and by the filtered law alone."""
     rng = np.random.default_rng(seed)
-    ratios, bounds = [], []
+    ratios, base, bounds, secs = [], [], [], [[], []]
     while len(ratios) < n:
         q0 = rng.uniform(0.8 * arm.lower, 0.8 * arm.upper)
         T0 = arm.fk(q0)
@@ -68,18 +76,27 @@ def _short_line_suite(arm, n, seed=2026):
         T1[:3, :3] = rotation_about(ax / np.linalg.norm(ax), np.deg2rad(rng.uniform(10, 60))) @ T0[:3, :3]
         try:
             jp = follow_path(arm, CartesianPath.from_poses(np.stack([T0, T1])))
-            tr = time_parameterize(arm, jp)
+            durations = []
+            for k, cfg in enumerate((None, FILTER_ONLY)):
+                t = time.perf_counter()
+                durations.append(time_parameterize(arm, jp, config=cfg).duration)
+                secs[k].append(time.perf_counter() - t)
             t_opt = toppra_duration(arm, jp)
-            ratios.append(tr.duration / t_opt)
-            bounds.append(max(t_opt, _point_to_point(arm, jp.q[0], jp.q[-1])) / t_opt)
         except ImportError:
             print("  short-line suite: TOPP-RA is not installed")
             return
         except ArmangleError:
             continue  # an infeasible line: the suite is of timings
-    r, b = np.array(ratios), np.array(bounds)
-    print(f"  {n} random short lines: duration / TOPP-RA median {np.median(r):.2f}x, min {r.min():.2f}x, "
+        ratios.append(durations[0] / t_opt)
+        base.append(durations[1] / t_opt)
+        bounds.append(max(t_opt, _point_to_point(arm, jp.q[0], jp.q[-1])) / t_opt)
+    r, r0, b = np.array(ratios), np.array(base), np.array(bounds)
+    print(f"  {n} random short lines: duration / TOPP-RA median {np.median(r):.3f}x, min {r.min():.2f}x, "
           f"max {r.max():.2f}x (targets: median <= 1.20x, worst <= 1.5x)")
+    print(f"    baseline (the filtered law alone): median {np.median(r0):.3f}x, max {r0.max():.2f}x; "
+          f"default / baseline per line: median {np.median(r / r0):.3f}, max {(r / r0).max():.3f}")
+    print(f"    time to time a line: {1e3 * np.mean(secs[0]):.1f} ms (baseline {1e3 * np.mean(secs[1]):.1f} ms, "
+          f"ratio {np.mean(secs[0]) / np.mean(secs[1]):.1f})")
     print(f"    lower bound with the jerk limit, max(TOPP-RA, Ruckig point to point) / TOPP-RA: median "
           f"{np.median(b):.2f}x, max {b.max():.2f}x; armangle / that bound: median {np.median(r / b):.2f}x, max {(r / b).max():.2f}x")
 
@@ -111,6 +128,12 @@ def main(argv=None):
     for name, W in cases.items():
         jp = follow_path(arm, CartesianPath.from_poses(W))
         tr = time_parameterize(arm, jp)
+        t0 = time.perf_counter()
+        baseline = time_parameterize(arm, jp, config=FILTER_ONLY).duration
+        t_base = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        time_parameterize(arm, jp)
+        t_new = time.perf_counter() - t0
         try:
             t_opt = toppra_duration(arm, jp)
         except ImportError:
@@ -120,7 +143,8 @@ def main(argv=None):
         dp = np.linalg.norm(fk[:, :3, 3] - at[:, :3, 3], axis=1).max()
         dr = np.rad2deg(rotation_angle_between(fk[:, :3, :3], at[:, :3, :3]).max())
         worst_dev = (max(worst_dev[0], dp), max(worst_dev[1], dr))
-        print(f"  {name:<20}: {tr.duration:7.3f} s vs TOPP-RA {t_opt:7.3f} s  ratio {tr.duration / t_opt:5.2f} (target <= 1.25)")
+        print(f"  {name:<20}: {tr.duration:7.3f} s vs TOPP-RA {t_opt:7.3f} s  ratio {tr.duration / t_opt:5.2f} (target <= 1.25); "
+              f"baseline {baseline / t_opt:5.2f}; timed in {1e3 * t_new:.0f} ms (baseline {1e3 * t_base:.0f} ms)")
     print(f"  largest TCP deviation from the path: {worst_dev[0] * 1e3:.2e} mm, {worst_dev[1]:.2e} deg (limits 0.1 mm, 0.05 deg)")
     _short_line_suite(arm, 8 if args.quick else 30)
     long = follow_path(arm, CartesianPath.from_poses(demo_waypoints(), translation_step=0.0025))

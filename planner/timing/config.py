@@ -50,6 +50,13 @@ class TimingConfig:
     plateau_lowest : a plateau is cut no lower than this share of the speed squared at its peak.
     max_slowdown : a motion that would have to be slowed down more than this is refused (> 1).
     fallback_rounds : rounds of the Ruckig fallback of a segment (>= 1).
+    jerk_profile_share : share of the acceleration and jerk limits the jerk-limited profile
+        (:mod:`planner.timing.jerk_profile`) may use.
+    jerk_profile_points : a path of at most this many grid points in all is also timed by the
+        jerk-limited profile, segment by segment, which is kept where it is faster than the
+        filter (>= 0; 0: never). Its cost grows faster than the grid's size. Not used with
+        a ``cartesian_speed``: the filtered law holds a process speed to 1% where the
+        profile's bound of the jerk at each grid point runs a dense path about 2% below it.
     """
 
     target_ratio: float = 0.99
@@ -67,10 +74,12 @@ class TimingConfig:
     plateau_lowest: float = 0.5
     max_slowdown: float = 20.0
     fallback_rounds: int = 12
+    jerk_profile_share: float = 0.985
+    jerk_profile_points: int = 600
 
     def __post_init__(self):
         """Validate every field (raises :class:`InvalidArgumentError` naming it)."""
-        counts = {"min_grid_intervals": 4, "plateau_rounds": 0, "fallback_rounds": 1}
+        counts = {"min_grid_intervals": 4, "plateau_rounds": 0, "fallback_rounds": 1, "jerk_profile_points": 0}
         for f in fields(self):
             v = getattr(self, f.name)
             if f.name in counts:

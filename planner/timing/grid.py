@@ -130,9 +130,13 @@ class PathGrid:
     def at(self, s, seg, orders=3) -> tuple:
         """The first ``orders`` of q1, q2, q3 ((n, 7) arrays) at path parameters s (n,) of
         segments seg (n,), from the cubics."""
-        i, f = self.locate(s, seg)
+        return self.on_interval(*self.locate(s, seg), orders)
+
+    def on_interval(self, i, f, orders=3) -> tuple:
+        """The first ``orders`` of q1, q2, q3 ((n, 7) arrays) from the cubics of the grid
+        intervals i (n,) at their fractions f (n,) (f = 1: the interval's end, from its side)."""
         c1, c2, c3 = self.c1[i], self.c2[i], self.c3[i]  # per interval, over its length
-        f = f[:, None]
+        f = np.asarray(f, float)[:, None]
         out = [c1 + f * (c2 + f * c3)]
         if orders > 1:
             out.append(self.d2[i] + f * self.e2[i])

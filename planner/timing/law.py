@@ -19,6 +19,7 @@ from ..errors import TimingError
 from .config import RateLimits, TimingConfig
 from .grid import PathGrid
 from .jerk_filter import filter_segment
+from .jerk_profile import segment_jerk_law
 from .speed_profile import PhasePlane, acceleration_cap, forward_backward
 
 __all__ = ["TimeLaw", "base_caps"]
@@ -57,10 +58,11 @@ def _eroded(cap: np.ndarray, grid: PathGrid, position: np.ndarray, reach: float)
     return out
 
 
-def base_caps(grid: PathGrid, lim: RateLimits, cfg: TimingConfig, cartesian_speed, tcp_rate, reach=0.0) -> np.ndarray:
+def base_caps(grid: PathGrid, lim: RateLimits, cfg: TimingConfig, cartesian_speed, tcp_rate, reach=0.0,
+              jerk=True) -> np.ndarray:
     """(P,) caps of x = s_dot^2 that do not depend on the repairs: the velocity share, the
-    ``q3 s_dot^3`` share of the jerk, the Cartesian speed (m/s; ``tcp_rate`` (P,) the TCP's
-    metres per unit of s at the grid points) and rest at both segment ends.
+    ``q3 s_dot^3`` share of the jerk (if ``jerk``), the Cartesian speed (m/s; ``tcp_rate`` (P,)
+    the TCP's metres per unit of s at the grid points) and rest at both segment ends.
 
     The Cartesian cap is eroded over ``reach`` seconds at that speed (the least cap within
     that much TCP travel, both ways): the jerk filter averages the path speed over half its
@@ -69,7 +71,8 @@ def base_caps(grid: PathGrid, lim: RateLimits, cfg: TimingConfig, cartesian_spee
     per unit of s) is not overshot on its flanks."""
     with np.errstate(divide="ignore", invalid="ignore"):
         cap = np.min((cfg.velocity_share * lim.v / np.abs(grid.q1)) ** 2, axis=1)
-        cap = np.minimum(cap, np.min((cfg.jerk_cap_share * lim.j / np.abs(grid.q3)) ** (2.0 / 3.0), axis=1))
+        if jerk:
+            cap = np.minimum(cap, np.min((cfg.jerk_cap_share * lim.j / np.abs(grid.q3)) ** (2.0 / 3.0), axis=1))
     if cartesian_speed is not None:
         L = tcp_rate
         with np.errstate(divide="ignore"):
@@ -116,13 +119,19 @@ class TimeLaw:
     ``floor`` (P,) the shortest filter width allowed per point (a repaired stretch keeps its
     filter, so repairs do not undo each other); ``pieces[w]`` the filtered samples of s from w
     to w + 1 at rest and ``widest[w]`` their longest filter width; ``x_first`` the coarse
-    profile where the jerk line's tangent is taken.
+    profile where the jerk line's tangent is taken; ``jerk_law[w]`` True where segment w is
+    timed by the jerk-limited profile instead of the filter (:meth:`choose_jerk_profiles`).
     """
 
-    def __init__(self, grid: PathGrid, base_cap, lim: RateLimits, dt: float, n_min: int, cfg: TimingConfig):
-        """Set up the state for ``grid`` with the caps ``base_cap`` (:func:`base_caps`)."""
+    def __init__(self, grid: PathGrid, base_cap, lim: RateLimits, dt: float, n_min: int, cfg: TimingConfig,
+                 plain_cap=None):
+        """Set up the state for ``grid`` with the caps ``base_cap`` (:func:`base_caps`);
+        ``plain_cap`` the same without the jerk's share and erosion, for the jerk-limited
+        profile (``base_cap`` if None)."""
         P, n_seg = len(grid.s), len(grid.count)
         self.grid, self.base_cap, self.lim, self.dt, self.n_min, self.cfg = grid, base_cap, lim, dt, n_min, cfg
+        self.plain_cap = base_cap if plain_cap is None else plain_cap
+        self.jerk_law = np.zeros(n_seg, dtype=bool)
         self.acc_cap = acceleration_cap(grid.q1, grid.q2, cfg.acceleration_share * lim.a)
         self.cap_mult, self.acc_scale = np.ones(P), np.ones(P)
         self.plateau_cap = np.full(P, np.inf)
@@ -190,8 +199,39 @@ class TimeLaw:
         budget = self.cfg.jerk_filter_share * self.lim.j * self.dt
         wanted = []
         for w in np.asarray(segments).tolist():
+            if self.jerk_law[w]:
+                self.jerk_law[w] = self._jerk_one(w)
+                if self.jerk_law[w]:
+                    continue
             wanted += self._filter_one(w, v, budget, want_plateaus)
         return wanted
+
+    # --- the jerk-limited profile (:mod:`planner.timing.jerk_profile`) ------------------
+    def choose_jerk_profiles(self) -> None:
+        """On a grid of at most ``cfg.jerk_profile_points`` points, time every segment by the
+        jerk-limited profile too, and keep it (``jerk_law``) where it is shorter than the
+        filtered law in ``pieces``. (Its linear programmes grow faster than the grid, so a
+        longer path keeps the filter alone and its cost stays linear in the samples.)"""
+        if len(self.grid.s) > self.cfg.jerk_profile_points:
+            return
+        for w in range(len(self.grid.count)):
+            filtered = self.pieces[w]
+            if self._jerk_one(w) and len(self.pieces[w]) < len(filtered):
+                self.jerk_law[w] = True
+            else:
+                self.pieces[w] = filtered
+
+    def _jerk_one(self, w) -> bool:
+        """Segment w's samples from its jerk-limited profile under the caps and the usable
+        acceleration as repaired so far, into ``pieces``; False (nothing changed) if a linear
+        programme fails or the law would stop inside the segment or last too long."""
+        rows = self.rows([w])
+        z = segment_jerk_law(self.grid, rows, self.plain_cap[rows] * self.cap_mult[rows], self.acc_scale[rows],
+                             self.lim, self.cfg, self.dt)
+        if z is None or (len(z) - 1) * self.dt > self.cfg.max_segment_duration:
+            return False
+        self.pieces[w] = w + z
+        return True
 
     def _profile_samples(self, w, v):
         """The profile's time law of segment w sampled every dt: (s0, v0, u, i) per sample,

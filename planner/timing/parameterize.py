@@ -34,6 +34,13 @@ Method (one time law s(t) of the path parameter; the joints follow from IK):
    it within ``jerk_filter_share`` of the jerk limit), joined inside the cruises where s0 is
    linear. A segment lasts its profile's time plus half the widths of its first and last
    piece. Both rest samples are kept at a waypoint (one sample of dwell).
+6b. **The jerk-limited profile** (:mod:`planner.timing.jerk_profile`). On a path of at most
+   ``jerk_profile_points`` grid points and without a ``cartesian_speed``, each segment is
+   also timed by the profile that bounds the jerk itself (sequential linear programming in
+   (s_dot^2, s_ddot), s(t) by quintics between the points), which keeps no margin for a
+   filter; it replaces the filtered law of the segment where it is shorter (on short lines
+   about 10% shorter in the median) and then takes the filter's place in steps 7-8 (its
+   programme is solved again under the repaired caps).
 7. **Check and repair.** The joint velocity, acceleration and jerk of the filtered time law
    are predicted from the grid (chain rule) at every sample; where one exceeds
    ``target_ratio`` of its limit the speed cap (and for acceleration and jerk the usable
@@ -155,6 +162,8 @@ def _filtered_time_law(joints, law: TimeLaw, max_repairs: int, speed_ratios=None
     verified, and the samples per segment of the first round; the samples are ``law.pieces``."""
     cfg, dt, lim = law.cfg, law.dt, law.lim
     _first_round(law)
+    if speed_ratios is None:  # time-optimal: the jerk-limited profile where it is faster
+        law.choose_jerk_profiles()
     first_duration, first_lengths = law.duration(), [len(p) for p in law.pieces]
     if sum(first_lengths) > MAX_TRAJECTORY_SAMPLES:
         raise TimingError(
@@ -257,7 +266,8 @@ def time_parameterize(
     grid = PathGrid(arm, joint_path, subdivisions, cfg.min_grid_intervals)
     tcp_rate = joint_path.cartesian.tcp_rate(grid.s) if cartesian_speed else None
     base_cap = base_caps(grid, lim, cfg, cartesian_speed, tcp_rate, reach=0.55 * n_filter * dt)
-    law = TimeLaw(grid, base_cap, lim, dt, n_filter, cfg)
+    plain_cap = base_caps(grid, lim, cfg, cartesian_speed, tcp_rate, jerk=False)
+    law = TimeLaw(grid, base_cap, lim, dt, n_filter, cfg, plain_cap)
     joints = _SampleJoints(arm, joint_path)
     speed_ratios = _speed_ratios(joint_path.cartesian, cartesian_speed, dt)
     q, verified, first_lengths = _filtered_time_law(joints, law, max_repairs, speed_ratios)
