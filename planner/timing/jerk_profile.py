@@ -106,17 +106,22 @@ def _rows(h, q1, q2, q1e, q2e, q3):
     return acc.tocsr(), jerk, np.concatenate(at), eq.tocsr()
 
 
-def _model(acc, jerk, at, eq, A, J, cap):
+def _model(h, acc, jerk, at, eq, A, J, cap):
     """The linear programme of one segment in HiGHS, without the round's data (the tangent
     rows' coefficients and bounds, the costs): variables [b, a, g] (P each), g_p the jerk's
-    budget at point p per unit of J; rows [eq (n), acc (7P), jerk - J g (14n),
-    jerk + J g (14n), tangent (P)]. Returns (solver, first tangent row)."""
+    budget at point p per unit of J; rows [eq (n), acc (7P), b at the intervals' middles (n),
+    jerk - J g (14n), jerk + J g (14n), tangent (P)]. Returns (solver, first tangent row)."""
     P = acc.shape[0] // 7
     n = eq.shape[0]
     budget = sparse.csr_matrix((J, (np.arange(len(at)), at)), shape=(len(at), P))
     none = sparse.csr_matrix((n, P))
+    # b at each inner interval's middle, b_i + (3 a_i + a_i+1) h / 4 (b is quadratic there and
+    # peaks inside where s_ddot changes sign), below the lower cap of its two points
+    iv = np.arange(n)
+    mid = sparse.csr_matrix((np.r_[np.ones(n), 0.75 * h, 0.25 * h], (np.r_[iv, iv, iv], np.r_[iv, P + iv, P + iv + 1])),
+                            shape=(n, 3 * P))
     M = sparse.vstack([
-        sparse.hstack([eq, none]), sparse.hstack([acc, sparse.csr_matrix((7 * P, P))]),
+        sparse.hstack([eq, none]), sparse.hstack([acc, sparse.csr_matrix((7 * P, P))]), mid,
         sparse.hstack([jerk, -budget]), sparse.hstack([jerk, budget]),
         sparse.hstack([sparse.identity(P), sparse.csr_matrix((P, P)), sparse.identity(P)]),  # b coefficients set per round
     ]).tocsc()
@@ -129,15 +134,17 @@ def _model(acc, jerk, at, eq, A, J, cap):
     lo_x[[P, 2 * P - 1]] = hi_x[[P, 2 * P - 1]] = 0.0
     lp.col_lower_, lp.col_upper_ = lo_x, hi_x
     k = len(at)
-    lp.row_lower_ = np.r_[np.zeros(n), -A, np.full(k, -inf), np.zeros(k), np.zeros(P)]
-    lp.row_upper_ = np.r_[np.zeros(n), A, np.zeros(k), np.full(k, inf), np.zeros(P)]
+    lp.row_lower_ = np.r_[np.zeros(n), -A, np.full(n, -inf), np.full(k, -inf), np.zeros(k), np.zeros(P)]
+    top = np.minimum(np.minimum(cap[:-1], cap[1:]), 1e12)
+    top[[0, -1]] = inf  # the end intervals' b = 1.5 a sigma is monotone
+    lp.row_upper_ = np.r_[np.zeros(n), A, top, np.zeros(k), np.full(k, inf), np.zeros(P)]
     lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
     lp.a_matrix_.start_, lp.a_matrix_.index_, lp.a_matrix_.value_ = M.indptr, M.indices, M.data
     solver = highspy.Highs()
     solver.setOptionValue("output_flag", False)
     solver.setOptionValue("parallel", "off")  # one thread: the same basis, bit for bit, every run
     solver.passModel(lp)
-    return solver, n + 7 * P + 2 * k
+    return solver, 2 * n + 7 * P + 2 * k
 
 
 def jerk_profile(h, q1, q2, q1e, q2e, q3, cap, lim, acc_share, jerk_share, scale=None, start=None):
@@ -171,7 +178,7 @@ def jerk_profile(h, q1, q2, q1e, q2e, q3, cap, lim, acc_share, jerk_share, scale
     A = np.repeat(acc_share * lim.a, P) * np.tile(scale, 7)
     J = np.tile(np.repeat(jerk_share * lim.j, len(h)), 2) * scale[at]  # rows: end, joint, interval
     span = np.r_[0.5 * h, 0] + np.r_[0, 0.5 * h]  # each point's share of s (trapezoid)
-    solver, first = _model(acc, jerk, at, eq, A, J, cap)
+    solver, first = _model(h, acc, jerk, at, eq, A, J, cap)
     tangent_rows = np.arange(first, first + P, dtype=np.int32)
     b_cols = np.arange(P, dtype=np.int32)
     b_bar = np.minimum(cap if start is None else start, 1e12)
