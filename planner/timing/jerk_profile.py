@@ -6,7 +6,8 @@ Owns the third-order phase plane of one segment. The unknowns at the grid points
 is quadratic there (``db/ds = 2 a``). With ``q1 q2 q3`` the derivatives of q(s)
 (:class:`planner.timing.grid.PathGrid`) joint k moves with
 
-* velocity ``q1 sqrt(b)``: a cap on b;
+* velocity ``q1 sqrt(b)``: a cap on b at the points and at the middle of every inner interval
+  (b is quadratic there and peaks inside where s_ddot changes sign);
 * acceleration ``q2 b + q1 a``: linear in (b, a);
 * jerk ``sqrt(b) L`` with ``L = q3 b + 3 q2 a + q1 da/ds``, bounded at both ends of every
   interval: ``|L| <= J / sqrt(b)``, a convex bound on a linear function, which each round
