@@ -15,8 +15,12 @@ import kinematics
 
 from .helpers import DEEP_FACTOR
 
-settings.register_profile("ci", max_examples=150, deadline=None, derandomize=True)
-settings.register_profile("deep", max_examples=150 * DEEP_FACTOR, deadline=None, derandomize=False, database=None, print_blob=True)
+#: Examples of a property test without settings of its own: CI's quick fixed set; the deep
+#: profile takes 150 x DEEP_FACTOR (the kinematics properties are cheap per example, but at 150
+#: each the suite spent 15 s of its minute on them).
+CI_EXAMPLES, DEEP_EXAMPLES = 60, 150 * DEEP_FACTOR
+settings.register_profile("ci", max_examples=CI_EXAMPLES, deadline=None, derandomize=True)
+settings.register_profile("deep", max_examples=DEEP_EXAMPLES, deadline=None, derandomize=False, database=None, print_blob=True)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 
