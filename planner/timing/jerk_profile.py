@@ -210,8 +210,19 @@ def jerk_profile(h, q1, q2, q1e, q2e, q3, cap, lim, acc_share, jerk_share, scale
 
 
 def jerk_time_law(h, b, a, dt):
-    """Samples (T,) of the segment's fraction every ``dt`` seconds from 0 to 1 at rest, for the
-    profile (b, a) (:func:`jerk_profile`), or None if the profile stops inside the segment."""
+    """The time law of a profile, sampled.
+
+    Parameters
+    ----------
+    h : (n,) steps of the segment's fraction between the profile's points (they sum to 1).
+    b, a : (n + 1,) s_dot^2 and s_ddot at the points (1/s^2), 0 at both ends
+        (:func:`jerk_profile`).
+    dt : sample period, seconds.
+
+    Returns the samples (T,) of the fraction every ``dt`` from 0 to 1 (at rest at both ends,
+    non-decreasing), the time stretched by less than one sample to a whole number of them;
+    None if the profile stops inside the segment (b <= 0 at an inner point).
+    """
     P = len(b)
     s = np.r_[0.0, np.cumsum(h)]
     v = np.sqrt(b)
