@@ -123,14 +123,13 @@ class TimeLaw:
     timed by the jerk-limited profile instead of the filter (:meth:`choose_jerk_profiles`).
     """
 
-    def __init__(self, grid: PathGrid, base_cap, lim: RateLimits, dt: float, n_min: int, cfg: TimingConfig,
-                 plain_cap=None):
-        """Set up the state for ``grid`` with the caps ``base_cap`` (:func:`base_caps`);
-        ``plain_cap`` the same without the jerk's share and erosion, for the jerk-limited
-        profile (``base_cap`` if None)."""
+    def __init__(self, grid: PathGrid, base_cap, plain_cap, lim: RateLimits, dt: float, n_min: int, cfg: TimingConfig):
+        """Set up the state for ``grid`` with the caps ``base_cap`` (:func:`base_caps`) and
+        ``plain_cap``, the same without the jerk's share and erosion, for the jerk-limited
+        profile."""
         P, n_seg = len(grid.s), len(grid.count)
         self.grid, self.base_cap, self.lim, self.dt, self.n_min, self.cfg = grid, base_cap, lim, dt, n_min, cfg
-        self.plain_cap = base_cap if plain_cap is None else plain_cap
+        self.plain_cap = plain_cap
         self.jerk_law = np.zeros(n_seg, dtype=bool)
         self.acc_cap = acceleration_cap(grid.q1, grid.q2, cfg.acceleration_share * lim.a)
         self.cap_mult, self.acc_scale = np.ones(P), np.ones(P)

@@ -267,7 +267,7 @@ def time_parameterize(
     tcp_rate = joint_path.cartesian.tcp_rate(grid.s) if cartesian_speed else None
     base_cap = base_caps(grid, lim, cfg, cartesian_speed, tcp_rate, reach=0.55 * n_filter * dt)
     plain_cap = base_caps(grid, lim, cfg, cartesian_speed, tcp_rate, jerk=False)
-    law = TimeLaw(grid, base_cap, lim, dt, n_filter, cfg, plain_cap)
+    law = TimeLaw(grid, base_cap, plain_cap, lim, dt, n_filter, cfg)
     joints = _SampleJoints(arm, joint_path)
     speed_ratios = _speed_ratios(joint_path.cartesian, cartesian_speed, dt)
     q, verified, first_lengths = _filtered_time_law(joints, law, max_repairs, speed_ratios)
