@@ -148,13 +148,18 @@ def test_preview_shows_title_time_psi_and_a_play_button(preview_html, small_plan
     past 0.4 s, a copy of the readout and the button (playing), then the animator's
     ``playing`` right after a first click and after a second one 0.1 s later. (The button's
     label is redrawn every browser frame; headless Chromium's virtual time skips frames while
-    it fast-forwards, so a later label would be stale.)"""
+    it fast-forwards, so a later label would be stale. On a loaded machine the polling timer
+    can first fire after the animation has ended, where the label rightly reads "Play": the
+    page then restarts the animation and polls again.)"""
     tr = small_plan.trajectory
     script = ('const rec = {}; document.body.dataset.rec = "";'
               'function note(k, v) { rec[k] = v; document.body.dataset.rec = JSON.stringify(rec); }'
               'const btn = () => document.getElementById("armangle-play");'
               'const poll = setInterval(function () {'
-              ' if (!window.viewer || viewer.animator.time < 0.4) return;'
+              ' if (!window.viewer) return;'
+              ' const a = viewer.animator;'
+              ' if (a.time > a.duration - 0.3) { a.reset(); a.play(); return; }'  # the timer came late: again
+              ' if (!a.playing || a.time < 0.4) return;'
               ' clearInterval(poll);'
               ' for (const id of ["armangle-readout", "armangle-play"]) {'
               '  const c = document.getElementById(id).cloneNode(true); c.id = "playing-" + id; document.body.appendChild(c); }'
