@@ -4,7 +4,10 @@
 Prints the time of ``save_preview`` and of its animation step, against meshcat's own way of
 building the same animation in the same run (``Animation.at_frame`` and one
 ``set_transform`` per object and frame, which computes each quaternion by an eigen-solve), on
-the same transforms; the quaternions agree to the bit.
+the same transforms; the quaternions agree to the bit. And the page's export: the scene
+recorded in this process (``planner.viz.static_scene``) against meshcat's own
+``static_html`` (a server process started, sent the scene and asked for the page), on the same
+scene; both pages carry the same commands but for the objects' random UUIDs.
 
 Run: python benchmarks/preview.py
 """
@@ -57,6 +60,35 @@ def _vectorised_way(moving: dict) -> float:
     return time.perf_counter() - t
 
 
+def _export_ways(m) -> None:
+    """Build the scene of ``m`` and export the page both ways; print the times."""
+    import contextlib
+    import io
+
+    import meshcat
+
+    from planner.viz.static_scene import StaticScene
+
+    t = time.perf_counter()
+    vis = meshcat.Visualizer(window=StaticScene())
+    pv._build(vis, m, 30)
+    ours = vis.window.html()
+    t_ours = time.perf_counter() - t
+    t = time.perf_counter()
+    with contextlib.redirect_stdout(io.StringIO()):
+        vis = meshcat.Visualizer()
+    try:
+        pv._build(vis, m, 30)
+        theirs = vis.static_html()
+    finally:
+        pv._stop_server(vis)
+    t_theirs = time.perf_counter() - t
+    count = ours.count("handle_command_bytearray")
+    assert count == theirs.count("handle_command_bytearray"), "the two pages carry different scenes"
+    print(f"  scene and page ({count - 1} commands): recorded here {t_ours:.3f} s, through meshcat's server "
+          f"{t_theirs:.3f} s -> {t_theirs / t_ours:.1f}x faster")
+
+
 def main():
     arm, W, kw = load_path_file(Path(__file__).resolve().parents[1] / "examples" / "weld_seam.toml")
     p = plan(arm, W, **kw)
@@ -69,6 +101,7 @@ def main():
     print(f"  transforms of every frame (vectorised): {t_moving:.3f} s")
     fast, slow = _vectorised_way(moving), _meshcat_way(moving)
     print(f"  animation tracks: {fast:.3f} s, meshcat's at_frame loop {slow:.3f} s -> {slow / fast:.1f}x faster")
+    _export_ways(m)
     with tempfile.TemporaryDirectory() as d:
         t = time.perf_counter()
         save_preview(p, Path(d) / "seam.html")

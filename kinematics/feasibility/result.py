@@ -107,9 +107,12 @@ class FeasibleArmAngles:
         return p[..., 0], np.maximum(k, 0)
 
     def contains(self, psi) -> np.ndarray:
-        """(..., 8) bool: psi (...) is feasible for each branch (False at singular arm angles)."""
+        """(..., 8) bool: psi (...) is feasible for each branch (False at singular arm angles).
+
+        psi broadcasts against the batch shape: (N, B) angles for B poses give (N, B, 8)."""
         p, k = self._arc_of(psi)
-        ok = np.take_along_axis(self.feasible, k[..., None], -1)[..., 0] & (self.count > 0)
+        feasible = np.broadcast_to(self.feasible, k.shape + self.feasible.shape[-1:])
+        ok = np.take_along_axis(feasible, k[..., None], -1)[..., 0] & (self.count > 0)
         near_sing = np.abs(wrap_lower(self.points - p[..., None] + np.pi) - np.pi) <= DEDUP
         return ok & ~np.any(near_sing & self.singular_point, axis=-1)
 

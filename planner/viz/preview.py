@@ -32,6 +32,7 @@ from .hud import with_hud
 from .meshes import add_urdf_visuals, urdf_visual_transforms
 from .primitives import segment_transform as _segment_transform
 from .primitives import triangle_transform as _triangle_transform
+from .static_scene import StaticScene
 from .zones import add_capsules, capsule_objects, draw_keep_out
 
 if TYPE_CHECKING:
@@ -335,18 +336,14 @@ def save_preview(plan: Plan | Trajectory, path: str | os.PathLike, arm: SRSArm |
     ``plan`` is a Plan, or a Trajectory (drawn with ``arm``, by default its own). The page
     shows ``title`` (default: the robot, the number of waypoints and the duration), a
     Play/Pause button and the time, ψ and branch of the frame on screen
-    (:mod:`planner.viz.hud`). ``visuals``: as :func:`build_scene`'s. A meshcat server is
-    started on 127.0.0.1 for the export and stopped again."""
+    (:mod:`planner.viz.hud`). ``visuals``: as :func:`build_scene`'s. The scene is recorded in
+    this process (:class:`~planner.viz.static_scene.StaticScene`): no server is started."""
     import meshcat
 
     m = _motion_of(plan, arm, title, visuals)
-    with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints its URL
-        vis = meshcat.Visualizer()
-    try:
-        _build(vis, m, _FPS)
-        page = vis.static_html()
-    finally:
-        _stop_server(vis)
+    vis = meshcat.Visualizer(window=StaticScene())
+    _build(vis, m, _FPS)
+    page = vis.window.html()
     k = _frame_indices(m, _FPS)
     page = with_hud(page, m.title, _FPS, float(m.t[-1] - m.t[0]), m.psi[k], m.refs[k], m.branch[k])
     with atomic_path(path) as tmp:

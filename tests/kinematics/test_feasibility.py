@@ -47,7 +47,7 @@ def test_intervals_match_dense_sampling(name, margin):
     sampled = np.all(
         (res.q >= arm.lower + margin) & (res.q <= arm.upper - margin), axis=-1
     )  # (12, N, 8)
-    claimed = np.stack([fa.contains(np.full(len(poses), p)) for p in psi], axis=1)
+    claimed = np.concatenate([fa.contains(chunk[:, None]) for chunk in np.array_split(psi, 10)]).transpose(1, 0, 2)
     # every sampled feasible psi is inside a returned interval, and vice versa
     assert np.array_equal(claimed, sampled)
     # measures agree with the sampling to the sampling resolution
@@ -143,7 +143,7 @@ def test_degenerate_home_pose_iiwa():
     fa = arm.feasible_arm_angles(pose)
     psi = np.linspace(-np.pi, np.pi, 4001, endpoint=False)
     res = arm.ik(np.broadcast_to(pose, (len(psi), 4, 4)), psi, "auto")
-    claimed = np.stack([fa.contains(p) for p in psi])
+    claimed = fa.contains(psi)  # (N, 8): psi broadcasts against the pose's (empty) batch shape
     assert np.array_equal(claimed, res.within_limits)
 
 

@@ -59,7 +59,7 @@ def test_single_against_dense_sampling():
         fa = arm.feasible_arm_angles(pose, margin=0.02)
         res = arm.ik(np.broadcast_to(pose, (len(psi), 4, 4)), psi, "auto")
         sampled = np.all((res.q >= arm.lower + 0.02) & (res.q <= arm.upper - 0.02), axis=-1)  # (N, 8)
-        claimed = np.stack([fa.contains(p) for p in psi])
+        claimed = fa.contains(psi)  # (N, 8)
         assert np.array_equal(claimed, sampled)
 
 

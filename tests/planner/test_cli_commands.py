@@ -1,5 +1,6 @@
-"""Every armangle command: the demo and Ctrl-C through a subprocess, the others in this
-process (``tests.helpers.cli``, ``planner.cli.main`` as the console script calls it)."""
+"""Every armangle command: Ctrl-C through a subprocess, the others in this process
+(``tests.helpers.cli``, ``planner.cli.main`` as the console script calls it; ``.ci/run`` runs
+the console script ``armangle demo`` itself, as the README says)."""
 
 import csv
 import subprocess
@@ -17,8 +18,7 @@ _run = cli
 
 
 def test_demo_writes_trajectory_preview_and_plots(tmp_path):
-    out = subprocess.run([sys.executable, "-m", "planner.cli", "demo", "--out", str(tmp_path / "demo")],
-                         capture_output=True, text=True, timeout=600)
+    out = _run("demo", "--out", tmp_path / "demo")
     assert out.returncode == 0, out.stderr
     d = tmp_path / "demo"
     assert (d / "preview.html").stat().st_size > 100_000

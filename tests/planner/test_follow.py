@@ -43,7 +43,7 @@ def test_no_constant_psi_works_but_the_planner_does():
     res = ARM.ik(path.poses[:, None], grid[None, :], "z")  # (N, G, 8)
     assert not res.within_limits.all(axis=0).any()  # every constant psi_z fails on every branch
     fa = ARM.feasible_arm_angles(path.poses)
-    const = np.stack([fa.contains(np.full(path.n_samples, g)).all(axis=0) for g in grid])
+    const = np.concatenate([fa.contains(chunk[:, None]).all(axis=1) for chunk in np.array_split(grid, 8)])
     assert not const.any()  # ... and the exact ranges agree
     jp = follow_path(ARM, path)
     _check_success(ARM, path, jp)

@@ -97,9 +97,11 @@ def test_same_output_across_processes():
     code = ("import hashlib, numpy as np; import tests.planner.test_follow_from_q0 as t; "
             "jp = t.follow_path(t.ARM, t._line(t.LINE4_Q0, t.LINE4_T1), q0=t.LINE4_Q0); "
             "print(hashlib.sha256(jp.q.tobytes() + jp.chi.tobytes()).hexdigest())")
-    runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
-                           env={**__import__("os").environ, "PYTHONHASHSEED": str(seed)}).stdout for seed in (1, 2)]
-    assert runs[0] == runs[1] and len(runs[0].strip()) == 64
+    procs = [subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                              env={**__import__("os").environ, "PYTHONHASHSEED": str(seed)}) for seed in (1, 2)]
+    runs = [proc.communicate(timeout=300) for proc in procs]  # both at once: each is mostly start-up
+    assert [proc.returncode for proc in procs] == [0, 0], [err for _, err in runs]
+    assert runs[0][0] == runs[1][0] and len(runs[0][0].strip()) == 64
 
 
 def _singular_start(joints, seed):

@@ -147,13 +147,12 @@ def test_the_readme_keep_out_example_runs_unchanged(tmp_path):
 def test_the_feasibility_plot_shades_zones_apart_from_joint_limits(free, tmp_path):
     import matplotlib.image as mpimg
 
-    from planner.viz import save_plots
+    from planner.viz import plot_feasibility
 
     ball = Sphere(body_points(iiwa14(), free.trajectory.q)[len(free.trajectory.q) // 2, 2], 0.08)
     red = []
     for name, p in (("free", free), ("zones", plan(iiwa14(), LINE, keep_out=ball))):
-        save_plots(p, tmp_path / name)
-        img = mpimg.imread(tmp_path / name / "feasibility.png")[..., :3]
+        img = mpimg.imread(plot_feasibility(p, tmp_path / f"{name}.png"))[..., :3]
         red.append(np.mean((np.abs(img - (0.93, 0.55, 0.55)) < 0.03).all(axis=-1)))
     assert red[0] == 0 and red[1] > 0.01
 

@@ -25,50 +25,71 @@ def small_plan():
     return plan(iiwa14(), demo_waypoints()[:3])
 
 
-def _chromium(html: Path, mode: list, size: str = "1280,800", budget_ms: int = 4000, attempts: int = 3) -> str:
-    """Run headless Chromium on ``html`` with ``mode`` (``--screenshot=...`` or ``--dump-dom``)
-    and return its stdout; the whole process group is killed on a time-out (its helper
-    processes would otherwise keep pipes open), and a hung start is retried."""
+def _start_chromium(html: Path, mode: list, size: str, budget_ms: int):
+    """Start headless Chromium on ``html`` in its own profile and process group."""
+    profile = tempfile.mkdtemp()
+    out = open(Path(profile).parent / (Path(profile).name + ".out"), "w+")
+    proc = subprocess.Popen(
+        [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+         "--disable-background-networking", "--disable-component-update", "--disable-sync",
+         f"--user-data-dir={profile}", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+         f"--window-size={size}", f"--virtual-time-budget={budget_ms}", *mode, html.resolve().as_uri()],
+        stdout=out, stderr=subprocess.DEVNULL, start_new_session=True,
+    )
+    return proc, profile, out
+
+
+def _finish_chromium(proc, profile, out) -> str | None:
+    """Wait for a started Chromium; its stdout, or None if it failed or hung (90 s). The whole
+    process group is killed at the end (its helper processes would otherwise keep pipes open)."""
     import signal
 
-    assert CHROMIUM is not None, "CI must install Debian's chromium"
-    for _ in range(attempts):
-        profile = tempfile.mkdtemp()
-        out = open(Path(profile).parent / (Path(profile).name + ".out"), "w+")
-        proc = subprocess.Popen(
-            [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-             "--disable-background-networking", "--disable-component-update", "--disable-sync",
-             f"--user-data-dir={profile}", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
-             f"--window-size={size}", f"--virtual-time-budget={budget_ms}", *mode, html.resolve().as_uri()],
-            stdout=out, stderr=subprocess.DEVNULL, start_new_session=True,
-        )
+    try:
+        proc.wait(timeout=90)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    finally:
         try:
-            proc.wait(timeout=90)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
-        finally:
-            try:
-                os.killpg(proc.pid, signal.SIGKILL)  # leftover helpers
-            except ProcessLookupError:
-                pass
-            shutil.rmtree(profile, ignore_errors=True)
-        out.seek(0)
-        text = out.read()
-        out.close()
-        if proc.returncode == 0:
-            return text
+            os.killpg(proc.pid, signal.SIGKILL)  # leftover helpers
+        except ProcessLookupError:
+            pass
+        shutil.rmtree(profile, ignore_errors=True)
+    out.seek(0)
+    text = out.read()
+    out.close()
+    return text if proc.returncode == 0 else None
+
+
+def _chromium_runs(jobs: list, size: str = "1280,800", budget_ms: int = 4000, attempts: int = 3) -> list:
+    """Run headless Chromium once per ``(html, mode)`` job (``mode``: ``--screenshot=...`` or
+    ``--dump-dom``), all at once (each mostly waits), and return their stdouts; a hung or failed
+    start is retried."""
+    assert CHROMIUM is not None, "CI must install Debian's chromium"
+    texts = [None] * len(jobs)
+    for _ in range(attempts):
+        todo = [i for i, t in enumerate(texts) if t is None]
+        started = [(i, _start_chromium(*jobs[i], size, budget_ms)) for i in todo]
+        for i, run in started:
+            texts[i] = _finish_chromium(*run)
+        if all(t is not None for t in texts):
+            return texts
     raise AssertionError("headless Chromium did not finish")
 
 
-def _screenshot(html: Path, png: Path, size: str = "1280,800"):
-    """A screenshot after 0.5 s of virtual time (software WebGL renders every frame of it, so
-    more costs seconds; the scene is loaded and drawn well before)."""
+def _chromium(html: Path, mode: list, size: str = "1280,800", budget_ms: int = 4000) -> str:
+    """One run of :func:`_chromium_runs`."""
+    return _chromium_runs([(html, mode)], size, budget_ms)[0]
+
+
+def _screenshots(htmls: list, pngs: list, size: str = "1280,800") -> list:
+    """Screenshots after 0.5 s of virtual time (software WebGL renders every frame of it, so
+    more costs seconds; the scene is loaded and drawn well before), taken at the same time."""
     import matplotlib.image as mpimg
 
-    _chromium(html, [f"--screenshot={png}"], size, budget_ms=500)
-    assert png.exists(), "headless Chromium produced no screenshot"
-    return mpimg.imread(png)[..., :3]
+    _chromium_runs([(h, [f"--screenshot={p}"]) for h, p in zip(htmls, pngs)], size, budget_ms=500)
+    assert all(p.exists() for p in pngs), "headless Chromium produced no screenshot"
+    return [mpimg.imread(p)[..., :3] for p in pngs]
 
 
 def _with_script(html: Path, out: Path, script: str) -> Path:
@@ -98,6 +119,20 @@ def test_saved_preview_is_self_contained(preview_html):
     assert len(text) > 100_000  # viewer code and scene are inlined
 
 
+def test_saving_a_preview_starts_no_process_and_opens_no_socket(small_plan, tmp_path, monkeypatch):
+    """The page is written from a scene recorded in this process (meshcat's own export asks a
+    server on 127.0.0.1 for it); the browser tests check that the page draws and animates."""
+    import socket
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("save_preview started a process or opened a socket")
+
+    monkeypatch.setattr(subprocess, "Popen", refuse)
+    monkeypatch.setattr(socket, "socket", refuse)
+    page = Path(save_preview(small_plan, tmp_path / "p.html")).read_text()
+    assert page.count("viewer.handle_command_bytearray") > 40 and "MeshCat.Viewer" in page
+
+
 @pytest.fixture(scope="module")
 def preview_html(small_plan, tmp_path_factory):
     html = tmp_path_factory.mktemp("preview") / "preview.html"
@@ -110,8 +145,8 @@ def test_preview_in_headless_chromium_frames_the_arm(preview_html, tmp_path):
     """At 1280x800 the arm fills most of the view's height, in the middle of it; the floor
     lies under it (not a band at the horizon); the joint axes are visible."""
     html = preview_html
-    shot = _screenshot(html, tmp_path / "arm.png")
-    hidden = _screenshot(_with_script(html, tmp_path / "hidden.html", _HIDE_ARM), tmp_path / "hidden.png")
+    shot, hidden = _screenshots([html, _with_script(html, tmp_path / "hidden.html", _HIDE_ARM)],
+                                [tmp_path / "arm.png", tmp_path / "hidden.png"])
     assert shot.shape == hidden.shape == (800, 1280, 3)
     arm = np.abs(shot - hidden).max(axis=-1) > 0.08  # the arm's pixels: only the arm differs
     rows, cols = np.flatnonzero(arm.any(axis=1)), np.flatnonzero(arm.any(axis=0))
