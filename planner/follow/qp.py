@@ -80,15 +80,20 @@ def _second_difference_gram(w):
     return d0, d1, d2
 
 
-#: OSQP iterations allowed: 20000 up to 2000 samples, then fewer in proportion (at least 1000),
-#: so that a densely sampled path's QP (ill-conditioned: its sums are integrals) costs time
-#: linear in its samples; an inexact exit is handled like any other (see solve_arm_angle_qp).
+#: OSQP iterations allowed: ``MAX_ITERATIONS`` up to 8000 samples, then fewer in proportion
+#: (at least 1000), so that a densely sampled path's QP (ill-conditioned: its sums are
+#: integrals) costs time linear in its samples; an inexact exit is handled like any other (see
+#: solve_arm_angle_qp). 5000, not the 20000 of 0.3: on the from-q0 suites of
+#: ``benchmarks/planner.py`` the QPs that OSQP had not solved by 5000 iterations (most of them
+#: from singular starts) never led to a followed line, and the cap took 10-23% off the time per
+#: line of the singular suites with the same lines followed (2026-12-20).
+MAX_ITERATIONS = 5000
 MAX_ITERATION_WORK = 4e7
 
 
 def _max_iterations(n: int) -> int:
     """OSQP's iteration cap for a QP of n variables."""
-    return int(min(20000, max(1000, MAX_ITERATION_WORK // max(n, 1))))
+    return int(min(MAX_ITERATIONS, max(1000, MAX_ITERATION_WORK // max(n, 1))))
 
 
 #: The active set's rounds times variables at most (each round is one banded solve).
