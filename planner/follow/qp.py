@@ -83,7 +83,7 @@ def _second_difference_gram(w):
 #: OSQP iterations allowed: ``MAX_ITERATIONS`` up to 8000 samples, then fewer in proportion
 #: (at least 1000), so that a densely sampled path's QP (ill-conditioned: its sums are
 #: integrals) costs time linear in its samples; an inexact exit is handled like any other (see
-#: solve_arm_angle_qp). 5000, not the 20000 of 0.3: on the from-q0 suites of
+#: solve_arm_angle_qp). 5000, not the 20000 before 2026-12-20: on the from-q0 suites of
 #: ``benchmarks/planner.py`` the QPs that OSQP had not solved by 5000 iterations (most of them
 #: from singular starts) never led to a followed line, and the cap took 10-23% off the time per
 #: line of the singular suites with the same lines followed (2026-12-20).
