@@ -30,7 +30,10 @@ With a start configuration q0 and no ``preferred_psi`` (``prefer="auto"``), stag
 with the arm angle held near q0's (the QP's pull and the branch cost), then, if that is
 refused, with it kept mid-range; a singular q0's first step leaves it as the damped least
 squares step from q0 does (:func:`planner.follow.start.leaving_chi`). Last, from q0,
-:func:`planner.follow.greedy.from_greedy` seeds the QP with the greedy numerical follower's arm angles.
+:func:`planner.follow.greedy.from_greedy` seeds the QP with the greedy numerical follower's arm angles
+and, where a jump refused the path, :func:`planner.follow.joint_grid.from_joint_grid` with the
+arm angles of the least-joint-motion path on a grid of exact IK whose every step keeps every
+joint within ``max_joint_step`` (the corridor that sees what verification checks).
 7. If a jump still refuses the path (and it has at most ``UNIFORM_MAX_SAMPLES`` samples, none
    finer than ``UNIFORM_PARTS`` times the minimum step), the whole path is planned once more
    with every interval cut into ``UNIFORM_PARTS`` (from q0 the greedy seed first, then the
@@ -60,6 +63,7 @@ from ..path import CartesianPath
 from .corridor import TIE, backtrack, bounds_around, propagate
 from .elbow import elbow_chi
 from .greedy import from_greedy
+from .joint_grid import from_joint_grid
 from .joint_path import JointPath, joint_path_of
 from .options import FollowOptions
 from .reconfigure import doubly_singular, reconfigured_starts
@@ -218,7 +222,7 @@ def _follow_doubly_singular(arm, path: CartesianPath, opts: FollowOptions) -> Jo
     # each start's first try (its first preference, as sampled), then each one's greedy seed
     # (what followed most of them on the suites), then each one's whole cascade
     attempts = (lambda o: _follow_refining(arm, path, _preferences(o)[0], 0), lambda o: from_greedy(arm, path, o),
-                lambda o: _follow_from(arm, path, o))
+                lambda o: _follow_from(arm, path, o, grid=False))  # (the joint grid followed none of these on the suite)
     for attempt in attempts:
         for q_star in starts:
             try:
@@ -238,10 +242,11 @@ def _preferences(opts: FollowOptions) -> list:
     return [opts]
 
 
-def _follow_from(arm, path: CartesianPath, opts: FollowOptions) -> JointPath:
-    """Stages 1-6 with each preference (see the module docstring), then the greedy seed; then,
-    if a jump refused it, the whole path with every interval cut: the greedy seed and the
-    first preference, refined (stage 7)."""
+def _follow_from(arm, path: CartesianPath, opts: FollowOptions, grid: bool = True) -> JointPath:
+    """Stages 1-6 with each preference (see the module docstring), then the greedy seed and, if
+    a jump refused it (and ``grid``), the joint grid's (:mod:`planner.follow.joint_grid`);
+    then the whole path with every interval cut: the greedy seed and the first preference,
+    refined (stage 7)."""
     tries = _preferences(opts)
     errors = []
     # each preference as sampled first, then each with the sampling refined where it jumped
@@ -255,11 +260,14 @@ def _follow_from(arm, path: CartesianPath, opts: FollowOptions) -> JointPath:
             if exc.reason != "verification":
                 break  # the corridor's refusal does not depend on the preference
     seeded = from_greedy(arm, path, opts) if opts.q0 is not None else None
+    jumped = any(e.reason == "verification" for e in errors)  # (else the exact sets refused: no grid path exists)
+    if seeded is None and opts.q0 is not None and jumped and grid:
+        seeded = from_joint_grid(arm, path, opts)
     if seeded is not None:
         return seeded
     error = errors[len(tries)] if len(errors) > len(tries) else errors[0]  # the first preference, refined
     coarse = MIN_STEP_RATIO * UNIFORM_PARTS * (1 - 1e-9)
-    if any(e.reason == "verification" for e in errors) and path.n_samples <= UNIFORM_MAX_SAMPLES and np.all(
+    if jumped and path.n_samples <= UNIFORM_MAX_SAMPLES and np.all(
             path.step_ratio > coarse):
         finer = path.refined(np.arange(path.n_samples - 1), UNIFORM_PARTS)
         seeded = from_greedy(arm, finer, opts) if opts.q0 is not None else None

@@ -31,7 +31,7 @@ from .samples import MAX_REFINEMENTS, REFINE_PARTS, sample_path
 from .start import leaves
 from .verify import FK_TOLERANCE, Candidate, optimise, verify
 
-__all__ = ["from_greedy"]
+__all__ = ["from_greedy", "on_one_branch"]
 
 
 def _sample_signs(arm, q) -> np.ndarray:
@@ -55,7 +55,7 @@ def from_greedy(arm, path: CartesianPath, opts: FollowOptions) -> JointPath | No
         return None
     switch = np.flatnonzero(np.any(signs[1:] != signs[:-1], axis=1))
     if len(switch) == 0:
-        return _one_branch(arm, path, opts, g.q, branch_index(signs[0]))
+        return on_one_branch(arm, path, opts, g.q, branch_index(signs[0]))
     return _through(arm, path, opts, g.q, signs, switch)
 
 
@@ -65,8 +65,11 @@ def _chi_of(arm, smp, q) -> np.ndarray:
     return np.unwrap(psi + smp.c)
 
 
-def _one_branch(arm, path, opts, q, row) -> JointPath | None:
-    """The greedy path on one branch: its arm angles as the QP's first guess, or as they are."""
+def on_one_branch(arm, path, opts, q, row) -> JointPath | None:
+    """A joint path q (N, 7) from ``opts.q0`` on branch ``row`` (the greedy follower's, or
+    :mod:`planner.follow.joint_grid`'s): its arm angles as the QP's first guess, or as they
+    are, verified (and its first step checked to leave a singular q0 continuously); None if
+    neither verifies."""
     smp = sample_path(arm, path, opts)
     chi = _chi_of(arm, smp, q)
     lo, hi = bounds_around(smp.run_lo, smp.run_hi, smp.c, chi, row)

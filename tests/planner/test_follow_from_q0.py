@@ -176,7 +176,9 @@ def test_the_cli_says_when_the_start_turns_a_pair_first(tmp_path):
 
 
 # A line of benchmarks/planner.py's q6 = 0 suite refused before stage 7 of follow_path: the
-# local cuts went after one jump while the path needed finer steps elsewhere; followed at 1 mm.
+# local cuts went after one jump while the path needed finer steps elsewhere; followed at 1 mm
+# by stage 7, and since 2026-12-20 first by the joint grid (planner.follow.joint_grid), which
+# cuts only the intervals where no grid path continues.
 WHOLE_PATH_FINER = (
     [0.8704747474504453, -0.06983660301600736, 1.2659731832237342, 0.972095381268087, 1.738894681070693, 0.0,
      0.7549204747976832],
@@ -186,8 +188,28 @@ WHOLE_PATH_FINER = (
 )
 
 
-def test_a_path_refused_for_a_jump_is_planned_again_with_every_interval_cut():
+def test_a_path_refused_for_a_jump_as_sampled_is_followed_with_samples_inserted():
     q0, T1 = (np.array(v, dtype=float) for v in WHOLE_PATH_FINER)
+    path = _line(q0, T1)
+    jp = follow_path(ARM, path, q0=q0)
+    _check(jp, q0)
+    assert jp.n_samples > path.n_samples  # samples inserted where the joints move fast
+    assert np.all(np.isin(path.s, jp.s))  # the path's own samples kept
+
+
+# A generic line of benchmarks/planner.py's from-q0 suite (line 84) that only stage 7 follows
+# (every other stage, the joint grid included, refuses it with a jump).
+ONLY_STAGE_7 = (
+    [-2.3377951963904393, 0.32093728892958695, 0.10313601584008714, 0.6059992119823183, 1.3281069770234044,
+     -0.3564362404759447, -2.1615797179502474],
+    [[-0.8848946395223274, 0.2693922249181516, 0.3799859288161843, -0.15299061090875365],
+     [-0.1332419927160686, -0.9280947753361769, 0.3476875887499328, 0.16788929065393715],
+     [0.4463272883453368, 0.2570368011537244, 0.8571604485339716, 1.0064658357905676], [0, 0, 0, 1]],
+)
+
+
+def test_a_path_refused_for_a_jump_is_planned_again_with_every_interval_cut():
+    q0, T1 = (np.array(v, dtype=float) for v in ONLY_STAGE_7)
     path = _line(q0, T1)
     jp = follow_path(ARM, path, q0=q0)
     _check(jp, q0)
