@@ -253,10 +253,11 @@ def test_live_preview_serves_on_localhost(small_plan):
         stop_preview(url)
 
 
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads the process table from Linux's /proc")
 def test_a_live_preview_ended_by_sigterm_leaves_no_server_behind(tmp_path, small_plan):
     import signal
     import sys
-    import urllib.error
+    import time
     import urllib.request
 
     f = tmp_path / "t.csv"
@@ -269,13 +270,42 @@ def test_a_live_preview_ended_by_sigterm_leaves_no_server_behind(tmp_path, small
         url = line.split(" at ")[1].split()[0]
         with urllib.request.urlopen(url, timeout=20) as resp:
             assert resp.status == 200
+        servers = _meshcat_servers_of(proc.pid)
+        assert servers, "no meshcat server process under the preview"
         proc.send_signal(signal.SIGTERM)
         assert proc.wait(timeout=30) == 0
     finally:
         if proc.poll() is None:
             proc.kill()
-    with pytest.raises((urllib.error.URLError, ConnectionError, OSError)):  # the server is gone too
-        urllib.request.urlopen(url, timeout=5)
+    # the server process is gone too (not its port: another test's server may take it up)
+    deadline = time.monotonic() + 10
+    while any(_alive(pid) for pid in servers) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not any(_alive(pid) for pid in servers), "the meshcat server outlived the preview"
+
+
+def _meshcat_servers_of(parent: int) -> list:
+    """PIDs of the meshcat server processes whose parent is ``parent`` (Linux /proc)."""
+    out = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = (entry / "stat").read_text()
+            cmd = (entry / "cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+        except OSError:
+            continue
+        if int(stat.rsplit(")", 1)[1].split()[1]) == parent and "meshcat.servers.zmqserver" in cmd:
+            out.append(int(entry.name))
+    return out
+
+
+def _alive(pid: int) -> bool:
+    """True if the process ``pid`` exists and is not a zombie (Linux /proc)."""
+    try:
+        return (Path("/proc") / str(pid) / "stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
 
 
 def test_the_concept_figures_are_drawn_from_the_library(tmp_path):
