@@ -231,7 +231,7 @@ def _follow_doubly_singular(arm, path: CartesianPath, opts: FollowOptions) -> Jo
                 continue
             if jp is not None:  # (the greedy seed's None: it did not follow)
                 return replace(jp, start_motion=np.stack([opts.q0, q_star]))
-    return _follow_from(arm, path, opts)  # refused: q0's own reason
+    return _follow_from(arm, path, opts, grid=False)  # refused: q0's own reason (the grid added none on the suite)
 
 
 def _preferences(opts: FollowOptions) -> list:
