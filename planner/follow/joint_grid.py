@@ -40,6 +40,11 @@ GRID_CELLS = 628
 #: first interval, which a start near a singular configuration may need cut many times) before
 #: the search stops.
 STALLED_ROUNDS = 2
+#: Samples of the longest path (after cutting) searched: the grid's joints take
+#: samples x cells x 7 floats per branch, 14 MB at this size.
+GRID_MAX_SAMPLES = 400
+#: Grid points solved per IK call (all 8 branches; the call's temporaries grow with it).
+IK_CHUNK = 8192
 
 
 def _grid_joints(arm, smp, rows, chi0: float, window: int) -> np.ndarray:
@@ -53,11 +58,11 @@ def _grid_joints(arm, smp, rows, chi0: float, window: int) -> np.ndarray:
     chi = chi0 - np.pi + (2.0 * np.pi / G) * cells
     q = np.full((len(rows), N, G, 7), np.nan)
     for flag, ref in ((False, "z"), (True, "x")):
-        m = smp.use_x[ks] == flag
-        if np.any(m):
-            sol = arm.ik(smp.poses[ks[m]], wrap_angle(chi[m] - smp.c[ks[m]]), ref).q  # (M, 8, 7)
+        at = np.flatnonzero(smp.use_x[ks] == flag)
+        for part in np.array_split(at, -(-len(at) // IK_CHUNK)) if len(at) else ():  # IK's temporaries stay small
+            sol = arm.ik(smp.poses[ks[part]], wrap_angle(chi[part] - smp.c[ks[part]]), ref).q  # (M, 8, 7)
             for i, row in enumerate(rows):
-                q[i, ks[m], cells[m]] = sol[:, row]
+                q[i, ks[part], cells[part]] = sol[:, row]
     return q
 
 
@@ -68,7 +73,7 @@ def grid_path(arm, q: np.ndarray, q0: np.ndarray, opts: FollowOptions) -> tuple:
     N = len(q)
     m = opts.joint_margin
     ok = np.all((q >= arm.lower + m) & (q <= arm.upper - m), axis=2)  # NaN compares False
-    first = np.abs(q[1] - q0)
+    first = np.abs(wrap_angle(q[1] - q0))
     cost = np.where(ok[1] & (first.max(axis=1) <= opts.max_joint_step), np.sum(first**2, axis=1), np.inf)
     if not np.isfinite(cost).any():
         return None, 1
@@ -83,7 +88,7 @@ def grid_path(arm, q: np.ndarray, q0: np.ndarray, opts: FollowOptions) -> tuple:
             use = live[src] & ok[k + 1]
             if not np.any(use):
                 continue
-            step = np.abs(q[k + 1, use] - q[k, src[use]])
+            step = np.abs(wrap_angle(q[k + 1, use] - q[k, src[use]]))
             c = np.where(step.max(axis=1) <= opts.max_joint_step, cost[src[use]] + np.sum(step**2, axis=1), np.inf)
             to = cells[use]
             better = c < best[to]
@@ -107,9 +112,12 @@ def _window(opts: FollowOptions) -> int:
 
 def from_joint_grid(arm, path: CartesianPath, opts: FollowOptions) -> JointPath | None:
     """The path followed from ``opts.q0`` with the arm angles of the least-joint-motion grid path
-    (each branch q0 lies on, the sampling refined where no grid path continues), or None."""
+    (each branch q0 lies on, the sampling refined where no grid path continues), or None (also
+    for a path of more than ``GRID_MAX_SAMPLES`` samples)."""
     reached, stalled = -np.inf, 0  # the furthest s no grid path reached; rounds since it moved
     for _ in range(MAX_REFINEMENTS + 1):
+        if path.n_samples > GRID_MAX_SAMPLES:
+            return None
         smp = sample_path(arm, path, opts)
         rows, start = start_of(arm, smp, opts)
         q = _grid_joints(arm, smp, rows, start[1], _window(opts))
