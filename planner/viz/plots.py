@@ -106,14 +106,14 @@ def plot_feasibility(plan: Plan, path: str | os.PathLike, n_psi: int = 360) -> s
     for ref in ("z", "x"):
         m = jp.reference == ref
         if m.any():
-            r = rows[m]
+            r, at = rows[m], np.flatnonzero(m)[:, None]
             sets = [(joints_ok, arm.feasible_arm_angles(jp.poses[m], ref))]
             if zones:
                 sets.append((zones_ok, arm.feasible_arm_angles(jp.poses[m], ref, keep_out=zones, link_radius=plan.body)))
             for out, fa in sets:
                 for cols in np.array_split(np.arange(n_psi), max(1, n_psi // 45)):  # (45, m, 8) at a time
                     inside = fa.contains(grid[cols, None])  # psi broadcasts over the samples
-                    out[np.flatnonzero(m)[:, None], cols] = np.take_along_axis(inside, r[None, :, None], 2)[..., 0].T
+                    out[at, cols] = np.take_along_axis(inside, r[None, :, None], 2)[..., 0].T
     zones_ok |= ~joints_ok  # red only where the joints alone would be fine
     image = np.ones((n_psi, jp.n_samples, 3))
     image[~joints_ok.T] = (0.62, 0.62, 0.62)
