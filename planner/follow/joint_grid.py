@@ -5,8 +5,11 @@ The corridor of :mod:`planner.follow.corridor` keeps chi inside the feasible run
 step per sample; it does not see how far the joints move, and near a singular arm angle of a
 branch (where a shoulder or wrist joint turns fast, dq/dpsi in the hundreds) a path it finds can
 still make the joints jump. Here every sample's chi is taken from the grid
-``chi0 + 2 pi i / GRID_CELLS`` (chi0 the start's arm angle, so holding it is a grid path), the
-joints of the branch are computed by exact IK at every grid point, and a grid path may step from
+``chi0 + 2 pi i / GRID_CELLS`` (chi0 the start's arm angle, so holding it is a grid path), each
+cell within ``FINE_HALF_WIDTH`` of chi0 cut into ``FINE_PARTS`` (a start near a singular arm
+angle, where one coarse cell moves a joint by radians, leaves it in such small steps), the
+joints of the branch are computed by exact IK at every grid point the search gets to (a block
+of samples at a time, so a search that dies early solves no further), and a grid path may step from
 one sample to the next only where chi moves at most ``max_psi_step`` and *every joint* at most
 ``max_joint_step``, inside the joint limits with the margin. The path of least joint motion
 (sum of squared joint steps; from q0 itself at sample 0) is found by dynamic programming over
@@ -20,6 +23,8 @@ verified like any planned path).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from kinematics.angles import wrap_angle
@@ -31,83 +36,157 @@ from .options import FollowOptions
 from .samples import MAX_REFINEMENTS, MIN_STEP_RATIO, REFINE_PARTS, sample_path
 from .start import start_of
 
-__all__ = ["from_joint_grid", "GRID_CELLS"]
+__all__ = ["from_joint_grid", "GRID_CELLS", "FINE_PARTS", "FINE_HALF_WIDTH"]
 
 #: Grid points of chi per sample (0.01 rad apart; 0.005 followed the same lines of the suites
 #: of ``benchmarks/planner.py`` at twice the cost).
 GRID_CELLS = 628
+#: Parts each grid cell within ``FINE_HALF_WIDTH`` of the start's arm angle is cut into (0.001
+#: rad). On the 14 verification refusals of the from-q0 suites of ``benchmarks/planner.py``
+#: that reach the grid, the fine points follow two lines more than the coarse grid alone, at
+#: 1.4 times its time there; 5 parts followed one. 30 or 40 parts followed one more (q2 = 0
+#: line 38), whose joint path the timing then refuses (joint 7's jerk 1e8 times its limit: a
+#: kink that the step bound does not see), and 100 parts (1e-4 rad) none beyond these.
+FINE_PARTS = 10
+#: Half-width (radians) of the finer grid around the start's arm angle (0.02 followed one line
+#: fewer on the suites, 0.1 none more at 1.1 times the cost).
+FINE_HALF_WIDTH = 0.05
 #: Rounds of cutting in a row that do not take the grid paths further along the path (past the
 #: first interval, which a start near a singular configuration may need cut many times) before
 #: the search stops.
 STALLED_ROUNDS = 2
 #: Samples of the longest path (after cutting) searched: the grid's joints take
-#: samples x cells x 7 floats per branch, 14 MB at this size.
+#: samples x points x 7 floats per branch, 16 MB at this size (a 313-sample search peaks at 27 MB).
 GRID_MAX_SAMPLES = 400
 #: Grid points solved per IK call (all 8 branches; the call's temporaries grow with it).
 IK_CHUNK = 8192
 
 
-def _grid_joints(arm, smp, rows, chi0: float, window: int) -> np.ndarray:
-    """(len(rows), N, G, 7) IK of the branches ``rows`` at every sample and grid cell that a
-    grid path from chi0 can reach (``window`` cells a sample; NaN elsewhere and where
-    unreachable)."""
-    N, G = len(smp.c), GRID_CELLS
-    span = np.minimum(G // 2, window * np.arange(N))  # sample k: cells G/2 -+ k window
-    ks = np.repeat(np.arange(N), 2 * span + 1)
-    cells = (G // 2 + np.concatenate([np.arange(-w, w + 1) for w in span])) % G
-    chi = chi0 - np.pi + (2.0 * np.pi / G) * cells
-    q = np.full((len(rows), N, G, 7), np.nan)
-    for flag, ref in ((False, "z"), (True, "x")):
-        at = np.flatnonzero(smp.use_x[ks] == flag)
-        for part in np.array_split(at, -(-len(at) // IK_CHUNK)) if len(at) else ():  # IK's temporaries stay small
-            sol = arm.ik(smp.poses[ks[part]], wrap_angle(chi[part] - smp.c[ks[part]]), ref).q  # (M, 8, 7)
-            for i, row in enumerate(rows):
-                q[i, ks[part], cells[part]] = sol[:, row]
-    return q
+@dataclass(frozen=True)
+class _Grid:
+    """The grid points (chi - chi0, radians, (M,)): the ``GRID_CELLS`` coarse ones first (chi0
+    at ``GRID_CELLS // 2``), then the fine ones between them near chi0; and the steps a grid path
+    may take, as families ``(points, periodic, window)``: from ``points[p - d]`` to
+    ``points[p]`` for ``|d| <= window`` (index p taken modulo the family's length if periodic).
+    The coarse family steps up to ``max_psi_step``, the fine one (the fine points and the coarse
+    ones among them) up to half a coarse cell: a path near chi0 moves further by the coarse
+    points (on the suites a fine step up to ``max_psi_step`` followed no more lines at 1.4
+    times the cost of the grid's search, up to 0.3 of a cell one line fewer)."""
+
+    offsets: np.ndarray
+    families: tuple
+    #: The largest step of chi (radians) any family allows.
+    reach: float
+
+    @classmethod
+    def build(cls, max_psi_step: float) -> _Grid:
+        """The grid whose steps move chi by at most ``max_psi_step``."""
+        h = 2.0 * np.pi / GRID_CELLS
+        half = int(round(FINE_HALF_WIDTH / h)) * FINE_PARTS  # fine points each side of chi0
+        j = np.arange(-half, half + 1)
+        extra = j[j % FINE_PARTS != 0]
+        fine = np.empty(len(j), dtype=np.int64)
+        fine[j % FINE_PARTS == 0] = GRID_CELLS // 2 + j[j % FINE_PARTS == 0] // FINE_PARTS
+        fine[j % FINE_PARTS != 0] = GRID_CELLS + np.arange(len(extra))
+        offsets = np.concatenate([(np.arange(GRID_CELLS) - GRID_CELLS // 2) * h, extra * (h / FINE_PARTS)])
+        w = max(1, int(max_psi_step // h))
+        wf = max(1, min(FINE_PARTS // 2, int(max_psi_step // (h / FINE_PARTS))))  # (longer steps: by the coarse points)
+        return cls(offsets, ((np.arange(GRID_CELLS), True, w), (fine, False, wf)), max(w * h, wf * h / FINE_PARTS))
+
+    def steps(self):
+        """Every allowed step as (from points, to points), one shift of one family at a time."""
+        for points, periodic, window in self.families:
+            n = len(points)
+            to = np.arange(n)
+            for d in range(-window, window + 1):
+                src = to - d
+                if periodic:
+                    yield points[src % n], points
+                else:
+                    inside = (src >= 0) & (src < n)
+                    yield points[src[inside]], points[to[inside]]
 
 
-def grid_path(arm, q: np.ndarray, q0: np.ndarray, opts: FollowOptions) -> tuple:
+class _GridJoints:
+    """The joints (N, M, 7) of the branches ``rows`` at every sample and grid point that a grid
+    path from chi0 may reach (within ``k grid.reach`` of chi0 at sample k; NaN elsewhere and
+    where unreachable), by exact IK a block of samples at a time as the search gets there (a
+    search that stops early, as most refused ones do, solves no further), and whether they are
+    inside the limits with ``margin``."""
+
+    def __init__(self, arm, smp, rows, chi0: float, grid: _Grid, margin: float):
+        self.arm, self.smp, self.rows, self.chi0, self.grid, self.margin = arm, smp, list(rows), chi0, grid, margin
+        N, M = len(smp.c), len(grid.offsets)
+        self.q = np.full((len(self.rows), N, M, 7), np.nan)
+        self.ok = np.zeros((len(self.rows), N, M), dtype=bool)
+        self.done = 0  # samples solved
+        self.block = max(1, IK_CHUNK // M)
+
+    def at(self, i: int, k: int) -> tuple:
+        """(joints (M, 7), within the limits (M,)) of branch ``rows[i]`` at sample k."""
+        if k >= self.done:
+            self._solve(self.done, min(len(self.smp.c), max(k + 1, self.done + self.block)))
+        return self.q[i, k], self.ok[i, k]
+
+    def _solve(self, k0: int, k1: int) -> None:
+        """IK of samples k0..k1-1 at their reachable grid points, per reference."""
+        arm, smp, g = self.arm, self.smp, self.grid
+        reach = np.abs(g.offsets) <= g.reach * np.arange(k0, k1)[:, None] + 1e-9
+        ks, cells = np.nonzero(reach)
+        ks += k0
+        chi = self.chi0 + g.offsets[cells]
+        for flag, ref in ((False, "z"), (True, "x")):
+            at = np.flatnonzero(smp.use_x[ks] == flag)
+            if not len(at):
+                continue
+            kk, cc = ks[at], cells[at]
+            poses, psi = smp.poses[kk], wrap_angle(chi[at] - smp.c[kk])
+            if len(self.rows) == 1:  # (one branch: half the work of all eight, the same bits)
+                self.q[0, kk, cc] = arm.ik_branch(poses, psi, self.rows[0], ref)
+                continue
+            sol = arm.ik(poses, psi, ref).q  # (len(at), 8, 7)
+            for i, row in enumerate(self.rows):
+                self.q[i, kk, cc] = sol[:, row]
+        q = self.q[:, k0:k1]
+        self.ok[:, k0:k1] = np.all((q >= arm.lower + self.margin) & (q <= arm.upper - self.margin), axis=-1)  # NaN: False
+        self.done = k1
+
+
+def grid_path(joints: _GridJoints, i: int, q0: np.ndarray, opts: FollowOptions) -> tuple:
     """(joints (N, 7) with q0 first, or None; the first sample no grid path reaches, or -1):
-    the least-joint-motion grid path through the grid joints ``q`` (N, G, 7) of one branch
-    (see the module docstring)."""
-    N = len(q)
-    m = opts.joint_margin
-    ok = np.all((q >= arm.lower + m) & (q <= arm.upper - m), axis=2)  # NaN compares False
-    first = np.abs(wrap_angle(q[1] - q0))
-    cost = np.where(ok[1] & (first.max(axis=1) <= opts.max_joint_step), np.sum(first**2, axis=1), np.inf)
+    the least-joint-motion grid path of branch ``joints.rows[i]`` (see the module docstring)."""
+    N, M = joints.q.shape[1:3]
+    q1, ok1 = joints.at(i, 1)
+    first = np.abs(wrap_angle(q1 - q0))
+    cost = np.where(ok1 & (first.max(axis=1) <= opts.max_joint_step), np.sum(first**2, axis=1), np.inf)
     if not np.isfinite(cost).any():
         return None, 1
-    window = _window(opts)
-    back = np.zeros((N, GRID_CELLS), dtype=np.int64)
-    cells = np.arange(GRID_CELLS)
+    back = np.zeros((N, M), dtype=np.int64)
+    steps = list(joints.grid.steps())
     for k in range(1, N - 1):
-        best, arg = np.full(GRID_CELLS, np.inf), np.zeros(GRID_CELLS, dtype=np.int64)
+        best, arg = np.full(M, np.inf), np.zeros(M, dtype=np.int64)
         live = np.isfinite(cost)
-        for d in range(-window, window + 1):
-            src = (cells - d) % GRID_CELLS  # chi_{k+1} = chi_k + d cells (periodic grid)
-            use = live[src] & ok[k + 1]
+        qk, _ = joints.at(i, k)
+        qn, okn = joints.at(i, k + 1)
+        for src, to in steps:  # (within one shift every point is reached once)
+            use = live[src] & okn[to]
             if not np.any(use):
                 continue
-            step = np.abs(wrap_angle(q[k + 1, use] - q[k, src[use]]))
-            c = np.where(step.max(axis=1) <= opts.max_joint_step, cost[src[use]] + np.sum(step**2, axis=1), np.inf)
-            to = cells[use]
+            src, to = src[use], to[use]
+            step = np.abs(wrap_angle(qn[to] - qk[src]))
+            c = np.where(step.max(axis=1) <= opts.max_joint_step, cost[src] + np.sum(step**2, axis=1), np.inf)
             better = c < best[to]
-            best[to[better]], arg[to[better]] = c[better], src[use][better]
+            best[to[better]], arg[to[better]] = c[better], src[better]
         cost, back[k + 1] = best, arg
         if not np.isfinite(cost).any():
             return None, k + 1
-    idx = np.full(N, GRID_CELLS // 2)  # (sample 0: chi0's cell; its joints are q0)
+    idx = np.full(N, GRID_CELLS // 2)  # (sample 0: chi0's point; its joints are q0)
     idx[-1] = int(np.argmin(cost))
     for k in range(N - 1, 1, -1):
         idx[k - 1] = back[k, idx[k]]
-    joints = q[np.arange(N), idx]
-    joints[0] = q0
-    return joints, -1
-
-
-def _window(opts: FollowOptions) -> int:
-    """Grid cells chi may move per sample (``max_psi_step``)."""
-    return max(1, int(opts.max_psi_step // (2.0 * np.pi / GRID_CELLS)))
+    path = joints.q[i, np.arange(N), idx]
+    path[0] = q0
+    return path, -1
 
 
 def from_joint_grid(arm, path: CartesianPath, opts: FollowOptions) -> JointPath | None:
@@ -115,15 +194,16 @@ def from_joint_grid(arm, path: CartesianPath, opts: FollowOptions) -> JointPath 
     (each branch q0 lies on, the sampling refined where no grid path continues), or None (also
     for a path of more than ``GRID_MAX_SAMPLES`` samples)."""
     reached, stalled = -np.inf, 0  # the furthest s no grid path reached; rounds since it moved
+    grid = _Grid.build(opts.max_psi_step)
     for _ in range(MAX_REFINEMENTS + 1):
         if path.n_samples > GRID_MAX_SAMPLES:
             return None
         smp = sample_path(arm, path, opts)
         rows, start = start_of(arm, smp, opts)
-        q = _grid_joints(arm, smp, rows, start[1], _window(opts))
+        grid_joints = _GridJoints(arm, smp, rows, start[1], grid, opts.joint_margin)
         dead = []
         for i, row in enumerate(rows):
-            joints, k = grid_path(arm, q[i], opts.q0, opts)
+            joints, k = grid_path(grid_joints, i, opts.q0, opts)
             if joints is None:
                 dead.append(k)
                 continue

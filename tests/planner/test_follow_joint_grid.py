@@ -3,7 +3,10 @@ angle chosen by dynamic programming over exact IK on a grid, every joint's step 
 
 They are from the from-q0 suites of ``benchmarks/planner.py`` (near-singular line 28, q2 = 0
 line 8, q6 = 0 line 29), which every other stage refused with a jump, with any of the other
-settings tried (README, issue 14), and which the greedy numerical follower does not follow."""
+settings tried (README, issue 14), and which the greedy numerical follower does not follow.
+Near-singular line 26 (q2 = -1e-4, q6 = -0.004) starts so close to a singular arm angle that one
+0.01 rad grid cell moves a joint by radians: only the grid's finer points around the start's
+arm angle (``FINE_PARTS``, ``FINE_HALF_WIDTH``) follow it."""
 
 import numpy as np
 import pytest
@@ -20,6 +23,12 @@ LINES = {
         [[0.06780345758692219, 0.45864980463642036, 0.8860265503054813, 0.6376489241867739],
          [0.8067869548130776, -0.5476508362747361, 0.22175069576220785, -0.24147595172958083],
          [0.5869390945257433, 0.6997991985095122, -0.40716529945802715, 0.8721791818631262], [0.0, 0.0, 0.0, 1.0]]),
+    "beside a singular arm angle": (
+        [0.4727299684966084, -0.00010499259588563996, -1.4717079275494362, 0.8053386166410508, -0.7929324488934961,
+         -0.004268419094596323, 1.788267122015983],
+        [[0.9206462871485108, 0.2814197876765984, -0.27057959469206055, -0.2819970021249082],
+         [0.06822245819462625, 0.5664482921580385, 0.8212685483501264, 0.12311448840524278],
+         [0.3843905698082927, -0.7745574448775893, 0.5022993673370058, 0.9999665545239059], [0.0, 0.0, 0.0, 1.0]]),
     "q2=0": (
         [1.9696893258203185, 0.0, 1.275170019643007, 0.2705068191587443, 0.6011838575701867, -1.5826955707423471,
          -2.2104001800005815],
