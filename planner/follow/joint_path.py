@@ -21,6 +21,10 @@ __all__ = ["JointPath", "branch_joints", "joint_path_of", "START_BLEND"]
 #: Next to a singular sample (a singular start, a crossing), the joints are interpolated
 #: linearly over this fraction of the sample interval (see :meth:`JointPath.configuration_at`).
 START_BLEND = 1e-4
+#: Samples of the neighbouring runs (of equal reference) that each run's arm-angle spline also
+#: passes through, converted to the run's reference with ``phi``: the spline of the run after a
+#: reference switch then continues the motion before it, and the joints keep their rates there.
+SWITCH_PAD = 2
 
 
 def branch_joints(arm: SRSArm, poses: np.ndarray, psi: np.ndarray, use_x: np.ndarray, branch: ArrayLike,
@@ -79,6 +83,10 @@ class JointPath:
         shoulder and the wrist at once, the turn of one coupled pair (the TCP held, on the
         straight joint line between them) to the first sample ``q[0]``, which the timing puts
         before the path (:mod:`planner.follow.reconfigure`); None otherwise (``q[0]`` is q0).
+    phi : (N,) or None, ``psi_x - psi_z`` at each sample's pose (radians, Eq. (36)): with it,
+        the arm angle between samples is interpolated per run of equal references, each run's
+        spline through ``SWITCH_PAD`` samples of its neighbours converted to its reference (a
+        single spline of chi would bend the joints at every switch by d phi / ds there).
     """
 
     s: np.ndarray
@@ -95,6 +103,7 @@ class JointPath:
     branches: np.ndarray | None = None
     crossings: np.ndarray | None = None
     start_motion: np.ndarray | None = None
+    phi: np.ndarray | None = None
 
     def branch_of(self, k) -> np.ndarray:
         """(..., 3) the branch of samples k (the one of the interval that starts there): ``branch``
@@ -116,11 +125,29 @@ class JointPath:
         return self.chi - self.psi
 
     @cached_property
-    def _chi_spline(self):
-        """The cubic spline of chi over s (built once; its slope at s = 0 is ``start_slope`` when given)."""
-        if self.start_slope is None or self.n_samples < 3:
-            return CubicSpline(self.s, self.chi)
-        return CubicSpline(self.s, self.chi, bc_type=((1, self.start_slope), "not-a-knot"))
+    def _runs(self) -> tuple:
+        """(run index (N,) of every sample, [cubic spline of chi over s per run]), built once.
+
+        One spline through every sample where the reference never switches (or ``phi`` is not
+        known); else one per run of equal references, through the run's samples and up to
+        ``SWITCH_PAD`` of each neighbour's, converted to the run's reference (psi_x = psi_z +
+        phi) and its chi offset. The first spline's slope at s = 0 is ``start_slope`` when given."""
+        ref = np.asarray(self.reference)
+        run = np.concatenate([[0], np.cumsum(ref[1:] != ref[:-1])]) if self.phi is not None else np.zeros(len(ref), int)
+        splines = []
+        for r in range(int(run[-1]) + 1):
+            a, b = np.flatnonzero(run == r)[[0, -1]]
+            j = np.arange(max(0, a - SWITCH_PAD), min(self.n_samples - 1, b + 1 + SWITCH_PAD) + 1)
+            chi = self.chi[j].copy()
+            other = run[j] != r
+            if np.any(other):
+                phi = np.where(ref[a] == "x", self.phi[j], -self.phi[j])[other]
+                c = self.chi[a] - self.psi[a]
+                value = self.psi[j][other] + phi + c
+                chi[other] = value + 2.0 * np.pi * np.round((self.chi[j][other] - value) / (2.0 * np.pi))
+            clamped = a == 0 and self.start_slope is not None and len(j) >= 3
+            splines.append(CubicSpline(self.s[j], chi, bc_type=((1, self.start_slope), "not-a-knot") if clamped else "not-a-knot"))
+        return run, splines
 
     def configuration_at(self, arm: SRSArm, s: ArrayLike) -> np.ndarray:
         """Joint values (..., 7) at path parameters s (...): IK of the Cartesian path's pose at s
@@ -136,8 +163,16 @@ class JointPath:
         return self._arm_angle(s, self._interval(s))
 
     def _arm_angle(self, s: np.ndarray, k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(psi, reference) at clipped s in the intervals k."""
-        return self._chi_spline(s) - self.chi_offset[k], self.reference[k]
+        """(psi, reference) at clipped s in the intervals k (each by the spline of its run)."""
+        run, splines = self._runs
+        if len(splines) == 1:
+            chi = splines[0](s)
+        else:
+            chi = np.empty(np.shape(s))
+            for r, spline in enumerate(splines):
+                m = run[k] == r
+                chi[m] = spline(s[m])
+        return chi - self.chi_offset[k], self.reference[k]
 
     def _interval(self, s: np.ndarray) -> np.ndarray:
         """Index (...) of the sample that starts the interval holding each (clipped) s."""
@@ -201,5 +236,5 @@ def joint_path_of(path: CartesianPath, smp, out, row: int, feasible_branches, sl
         s=path.s.copy(), poses=smp.poses, q=out.q, psi=out.psi, reference=np.where(smp.use_x, "x", "z"),
         branch=(BRANCHES[row] if branches is None else branches[0]).copy(), arc_length=path.arc_length.copy(),
         chi=out.chi, feasible_branches=feasible_branches, cartesian=path, start_slope=slope,
-        branches=None if branches is None else branches.copy(), crossings=crossings,
+        branches=None if branches is None else branches.copy(), crossings=crossings, phi=smp.phi.copy(),
     )

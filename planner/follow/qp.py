@@ -6,7 +6,9 @@ Objective (radians squared):
 
 * joint motion ``sum_k || (q_bar_{k+1} - q_bar_k) + J_{k+1} delta_{k+1} - J_k delta_k ||^2 / rho_k``,
   the joint step between samples linearised with the self-motion derivative ``J_k = dq/dpsi``;
-* ``w_smooth * sum_k (chi_{k+1} - 2 chi_k + chi_{k-1})^2 / rho^3``;
+* ``w_smooth * sum_k (chi_{k+1} - 2 chi_k + chi_{k-1} - b_k)^2 / rho^3``, with ``b_k`` 0 except
+  where the three samples straddle a reference switch (then the second difference is the arm
+  angle's in one reference, :func:`planner.follow.references.switch_bends`);
 * ``w_pull * sum_k rho (chi_k - target_k)^2`` (a preferred arm angle, or the corridor's middle).
 
 ``rho`` is each interval's length relative to the default sampling (1 there,
@@ -217,14 +219,16 @@ def _unconstrained_minimiser(P, qv):
     return x if np.all(np.isfinite(x)) else None
 
 
-def solve_arm_angle_qp(chi_bar, q_bar, J, lo, hi, target, max_step, weights: QPWeights, rho=None) -> np.ndarray:
+def solve_arm_angle_qp(chi_bar, q_bar, J, lo, hi, target, max_step, weights: QPWeights, rho=None, bends=None) -> np.ndarray:
     """Return the optimised chi (N,), radians.
 
     ``chi_bar`` (N,) the feasible guess; ``q_bar`` (N, 7) joints at chi_bar; ``J`` (N, 7)
     dq/dpsi there; ``lo``, ``hi`` (N,) bounds of chi; ``target`` (N,); ``max_step`` (scalar or
     (N-1,)) the bound on |chi_{k+1} - chi_k|; ``rho`` (N-1,) the intervals' lengths relative to
-    the default sampling (ones if None; see the module docstring). Falls back to ``chi_bar`` if
-    OSQP does not solve it to the step bound (the box is enforced by clipping).
+    the default sampling (ones if None; see the module docstring); ``bends`` (N-2,) the second
+    differences the smoothness term measures chi's from (zeros if None; at a reference switch,
+    :func:`planner.follow.references.switch_bends`). Falls back to ``chi_bar`` if OSQP does not
+    solve it to the step bound (the box is enforced by clipping).
     """
     N = len(chi_bar)
     if N < 3:
@@ -252,7 +256,8 @@ def solve_arm_angle_qp(chi_bar, q_bar, J, lo, hi, target, max_step, weights: QPW
     s, p = weights.smooth, weights.pull
     bands = [2.0 * (diag0 + s * d2_0 + p * wp), 2.0 * (diag1 + s * d2_1), 2.0 * s * d2_2]
     P = sp.diags([bands[2], bands[1], bands[0], bands[1], bands[2]], [-2, -1, 0, 1, 2], format="csc")
-    D2x = ws * (chi_bar[2:] - 2.0 * chi_bar[1:-1] + chi_bar[:-2])
+    D2x = chi_bar[2:] - 2.0 * chi_bar[1:-1] + chi_bar[:-2]
+    D2x = ws * (D2x if bends is None else D2x - bends)
     D2tD2x = np.zeros(N)
     D2tD2x[:-2] += D2x
     D2tD2x[1:-1] -= 2.0 * D2x

@@ -7,7 +7,9 @@ while ``k >= switch_to_x``, switches to x below it, and returns to z only once
 ``k >= switch_to_z`` (hysteresis, so the reference does not chatter). Where the reference
 switches at sample k, psi is converted with phi (Eq. 36): psi_x = psi_z + phi_k, so the elbow
 moves continuously. ``chi = psi + c`` with c constant along each run of equal references and
-chosen at each switch so that chi is continuous.
+chosen at each switch so that chi is continuous. chi is not smooth there, though: phi changes
+along the path, so a motion smooth in the arm angle has the second differences
+:func:`switch_bends` in chi across a switch (what the QP measures its smoothness from).
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ import numpy as np
 
 from kinematics.errors import InvalidArgumentError
 
-__all__ = ["choose_references", "references_of", "chi_offsets", "SWITCH_TO_X", "SWITCH_TO_Z"]
+__all__ = ["choose_references", "references_of", "chi_offsets", "switch_bends", "SWITCH_TO_X", "SWITCH_TO_Z"]
 
 #: Use the x reference where |w_hat x z0| drops below this (about 2.9 degrees from the axis)...
 SWITCH_TO_X = 0.05
@@ -61,3 +63,24 @@ def chi_offsets(use_x, phi) -> np.ndarray:
         switch = use_x[1:] != use_x[:-1]
         c[1:] = np.cumsum(np.where(switch, np.where(use_x[1:], -phi[1:], phi[1:]), 0.0))
     return c
+
+
+def switch_bends(use_x, phi, c) -> np.ndarray:
+    """(N-2,) the second differences of chi that a motion smooth in the arm angle has at each
+    sample (radians): 0 inside a run of equal references; where the three samples around
+    sample k straddle a switch, that of ``c + conv`` with ``conv_j`` converting sample j to
+    sample k's reference (``+phi_j`` for an x sample in a z triple, ``-phi_j`` for a z sample in
+    an x triple), so ``chi - (c + conv)`` is the arm angle in one reference on the three. A
+    path whose chi had no second difference there would bend the joints by d phi / ds."""
+    use_x = np.asarray(use_x, dtype=bool)
+    N = len(use_x)
+    bends = np.zeros(max(N - 2, 0))
+    if N < 3 or not np.any(use_x[1:] != use_x[:-1]):
+        return bends
+    mid = use_x[1:-1]
+    e = []
+    for j in (0, 1, 2):
+        other = use_x[j : N - 2 + j] != mid
+        conv = np.where(other, np.where(mid, -phi[j : N - 2 + j], phi[j : N - 2 + j]), 0.0)
+        e.append(c[j : N - 2 + j] + conv)
+    return e[2] - 2.0 * e[1] + e[0]

@@ -16,6 +16,7 @@ from kinematics.self_motion import self_motion_rates
 
 from .joint_path import branch_joints
 from .qp import solve_arm_angle_qp
+from .references import switch_bends
 
 __all__ = ["FK_TOLERANCE", "Candidate", "Outcome", "optimise", "verify"]
 
@@ -64,13 +65,13 @@ class Outcome:
         return not self.failure
 
 
-def _true_cost(samples, chi, q, target, weights, rho) -> float:
+def _true_cost(samples, chi, q, target, weights, rho, bends) -> float:
     """The QP's objective at chi (N,) with the true joints q (N, 7) (not the linearisation)."""
     dq = wrap_angle(np.diff(q, axis=0))
     cost = float(np.sum(np.einsum("ij,ij->i", dq, dq) / rho))
     if len(chi) > 2:
         ws = 1.0 / (0.5 * (rho[:-1] + rho[1:])) ** 3
-        cost += weights.smooth * float(np.sum(ws * np.diff(chi, 2) ** 2))
+        cost += weights.smooth * float(np.sum(ws * (np.diff(chi, 2) - bends) ** 2))
     wp = np.concatenate(([rho[0]], 0.5 * (rho[:-1] + rho[1:]), [rho[-1]]))
     return cost + weights.pull * float(np.sum(wp * (chi - target) ** 2))
 
@@ -95,16 +96,17 @@ def optimise(arm, samples, cand: Candidate, start, options) -> tuple:
         """Joints (N, 7) at chi x; the start configuration itself at sample 0 when given."""
         return branch_joints(arm, samples.poses, wrap_angle(x - samples.c), samples.use_x, signs, first=q0)
 
+    bends = switch_bends(samples.use_x, samples.phi, samples.c)  # (zeros without a reference switch)
     q_bar = joints(chi)
-    f = _true_cost(samples, chi, q_bar, cand.target, options.weights, rho)
+    f = _true_cost(samples, chi, q_bar, cand.target, options.weights, rho, bends)
     for _ in range(options.relinearize):
         J = self_motion_rates(arm, q_bar)  # dq/dpsi at the current guess
         J = np.where(np.isfinite(J), J, 0.0)
-        step = solve_arm_angle_qp(chi, q_bar, J, qlo, qhi, cand.target, options.max_psi_step, options.weights, rho) - chi
+        step = solve_arm_angle_qp(chi, q_bar, J, qlo, qhi, cand.target, options.max_psi_step, options.weights, rho, bends) - chi
         for _ in range(LINE_SEARCH):
             trial = chi + step
             q_t = joints(trial)
-            f_t = _true_cost(samples, trial, q_t, cand.target, options.weights, rho)
+            f_t = _true_cost(samples, trial, q_t, cand.target, options.weights, rho, bends)
             if f_t <= f:
                 break
             step = 0.5 * step

@@ -111,15 +111,9 @@ def test_infeasible_path_error_carries_its_fields():
 
 
 def test_timing_error_carries_its_fields():
-    from kinematics import rotation_about
+    from .test_timing import untimeable_singular_start
 
-    q = np.array([-0.85, 0.34, 0.0, 0.7457522283903731, -0.029791153793979674, 0.0, 0.0]) * ARM.upper
-    T0 = ARM.fk(q)  # a nearly stretched wrist at q6 = 0: the wrist must spin
-    T1 = T0.copy()
-    T1[:3, 3] += [0.0, -0.25, 0.0]
-    axis = np.array([-0.3559, 0.3554, 0.9331])
-    T1[:3, :3] = rotation_about(axis / np.linalg.norm(axis), 0.136) @ T0[:3, :3]
-    jp = follow_path(ARM, CartesianPath.from_poses(np.stack([T0, T1]), 0.01, np.deg2rad(1)))
+    jp = untimeable_singular_start()
     with pytest.raises(TimingError) as info:
         time_parameterize(ARM, jp)
     err = info.value

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from kinematics import BRANCHES, iiwa14, wrap_angle
-from planner import CartesianPath, InfeasiblePathError, PathError, follow_path
+from kinematics import BRANCHES, iiwa14, rotation_about, wrap_angle
+from planner import CartesianPath, InfeasiblePathError, PathError, follow_path, time_parameterize
 from planner.path import arc_around_base, demo_waypoints, line_over_base
 
 ARM = iiwa14()
@@ -80,6 +80,52 @@ def test_wrist_through_z0_axis_is_followed_continuously():
     assert (jp.reference == "x").any() and (jp.reference == "z").any()
     # chi is continuous across the reference switches
     assert np.max(np.abs(np.diff(jp.chi))) <= 0.05 + 1e-9
+
+
+# a line from q0 (generic line 5 of the from-q0 suite of benchmarks/planner.py) whose wrist comes
+# near the z0 axis: the reference switches to x at sample 13 and back at sample 45
+SWITCH_Q0 = [0.9351233604840368, 0.21505778033632206, -0.220019088504114, 0.24213638108959823, -0.17681904051457042,
+             -1.4540664453720775, -1.3172405210127385]
+SWITCH_T1 = [[0.7141700677749103, -0.3011424090850901, -0.6318816057971688, -0.1217529829806843],
+             [-0.4245887611224578, 0.5313141930117917, -0.7330959093002257, -0.2234873091512669],
+             [0.5564939336802124, 0.791844983411941, 0.2515870108381326, 1.1382217340239076], [0.0, 0.0, 0.0, 1.0]]
+
+
+def _stretched_wrist_line():
+    q = np.array([-0.85, 0.34, 0.0, 0.7457522283903731, -0.029791153793979674, 0.0, 0.0]) * ARM.upper
+    T0 = ARM.fk(q)  # a nearly stretched wrist at q6 = 0 (the reference switches from x to z at sample 7)
+    T1 = T0.copy()
+    T1[:3, 3] += [0.0, -0.25, 0.0]
+    axis = np.array([-0.3559, 0.3554, 0.9331])
+    T1[:3, :3] = rotation_about(axis / np.linalg.norm(axis), 0.136) @ T0[:3, :3]
+    return CartesianPath.from_poses(np.stack([T0, T1]), 0.01, np.deg2rad(1)), None
+
+
+def _switch_line_from_q0():
+    q0 = np.array(SWITCH_Q0)
+    path = CartesianPath.from_poses(np.stack([ARM.fk(q0), np.array(SWITCH_T1)]), translation_step=0.005,
+                                    rotation_step=np.deg2rad(0.5))
+    return path, q0
+
+
+@pytest.mark.parametrize("line", [_stretched_wrist_line, _switch_line_from_q0])
+def test_the_joints_keep_their_rates_across_a_reference_switch(line):
+    """chi is psi plus a constant per run of equal references, and psi_x = psi_z + phi(pose): a
+    motion smooth in chi would bend the joints at a switch by d phi / ds (here by 0.18-1.3 rad
+    per unit of s at rates below 1), which no slowing down can time. The QP measures chi's
+    smoothness in one reference across a switch and the joints between samples come from each
+    run's own spline, so both one-sided rates agree and the path is timed."""
+    path, q0 = line()
+    jp = follow_path(ARM, path, q0=q0)
+    switches = np.flatnonzero(jp.reference[1:] != jp.reference[:-1]) + 1
+    assert len(switches)
+    e = 1e-6 * np.min(np.diff(jp.s))
+    for k in switches:
+        q = jp.configuration_at(ARM, jp.s[k] + e * np.array([-2.0, -1.0, 1.0, 2.0]))
+        before, after = (q[1] - q[0]) / e, (q[3] - q[2]) / e
+        assert np.abs(after - before).max() < 0.02, (k, after - before)
+    tr = time_parameterize(ARM, jp)
+    assert np.all(ARM.within_limits(tr.q)) and np.abs(np.diff(tr.q, axis=0)).max() < 0.01
 
 
 def test_unreachable_path_names_waypoint():

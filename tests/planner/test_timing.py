@@ -149,17 +149,22 @@ def test_ruckig_fallback_for_a_segment_that_does_not_verify(monkeypatch):
     _check(ARM, p)
 
 
-def test_a_path_leaving_a_singular_start_is_refused_with_the_joint_named():
-    from kinematics.rotations import rotation_about
+def untimeable_singular_start():
+    """The JointPath of a line from q2 = 0 exactly (line 17 of the q2 = 0 suite of
+    ``benchmarks/planner.py``): leaving it, joint 1 turns so fast that its jerk is 2e7 times its
+    limit at s = 3e-9, beyond any slowing down."""
+    q0 = np.array([-1.8389982269531662, 0.0, -0.48596088547554683, 0.9608771596431127, 0.8348155817873444,
+                   0.9826792581298072, -0.5022338230702659])
+    T1 = np.array([[-0.49829869590884357, -0.06840859949119898, 0.8643024199730087, 0.4595775303400149],
+                   [-0.16026486496139855, -0.9724354044174078, -0.1693651596239843, 0.19429992603269677],
+                   [0.8520643066778766, -0.22291174879580866, 0.47359979891712783, 0.8867648596097877], [0, 0, 0, 1.0]])
+    path = CartesianPath.from_poses(np.stack([ARM.fk(q0), T1]), translation_step=0.005, rotation_step=np.deg2rad(0.5))
+    return follow_path(ARM, path, q0=q0)
 
-    q = np.array([-0.85, 0.34, 0.0, 0.7457522283903731, -0.029791153793979674, 0.0, 0.0]) * ARM.upper
-    T0 = ARM.fk(q)  # q3 = q6 = 0 and q7 = 0 on a nearly stretched wrist: the wrist must spin
-    T1 = T0.copy()
-    T1[:3, 3] += [0.0, -0.25, 0.0]
-    T1[:3, :3] = rotation_about(np.array([-0.3559, 0.3554, 0.9331]) / np.linalg.norm([-0.3559, 0.3554, 0.9331]), 0.136) @ T0[:3, :3]
-    jp = follow_path(ARM, CartesianPath.from_poses(np.stack([T0, T1]), 0.01, np.deg2rad(1)))
+
+def test_a_path_leaving_a_singular_start_is_refused_with_the_joint_named():
     with pytest.raises(TimingError, match=r"rate limits: joint \d (velocity|acceleration|jerk)"):
-        time_parameterize(ARM, jp)
+        time_parameterize(ARM, untimeable_singular_start())
 
 
 def test_a_round_redoes_only_what_changed():
