@@ -91,6 +91,13 @@ def _second_difference_gram(w):
 #: line of the singular suites with the same lines followed (2026-12-20).
 MAX_ITERATIONS = 5000
 MAX_ITERATION_WORK = 4e7
+#: OSQP iterations of a second try where the first stopped unsolved and the QP crosses a
+#: reference switch: where chi moves at ``max_step`` next to the switch, the step bound (in each
+#: run's own reference) and the smoothness of the arm angle across it pull apart and ADMM needs
+#: more iterations (on 40 seeded lines past the z0 axis, 4 of the 12 that switch stopped
+#: unsolved at 5000 and kept the corridor's guess, with a joint's rate jumping by up to 0.46 rad
+#: per unit of s at the switch; 20000 solved all of them, and all but one second round).
+SWITCH_ITERATIONS = 20000
 
 
 def _max_iterations(n: int) -> int:
@@ -206,6 +213,14 @@ def _primal_active_set(P, bands, qv, lb, ub, x, fixed, max_rounds):
     return None
 
 
+def _osqp(P, qv, G, h, lb, ub, x0, max_iter):
+    """OSQP's answer to the QP (through qpsolvers), or None where it stops unsolved."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # an inexact OSQP exit is handled by the caller
+        return qpsolvers.solve_qp(P, qv, G=G, h=h, lb=lb, ub=ub, solver="osqp", initvals=x0, eps_abs=1e-9, eps_rel=1e-9,
+                                  max_iter=max_iter, polish=False, verbose=False)
+
+
 def _unconstrained_minimiser(P, qv):
     """argmin 1/2 x^T P x + qv^T x for the pentadiagonal P (banded Cholesky), or None if P is not definite."""
     P = P.tocsr()
@@ -274,13 +289,10 @@ def solve_arm_angle_qp(chi_bar, q_bar, J, lo, hi, target, max_step, weights: QPW
     xa = _box_active_set(P, bands, qv, lb, ub)
     if xa is not None and np.all(np.abs(np.diff(chi_bar + xa)) <= max_step + 1e-12):
         return np.clip(chi_bar + xa, lo, hi)  # only bounds are active: the active set's exact minimiser
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # an inexact OSQP exit is handled below
-        sol = qpsolvers.solve_qp(
-            P, qv, G=G, h=h, lb=lb, ub=ub, solver="osqp",
-            initvals=None if x0 is None else np.clip(x0, lb, ub),
-            eps_abs=1e-9, eps_rel=1e-9, max_iter=_max_iterations(N), polish=False, verbose=False,
-        )
+    x0 = None if x0 is None else np.clip(x0, lb, ub)
+    sol = _osqp(P, qv, G, h, lb, ub, x0, _max_iterations(N))
+    if sol is None and bends is not None and np.any(bends):
+        sol = _osqp(P, qv, G, h, lb, ub, x0, SWITCH_ITERATIONS)
     if sol is None or not np.all(np.isfinite(sol)):
         return chi_bar.copy()
     # keep the solution only if it satisfies the step bound (the box is enforced by clipping)

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from kinematics.angles import wrap_angle
 from kinematics.errors import InvalidArgumentError
 
 __all__ = ["choose_references", "references_of", "chi_offsets", "switch_bends", "SWITCH_TO_X", "SWITCH_TO_Z"]
@@ -83,4 +84,4 @@ def switch_bends(use_x, phi, c) -> np.ndarray:
         other = use_x[j : N - 2 + j] != mid
         conv = np.where(other, np.where(mid, -phi[j : N - 2 + j], phi[j : N - 2 + j]), 0.0)
         e.append(c[j : N - 2 + j] + conv)
-    return e[2] - 2.0 * e[1] + e[0]
+    return wrap_angle(e[2] - 2.0 * e[1] + e[0])  # (phi wraps at +-pi: each e is known modulo 2 pi)
