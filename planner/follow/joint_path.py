@@ -11,6 +11,7 @@ from numpy.typing import ArrayLike
 from scipy.interpolate import CubicSpline
 
 from kinematics import SRSArm
+from kinematics.angles import wrap_angle
 from kinematics.branches import BRANCHES
 from kinematics.ik import continue_through_singular
 
@@ -85,7 +86,8 @@ class JointPath:
         before the path (:mod:`planner.follow.reconfigure`); None otherwise (``q[0]`` is q0).
     phi : (N,) or None, ``psi_x - psi_z`` at each sample's pose (radians, Eq. (36)): with it,
         the arm angle between samples is interpolated per run of equal references, each run's
-        spline through ``SWITCH_PAD`` samples of its neighbours converted to its reference (a
+        spline through ``SWITCH_PAD`` samples of its neighbours converted to its reference, and
+        blended from one run's to the next over the two sample intervals around a switch (a
         single spline of chi would bend the joints at every switch by d phi / ds there).
     """
 
@@ -149,6 +151,25 @@ class JointPath:
             splines.append(CubicSpline(self.s[j], chi, bc_type=((1, self.start_slope), "not-a-knot") if clamped else "not-a-knot"))
         return run, splines
 
+    @cached_property
+    def _switch_blends(self) -> list:
+        """[(s_lo, s_hi, run before, run after, spline of phi over s)] per reference switch at a
+        sample k: the zone (s_{k-1}, s_{k+1}) where :meth:`_arm_angle` blends the two runs'
+        splines (in the x reference; a zone that would overlap the one before is left out)."""
+        run, splines = self._runs
+        if len(splines) == 1:
+            return []
+        ref = np.asarray(self.reference)
+        blends, last = [], -np.inf
+        for k in np.flatnonzero(ref[1:] != ref[:-1]) + 1:
+            lo, hi = k - 1, min(k + 1, self.n_samples - 1)
+            if self.s[lo] < last:
+                continue
+            j = np.arange(max(0, lo - SWITCH_PAD), min(self.n_samples - 1, hi + SWITCH_PAD) + 1)
+            blends.append((self.s[lo], self.s[hi], int(run[k - 1]), int(run[k]), CubicSpline(self.s[j], np.unwrap(self.phi[j]))))
+            last = self.s[hi]
+        return blends
+
     def configuration_at(self, arm: SRSArm, s: ArrayLike) -> np.ndarray:
         """Joint values (..., 7) at path parameters s (...): IK of the Cartesian path's pose at s
         with the arm angle interpolated smoothly (a cubic spline of chi over s) on this path's
@@ -156,23 +177,45 @@ class JointPath:
         planned joints ``q`` are returned (the same split of a singular shoulder or wrist)."""
         return self._configuration(arm, np.clip(np.asarray(s, dtype=float), self.s[0], self.s[-1]), True)
 
-    def arm_angle_at(self, s: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    def arm_angle_at(self, s: ArrayLike, arm: SRSArm | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(psi, reference) at path parameters s (...): the arm angle (radians) that
-        :meth:`configuration_at` solves IK with, and its reference ("z" or "x") per entry."""
+        :meth:`configuration_at` solves IK with, and its reference ("z" or "x") per entry. Next to
+        a reference switch that needs phi at s: ``arm`` gives it exactly (as
+        :meth:`configuration_at` has it); without it, a spline of the samples' phi (to about
+        1e-4 rad there)."""
         s = np.clip(np.asarray(s, dtype=float), self.s[0], self.s[-1])
-        return self._arm_angle(s, self._interval(s))
+        return self._arm_angle(s, self._interval(s), arm)
 
-    def _arm_angle(self, s: np.ndarray, k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(psi, reference) at clipped s in the intervals k (each by the spline of its run)."""
+    def _arm_angle(self, s: np.ndarray, k: np.ndarray, arm: SRSArm | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """(psi, reference) at clipped s in the intervals k: by the spline of each interval's run,
+        and within a sample interval of a reference switch, in the x reference, the two runs'
+        (the z run's converted with phi at s: exact with ``arm``, else a spline of the samples')
+        blended by a quintic smoothstep, so the arm angle and the joints are twice continuously
+        differentiable through the switch."""
         run, splines = self._runs
         if len(splines) == 1:
-            chi = splines[0](s)
-        else:
-            chi = np.empty(np.shape(s))
-            for r, spline in enumerate(splines):
-                m = run[k] == r
-                chi[m] = spline(s[m])
-        return chi - self.chi_offset[k], self.reference[k]
+            return splines[0](s) - self.chi_offset[k], self.reference[k]
+        chi = np.empty(np.shape(s))
+        for r, spline in enumerate(splines):
+            m = run[k] == r
+            chi[m] = spline(s[m])
+        psi, ref = chi - self.chi_offset[k], np.asarray(self.reference)[k]
+        for lo, hi, ra, rb, phi in self._switch_blends:
+            m = (s > lo) & (s < hi)
+            if np.any(m):
+                phi_s = phi(s[m]) if arm is None else arm.reference_offset(self.cartesian.pose_at(s[m]).reshape(-1, 4, 4))
+                a, b = (self._run_psi_x(r, s[m], phi_s) for r in (ra, rb))
+                t = (s[m] - lo) / (hi - lo)
+                psi[m] = b + (1.0 - t**3 * (10.0 - 15.0 * t + 6.0 * t * t)) * wrap_angle(a - b)
+                ref[m] = "x"
+        return psi, ref
+
+    def _run_psi_x(self, r: int, s: np.ndarray, phi: np.ndarray) -> np.ndarray:
+        """The arm angle about x (radians) at s (n,) by run r's spline (phi (n,): psi_x - psi_z at s)."""
+        run, splines = self._runs
+        i = int(np.flatnonzero(run == r)[0])
+        psi = splines[r](s) - (self.chi[i] - self.psi[i])
+        return psi if self.reference[i] == "x" else psi + phi
 
     def _interval(self, s: np.ndarray) -> np.ndarray:
         """Index (...) of the sample that starts the interval holding each (clipped) s."""
@@ -181,7 +224,7 @@ class JointPath:
     def _configuration(self, arm: SRSArm, s: np.ndarray, blend: bool) -> np.ndarray:
         """:meth:`configuration_at` on clipped s, blending near singular samples if ``blend``."""
         k = self._interval(s)
-        psi, reference = self._arm_angle(s, k)
+        psi, reference = self._arm_angle(s, k, arm)
         use_x = reference == "x"
         poses = self.cartesian.pose_at(s).reshape(-1, 4, 4)
         x = use_x.ravel()

@@ -339,6 +339,6 @@ def _trajectory(arm, joint_path, s, q, dt) -> Trajectory:
     qd[1:-1] = (q[2:] - q[:-2]) / (2 * dt)
     qdd[1:-1] = (q[2:] - 2 * q[1:-1] + q[:-2]) / dt**2
     jerk[1:-2] = (q[3:] - 3 * q[2:-1] + 3 * q[1:-2] - q[:-3]) / dt**3
-    psi, reference = joint_path.arm_angle_at(s)
+    psi, reference = joint_path.arm_angle_at(s, arm)
     branch = short_branch_names(arm.branch(q))
     return Trajectory(t=t, q=q, qd=qd, qdd=qdd, jerk=jerk, s=s, psi=psi, reference=reference, branch=branch, arm=arm)

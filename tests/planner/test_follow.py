@@ -108,24 +108,40 @@ def _switch_line_from_q0():
     return path, q0
 
 
-@pytest.mark.parametrize("line", [_stretched_wrist_line, _switch_line_from_q0])
+def _phi_wrapping_line():
+    # the wrist centre passes 2 cm from the z0 axis; phi crosses +-pi between samples 8 and 9,
+    # next to the switch into x at sample 9
+    R = [[0.5324208302591528, -0.7201401659251736, -0.44488897595626886], [-0.2074213467657139, -0.6205443574920898, 0.7562414199781883],
+         [-0.8206731654026782, -0.3103592141470791, -0.47976318510485527]]
+    poses = np.tile(np.eye(4), (2, 1, 1))
+    poses[:, :3, :3] = R
+    poses[:, :3, 3] = [[-0.013115810068778287, 0.13339805968085225, 0.8659159845986096],
+                       [-0.04879045282009409, 0.03833407322424003, 0.8454303076472135]]
+    return CartesianPath.from_poses(poses), None
+
+
+@pytest.mark.parametrize("line", [_stretched_wrist_line, _switch_line_from_q0, _phi_wrapping_line])
 def test_the_joints_keep_their_rates_across_a_reference_switch(line):
     """chi is psi plus a constant per run of equal references, and psi_x = psi_z + phi(pose): a
-    motion smooth in chi would bend the joints at a switch by d phi / ds (here by 0.18-1.3 rad
-    per unit of s at rates below 1), which no slowing down can time. The QP measures chi's
-    smoothness in one reference across a switch and the joints between samples come from each
-    run's own spline, so both one-sided rates agree and the path is timed."""
+    motion smooth in chi would bend the joints at a switch by d phi / ds (here by 0.18-3.6 rad
+    per unit of s at rates below 3), which no slowing down can time. The QP measures the arm
+    angle's smoothness in one reference across a switch, and between samples each run's spline
+    is blended into the next one's around the switch (in the x reference, with phi at s), so
+    the one-sided rates agree at every sample near a switch and the path is timed."""
     path, q0 = line()
     jp = follow_path(ARM, path, q0=q0)
     switches = np.flatnonzero(jp.reference[1:] != jp.reference[:-1]) + 1
     assert len(switches)
     e = 1e-6 * np.min(np.diff(jp.s))
-    for k in switches:
+    for k in np.unique(np.clip(np.concatenate([switches - 1, switches, switches + 1]), 1, jp.n_samples - 2)):
         q = jp.configuration_at(ARM, jp.s[k] + e * np.array([-2.0, -1.0, 1.0, 2.0]))
         before, after = (q[1] - q[0]) / e, (q[3] - q[2]) / e
-        assert np.abs(after - before).max() < 0.02, (k, after - before)
+        assert np.abs(after - before).max() < 1e-3, (k, after - before)
     tr = time_parameterize(ARM, jp)
     assert np.all(ARM.within_limits(tr.q)) and np.abs(np.diff(tr.q, axis=0)).max() < 0.01
+    psi, ref = jp.arm_angle_at(tr.s, ARM)  # what the trajectory records is the arm angle of its joints
+    for r in ("x", "z"):
+        assert np.abs(wrap_angle(ARM.arm_angle(tr.q[ref == r], r) - psi[ref == r])).max() < 1e-9
 
 
 def test_unreachable_path_names_waypoint():
