@@ -172,8 +172,9 @@ class JointPath:
 
     def configuration_at(self, arm: SRSArm, s: ArrayLike) -> np.ndarray:
         """Joint values (..., 7) at path parameters s (...): IK of the Cartesian path's pose at s
-        with the arm angle interpolated smoothly (a cubic spline of chi over s) on this path's
-        branch, so the TCP is exactly on the path between samples too. At a sample's own s the
+        with the arm angle interpolated smoothly (a cubic spline of chi over s per run of equal
+        references, blended at a switch: :meth:`arm_angle_at`) on this path's branch, so the TCP
+        is exactly on the path between samples too. At a sample's own s the
         planned joints ``q`` are returned (the same split of a singular shoulder or wrist)."""
         return self._configuration(arm, np.clip(np.asarray(s, dtype=float), self.s[0], self.s[-1]), True)
 
@@ -181,8 +182,8 @@ class JointPath:
         """(psi, reference) at path parameters s (...): the arm angle (radians) that
         :meth:`configuration_at` solves IK with, and its reference ("z" or "x") per entry. Next to
         a reference switch that needs phi at s: ``arm`` gives it exactly (as
-        :meth:`configuration_at` has it); without it, a spline of the samples' phi (to about
-        1e-4 rad there)."""
+        :meth:`configuration_at` has it); without it, a spline of the samples' phi (within
+        5e-4 rad of it on the 14 switching lines measured on 2026-12-24)."""
         s = np.clip(np.asarray(s, dtype=float), self.s[0], self.s[-1])
         return self._arm_angle(s, self._interval(s), arm)
 
