@@ -320,8 +320,8 @@ def test_a_damaged_trajectory_document_gives_a_typed_error(tmp_path_factory, sma
     if ext == ".yaml" and data.draw(st.booleans()):  # in the writer's own layout, which the reader parses itself
         try:
             text = yaml_text(doc)
-        except (TypeError, KeyError, AttributeError, ValueError):
-            pass  # junk the writer itself never gets
+        except (TypeError, KeyError, AttributeError, ValueError, OverflowError):
+            pass  # junk the writer itself never gets (OverflowError: an infinite time stamp)
     f.write_text(text)
     try:
         read_trajectory(f)
