@@ -23,22 +23,28 @@ TWO_PI = 2.0 * math.pi
 
 
 def wrap_angle(x) -> np.ndarray:
-    """Wrap angles (any shape) to the half-open interval (-pi, pi], radians."""
+    """Wrap angles (any shape) to the half-open interval (-pi, pi], radians (an angle one
+    rounding step inside an end, whose quotient by 2 pi rounds across it, is kept inside)."""
     x = np.asarray(x, dtype=float)
-    return x - TWO_PI * np.ceil((x - np.pi) / TWO_PI)
+    y = x - TWO_PI * np.ceil((x - np.pi) / TWO_PI)
+    return np.where(y > np.pi, y - TWO_PI, np.where(y <= -np.pi, y + TWO_PI, y))
 
 
 def wrap_lower(x) -> np.ndarray:
-    """Wrap angles (any shape) to the half-open interval [-pi, pi), radians."""
+    """Wrap angles (any shape) to the half-open interval [-pi, pi), radians (kept inside as
+    :func:`wrap_angle` keeps its own)."""
     x = np.asarray(x, dtype=float)
-    return x - TWO_PI * np.floor((x + np.pi) / TWO_PI)
+    y = x - TWO_PI * np.floor((x + np.pi) / TWO_PI)
+    return np.where(y < -np.pi, y + TWO_PI, np.where(y >= np.pi, y - TWO_PI, y))
 
 
 def wrap_float(x: float) -> float:
     """:func:`wrap_angle` of one Python float (no NumPy overhead)."""
-    return x - TWO_PI * math.ceil((x - math.pi) / TWO_PI)
+    y = x - TWO_PI * math.ceil((x - math.pi) / TWO_PI)
+    return y - TWO_PI if y > math.pi else (y + TWO_PI if y <= -math.pi else y)
 
 
 def wrap_lower_float(x: float) -> float:
     """:func:`wrap_lower` of one Python float (no NumPy overhead)."""
-    return x - TWO_PI * math.floor((x + math.pi) / TWO_PI)
+    y = x - TWO_PI * math.floor((x + math.pi) / TWO_PI)
+    return y + TWO_PI if y < -math.pi else (y - TWO_PI if y >= math.pi else y)

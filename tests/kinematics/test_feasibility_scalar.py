@@ -3,22 +3,34 @@ dense sampling of IK (same sets, two implementations: events vs parities)."""
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-from kinematics import iiwa14
+from kinematics import SRSArm, iiwa14
 
 from ..helpers import examples
 from ..strategies import arms, chain_angles
 from .test_feasibility import ARMS, _random_poses
 
 
+def _canonical(lo, hi):
+    """Runs (..., R) with a start within 1e-9 of +pi moved to -pi (a critical angle on the seam
+    may round to either side of it, deep profile seed 20261250), re-sorted by their starts."""
+    seam = lo > np.pi - 1e-9
+    lo, hi = np.where(seam, lo - 2 * np.pi, lo), np.where(seam, hi - 2 * np.pi, hi)
+    order = np.argsort(np.nan_to_num(lo, nan=np.inf), axis=-1)
+    return np.take_along_axis(lo, order, -1), np.take_along_axis(hi, order, -1)
+
+
+def _same_runs(a, b):
+    """Two (lo, hi) run arrays describe the same sets (to 1e-9 rad)."""
+    for x, y in zip(_canonical(*a), _canonical(*b)):
+        np.testing.assert_allclose(np.nan_to_num(x, nan=9.0), np.nan_to_num(y, nan=9.0), atol=1e-9)
+
+
 def _same_sets(single, batch_row):
     """Both results describe the same feasible set: equal merged runs for every branch."""
-    lo_s, hi_s = single.runs()
-    lo_b, hi_b = batch_row
-    np.testing.assert_allclose(np.nan_to_num(lo_s, nan=9.0), np.nan_to_num(lo_b, nan=9.0), atol=1e-9)
-    np.testing.assert_allclose(np.nan_to_num(hi_s, nan=9.0), np.nan_to_num(hi_b, nan=9.0), atol=1e-9)
+    _same_runs(single.runs(), batch_row)
 
 
 @pytest.mark.parametrize("name", list(ARMS))
@@ -74,6 +86,8 @@ def test_unclean_poses_fall_back_to_the_parity_method():
 
 @settings(max_examples=examples(40), deadline=None)
 @given(arm=arms(), seed=st.integers(0, 2**16), margin=st.floats(0.0, 0.3))
+@example(arm=SRSArm(d1=0.0, d3=1.0, d4=0.0, d5=0.5, d7=0.0, joint_sign=-np.ones(7), joint_offset=np.zeros(7),
+                    lower=np.full(7, -np.pi), upper=np.full(7, np.pi)), seed=38218, margin=0.0)  # a run on the seam
 def test_event_batch_equals_parity_method(arm, seed, margin):
     """The batch event path (most poses) and the parity path (the fallback) describe the same sets."""
     rng = np.random.default_rng(seed)
@@ -83,5 +97,4 @@ def test_event_batch_equals_parity_method(arm, seed, margin):
     events = arm.feasible_arm_angles(poses, margin=margin, method="events")
     parity = arm.feasible_arm_angles(poses, margin=margin, method="parity")
     assert np.all(parity.method == "parity")
-    for a, b in zip(events.runs(), parity.runs()):
-        np.testing.assert_allclose(np.nan_to_num(a, nan=9.0), np.nan_to_num(b, nan=9.0), atol=1e-9)
+    _same_runs(events.runs(), parity.runs())
