@@ -11,7 +11,11 @@ Success: every sample reached (1e-6 m / rad), every joint within limits, no join
 preference against a greedy numerical follower (:func:`kinematics.numerical.greedy_follow`:
 damped least squares seeded from the previous sample, 0.01 rad inside the limits, a branch
 change accepted only as a continuous pass; and the same with only its samples checked, as
-numerical path following usually is), with the cases only one of them follows. Also prints the planning time of a 1000-sample path.
+numerical path following usually is), with the cases only one of them follows. Then the
+generic lines from q0 with ``min_sine=0.25`` (the corridor first keeping the shoulder and wrist
+away from their singularities) against the default (off): lines followed, planning time, how
+many come that near a singularity, and the timed duration. Also prints the planning time of a
+1000-sample path.
 
 Run: python benchmarks/planner.py [--quick]
 """
@@ -36,7 +40,7 @@ _spec.loader.exec_module(_util)
 from kinematics import branch_index, iiwa14, wrap_angle  # noqa: E402
 from kinematics.numerical import dls_ik, greedy_follow  # noqa: E402
 from kinematics.rotations import rotation_about  # noqa: E402
-from planner import CartesianPath, InfeasiblePathError, follow_path  # noqa: E402
+from planner import CartesianPath, InfeasiblePathError, TimingError, follow_path, time_parameterize  # noqa: E402
 from planner.path import demo_waypoints  # noqa: E402
 
 JUMP = 0.2
@@ -151,6 +155,39 @@ def from_q0_suite(arm, n, label, singular=None):
           f"continuous pass)")
 
 
+def min_sine_suite(arm, n, min_sine=0.25):
+    """The generic lines from q0 with the default (``min_sine=0``) and with ``min_sine``."""
+    lines = lines_from_q0(arm, n)
+    print(f"from q0, generic, {n} lines: min_sine = {min_sine} (the corridor first away from the singularities) "
+          f"against the default (0, off)")
+    durations = {}
+    for value in (0.0, min_sine):
+        ok, near, t_plan, dur = 0, 0, 0.0, []
+        for q0, path in lines:
+            t0 = time.perf_counter()
+            try:
+                jp = follow_path(arm, path, q0=q0, min_sine=value)
+            except InfeasiblePathError:
+                dur.append(np.nan)
+                continue
+            t_plan += time.perf_counter() - t0
+            ok += 1
+            near += bool(np.abs(np.sin(arm.to_chain(jp.q)[:, [1, 5]])).min() < min_sine)
+            try:
+                dur.append(time_parameterize(arm, jp).duration)
+            except TimingError:
+                dur.append(np.nan)
+        durations[value] = np.array(dur)
+        print(f"  min_sine = {value:<4}: {ok:3d}/{n} followed, {1e3 * t_plan / n:6.1f} ms per path, {near:3d} come within "
+              f"|sin| < {min_sine}, timed in {np.nansum(dur):7.2f} s in all")
+    a, b = durations[0.0], durations[min_sine]
+    both = np.isfinite(a) & np.isfinite(b)
+    r = b[both] / a[both]
+    changed = np.abs(r - 1.0) > 1e-9
+    print(f"  duration with / without, on the {changed.sum()} lines it changes: median {np.median(r[changed]) if changed.any() else 1:.3f}, "
+          f"{r.min():.3f}-{r.max():.3f}")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
@@ -184,6 +221,7 @@ def main(argv=None):
     from_q0_suite(arm, m // 2, "q2 = 0 exactly", singular=((1,), "exact"))
     from_q0_suite(arm, m // 2, "q6 = 0 exactly", singular=((5,), "exact"))
     from_q0_suite(arm, m // 5, "q2 = q6 = 0 exactly (a coupled pair may turn first, the TCP held)", singular=((1, 5), "exact"))
+    min_sine_suite(arm, 10 if args.quick else 40)
     long = CartesianPath.from_poses(demo_waypoints(), translation_step=0.0025)
     t = min(_time(lambda: follow_path(arm, long)) for _ in range(3))
     print(f"planning time of a {long.n_samples}-sample path (demo path at 2.5 mm): {1e3 * t:.0f} ms (target <= 100 ms)")

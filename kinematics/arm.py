@@ -42,6 +42,7 @@ from .feasibility import FeasibleArmAngles, feasible_arm_angles
 from .geometry import reference_attitude
 from .ik import IKResult, inverse_kinematics, inverse_kinematics_branch
 from .obstacles.clear_sets import keep_out_of
+from .singular_neighbourhoods import away_from_singular
 from .validation import as_float_array, as_pose, per_joint
 
 __all__ = ["SRSArm", "DEFAULT_JOINT_NAMES"]
@@ -278,18 +279,20 @@ class SRSArm:
 
     def feasible_arm_angles(
         self, pose: ArrayLike, reference: str = "auto", margin: ArrayLike = 0.0, method: str = "auto",
-        keep_out=None, link_radius=None,
+        keep_out=None, link_radius=None, min_sine: float = 0.0,
     ) -> FeasibleArmAngles:
         """Feasible arm angles for each of the 8 branches: inside the joint limits (see
         :func:`kinematics.feasibility.feasible_arm_angles`) and, with ``keep_out`` (a shape or a
         list of :mod:`kinematics.obstacles` shapes), with the arm's capsules of ``link_radius``
         (metres: a number, a pair (upper arm, forearm) or an ``ArmBody``; None: the arm's
         default) out of every shape (see :mod:`kinematics.obstacles.clear_sets` for which
-        cases are exact and which certified)."""
+        cases are exact and which certified); with ``min_sine`` in (0, 1), also where
+        ``|sin theta2|`` and ``|sin theta6|`` are at least ``min_sine``, away from the shoulder
+        and wrist singularities (:mod:`kinematics.singular_neighbourhoods`)."""
         fa = feasible_arm_angles(self, pose, reference, margin, method)
-        if keep_out is None and link_radius is None:
-            return fa
-        return keep_out_of(self, pose, fa, keep_out, link_radius)
+        if keep_out is not None or link_radius is not None:
+            fa = keep_out_of(self, pose, fa, keep_out, link_radius)
+        return away_from_singular(self, pose, fa, min_sine)
 
     def self_motion_derivative(self, pose: ArrayLike, psi: ArrayLike, reference: str = "auto", order: int = 1) -> np.ndarray:
         """d^order q / d psi^order (..., 8, 7) at (pose, psi); see :func:`kinematics.self_motion.self_motion_derivative`."""

@@ -36,7 +36,7 @@ from .body import ArmBody, arm_body, body_circles
 from .shapes import Box, Cylinder, Plane, Sphere, as_keep_out, segment_distance
 from .single import single_pose_keep_out
 
-__all__ = ["clear_sets", "with_keep_out", "capsule_clearance", "keep_out_of"]
+__all__ = ["clear_sets", "with_keep_out", "restricted_to", "capsule_clearance", "keep_out_of"]
 
 _ELBOW = (BRANCHES[:, 1] > 0).astype(int)
 
@@ -269,9 +269,16 @@ def keep_out_of(arm, pose, fa: FeasibleArmAngles, keep_out, link_radius=None) ->
         if len(idx):
             geo = self_motion_geometry(arm, flat[idx], "x" if flag else "z")
             parts.append(((2 * idx[:, None] + np.arange(2)).ravel(), clear_sets(arm, geo, shapes, body)))
+    return restricted_to(fa, parts, len(flat), shape)
+
+
+def restricted_to(fa: FeasibleArmAngles, parts, n_poses: int, shape: tuple) -> FeasibleArmAngles:
+    """``fa`` (a batch of ``shape``, ``n_poses`` poses flattened) with the arcs outside the arm
+    angle sets ``parts`` (a list of ``(rows, ArcSet)``, rows ``2 p + e`` for pose p and elbow
+    solution e; a row in no part is kept whole) marked infeasible (:func:`with_keep_out`)."""
     M = max(cs.points.shape[1] for _, cs in parts)
-    points, clear = np.full((2 * len(flat), M), np.nan), np.zeros((2 * len(flat), M), bool)
-    count, whole = np.zeros(2 * len(flat), np.int64), np.ones(2 * len(flat), bool)
+    points, clear = np.full((2 * n_poses, M), np.nan), np.zeros((2 * n_poses, M), bool)
+    count, whole = np.zeros(2 * n_poses, np.int64), np.ones(2 * n_poses, bool)
     for rows, cs in parts:
         m = cs.points.shape[1]
         points[rows, :m], clear[rows, :m], count[rows], whole[rows] = cs.points, cs.clear, cs.count, cs.whole

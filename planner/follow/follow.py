@@ -11,7 +11,13 @@
    configuration q0 (then the start's chi too; two or four branches at a singular q0).
 3. the corridor of every candidate branch (:mod:`planner.follow.corridor`); if none
    continues to the end, :func:`_infeasible` says where and which joints (or keep-out
-   zones) block each branch.
+   zones) block each branch. Then the corridor once more on the runs away from the singular
+   neighbourhoods (``|sin theta2|, |sin theta6| >= FollowOptions.min_sine``,
+   :mod:`kinematics.singular_neighbourhoods`, where no joint turns faster than
+   ``1 / min_sine`` per radian of arm angle): the branches that follow the path that way are
+   tried first (stages 4-5 on those runs, so the QP keeps to them too), then every branch on
+   the full runs (through the neighbourhoods; verification decides whether the joints stay
+   continuous there).
 4. :func:`_rank`: the branches that can follow the path, by cost ``-mean margin of the
    guess to the ends of its feasible run + mean distance to the preferred arm angle`` (the
    second term only when a preference is given).
@@ -52,7 +58,7 @@ from dataclasses import replace
 import numpy as np
 
 from kinematics import SRSArm
-from kinematics.angles import TWO_PI, wrap_angle
+from kinematics.angles import TWO_PI
 from kinematics.branches import BRANCHES, branch_index, branch_name
 from kinematics.errors import InvalidArgumentError
 from kinematics.geometry import self_motion_geometry
@@ -70,7 +76,7 @@ from .reconfigure import doubly_singular, reconfigured_starts
 from .references import references_of
 from .samples import MAX_REFINEMENTS, MIN_STEP_RATIO, REFINE_PARTS, REFINE_PROGRESS, UNIFORM_MAX_SAMPLES, UNIFORM_PARTS, Samples, sample_path
 from .start import leaves, leaving_chi, start_of, start_rows
-from .verify import Candidate, optimise, verify
+from .verify import Candidate, largest_joint_step, optimise, verify
 
 __all__ = ["follow_path"]
 
@@ -307,8 +313,12 @@ def _follow_refining(arm, path: CartesianPath, opts: FollowOptions, rounds: int)
 def _follow(arm, path: CartesianPath, opts: FollowOptions):
     """One attempt at the path as sampled: the JointPath, or (the error, the sample intervals
     where the candidates' joints stepped beyond the jump threshold, the smallest of their
-    largest steps in radians)."""
-    smp = sample_path(arm, path, opts)
+    largest steps in radians).
+
+    The branches that follow the path away from the singular neighbourhoods
+    (``FollowOptions.min_sine``) are tried first, on those runs; then every branch the
+    corridor lets through, on the full runs (passing through the neighbourhoods)."""
+    smp = sample_path(arm, path, opts, away=True)
     pref_chi = _preferred_chi(arm, smp, opts)
     fixed_rows, start = start_of(arm, smp, opts)
     candidates = fixed_rows if fixed_rows is not None else list(range(8))
@@ -317,20 +327,27 @@ def _follow(arm, path: CartesianPath, opts: FollowOptions):
     if not alive:
         raise _infeasible(arm, smp, corridor, candidates, opts.joint_margin)
     feasible_branches = corridor.dead == -1
-    ranked = _rank(arm, smp, corridor, alive, pref_chi, opts, start)
+    tiers = []
+    away = smp.away()
+    if away is not None:
+        kept = propagate(away.run_lo, away.run_hi, away.c, opts.max_psi_step, start, rows=alive)
+        kept_alive = [r for r in alive if kept.dead[r] < 0]
+        if kept_alive:
+            tiers.append((away, _rank(arm, away, kept, kept_alive, pref_chi, opts, start)))
+        del kept
+    tiers.append((smp, _rank(arm, smp, corridor, alive, pref_chi, opts, start)))
     del corridor  # its sets (a few hundred bytes a sample and branch) are not needed any more
     failures, fast, jump = [], [], np.inf
-    for cand in ranked:
-        chi, q = optimise(arm, smp, cand, start, opts)
-        out = verify(arm, smp, cand.row, chi, opts.q0 if start is not None else None, opts.max_joint_step, q=q)
-        slope, why = leaves(arm, path, smp, out, cand.row, opts.q0) if out.ok else (None, out.failure)
-        if not why:
-            break
-        failures.append(f"branch {branch_name(cand.row)}: {why}")
-        fast.append(out.fast)
-        if len(out.fast):
-            jump = min(jump, float(np.abs(wrap_angle(np.diff(out.q, axis=0))).max()))
-    else:
-        error = InfeasiblePathError("no planned path passed verification: " + "; ".join(failures), reason="verification")
-        return error, np.unique(np.concatenate(fast)).astype(np.int64), jump
-    return joint_path_of(path, smp, out, cand.row, feasible_branches, slope)
+    for tier, ranked in tiers:
+        for cand in ranked:
+            chi, q = optimise(arm, tier, cand, start, opts)
+            out = verify(arm, tier, cand.row, chi, opts.q0 if start is not None else None, opts.max_joint_step, q=q)
+            slope, why = leaves(arm, path, tier, out, cand.row, opts.q0) if out.ok else (None, out.failure)
+            if not why:
+                return joint_path_of(path, tier, out, cand.row, feasible_branches, slope)
+            failures.append(f"branch {branch_name(cand.row)}: {why}")
+            fast.append(out.fast)
+            if len(out.fast):
+                jump = min(jump, largest_joint_step(out.q))
+    error = InfeasiblePathError("no planned path passed verification: " + "; ".join(failures), reason="verification")
+    return error, np.unique(np.concatenate(fast)).astype(np.int64), jump

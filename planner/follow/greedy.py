@@ -29,7 +29,7 @@ from .joint_path import START_BLEND, JointPath, joint_path_of
 from .options import FollowOptions
 from .samples import MAX_REFINEMENTS, REFINE_PARTS, sample_path
 from .start import leaves
-from .verify import FK_TOLERANCE, Candidate, optimise, verify
+from .verify import FK_TOLERANCE, Candidate, largest_joint_step, optimise, verify
 
 __all__ = ["from_greedy", "on_one_branch"]
 
@@ -166,6 +166,6 @@ def _limits_at_crossings(arm, jp: JointPath, max_joint_step: float) -> JointPath
     pose = jp.poses[jp.crossings]
     if max(np.abs(fk[:, :3, 3] - pose[:, :3, 3]).max(), np.abs(fk[:, :3, :3] - pose[:, :3, :3]).max()) > FK_TOLERANCE:
         return None
-    if not np.all(arm.within_limits(q)) or np.abs(wrap_angle(np.diff(q, axis=0))).max() > max_joint_step:
+    if not np.all(arm.within_limits(q)) or largest_joint_step(q) > max_joint_step:
         return None
     return replace(jp, q=q)

@@ -46,6 +46,16 @@ class FollowOptions:
         The corridor keeps every joint this far (radians, >= 0) inside its limits.
     max_joint_step : float
         Largest accepted joint change between consecutive samples, radians (the jump check), > 0.
+    min_sine : float
+        With ``min_sine`` in (0, 1), the corridor first keeps ``|sin theta2|`` and
+        ``|sin theta6|`` (shoulder and wrist) at least this: there no joint turns faster than
+        ``1 / min_sine`` radians per radian of arm angle
+        (:mod:`kinematics.singular_neighbourhoods`), and ``max_psi_step / max_joint_step``
+        (0.25 with the defaults) guarantees that no step of the arm angle moves a joint beyond
+        the jump threshold; where no branch follows the path that way, it passes through the
+        neighbourhoods. 0 (the default): off; the QP's bound on every joint's step sees the
+        fast joints without it (``benchmarks/planner.py``, "min_sine" line: on the from-q0
+        suites it followed no more lines, lengthened some lines' motion and cost planning time).
     weights : QPWeights
         Weights of the arm-angle QP.
     relinearize : int
@@ -77,6 +87,7 @@ class FollowOptions:
     max_psi_step: float = 0.05
     joint_margin: float = 0.01
     max_joint_step: float = 0.2
+    min_sine: float = 0.0
     weights: QPWeights = field(default_factory=QPWeights)
     relinearize: int = 2
     switch_to_x: float = SWITCH_TO_X
@@ -106,6 +117,9 @@ class FollowOptions:
         for name in ("max_psi_step", "max_joint_step", "switch_to_x", "switch_to_z"):
             set_(name, positive_number(name, getattr(self, name)))
         set_("joint_margin", positive_number("joint_margin", self.joint_margin, allow_zero=True))
+        set_("min_sine", positive_number("min_sine", self.min_sine, allow_zero=True))
+        if self.min_sine >= 1.0:
+            raise InvalidArgumentError(f"min_sine must be below 1, got {self.min_sine}", argument="min_sine")
         if not AUTO_SWITCH_THRESHOLD < self.switch_to_x < self.switch_to_z < 1:
             raise InvalidArgumentError(
                 f"need {AUTO_SWITCH_THRESHOLD:g} < switch_to_x < switch_to_z < 1, got {self.switch_to_x}, {self.switch_to_z}",

@@ -11,6 +11,7 @@ from kinematics.arm_angle import geometry_offset
 from kinematics.errors import Status
 from kinematics.geometry import self_motion_geometry
 from kinematics.obstacles import ArmBody, arm_body
+from kinematics.singular_neighbourhoods import away_from_singular
 
 from ..errors import InfeasiblePathError
 from ..path import CartesianPath
@@ -49,7 +50,10 @@ class Samples:
     """Per-sample arrays of a path: poses (N, 4, 4), use_x (N,) bool, phi and c (N,) radians
     (chi = psi + c), and the feasible runs (N, 8, MAX_RUNS) of psi per branch (inside the joint
     limits and, with keep-out zones, with the capsules of ``body`` grown by the clearance
-    margin ``margin`` (m) out of every shape of ``keep_out``)."""
+    margin ``margin`` (m) out of every shape of ``keep_out``); ``away_lo``, ``away_hi`` the
+    same runs away from the singular neighbourhoods (``|sin theta2|, |sin theta6| >= min_sine``,
+    :mod:`kinematics.singular_neighbourhoods`), None where they would be the same runs (no
+    sample comes that near a singularity) or were not asked for."""
 
     path: CartesianPath
     poses: np.ndarray
@@ -61,10 +65,17 @@ class Samples:
     keep_out: tuple = ()
     body: ArmBody | None = None
     margin: float = 0.0
+    away_lo: np.ndarray | None = None
+    away_hi: np.ndarray | None = None
+
+    def away(self) -> Samples | None:
+        """These samples with the runs away from the singular neighbourhoods, or None."""
+        return None if self.away_lo is None else replace(self, run_lo=self.away_lo, run_hi=self.away_hi, away_lo=None, away_hi=None)
 
 
-def sample_path(arm, path: CartesianPath, opts: FollowOptions) -> Samples:
-    """Stage 1: geometry, references, chi offsets and feasible runs of every sample."""
+def sample_path(arm, path: CartesianPath, opts: FollowOptions, away: bool = False) -> Samples:
+    """Stage 1: geometry, references, chi offsets and feasible runs of every sample; with
+    ``away``, also the runs away from the singular neighbourhoods (``opts.min_sine``)."""
     poses = path.poses
     geo = self_motion_geometry(arm, arm.flange_pose(poses), "z")
     bad = np.flatnonzero((geo.status != Status.OK) & (geo.status != Status.SINGULAR_REFERENCE))
@@ -76,14 +87,22 @@ def sample_path(arm, path: CartesianPath, opts: FollowOptions) -> Samples:
     run_hi = np.empty((len(poses), 8, MAX_RUNS))
     body = arm_body(arm, opts.link_radius) if opts.keep_out else None
     grown = replace(body, upper=body.upper + opts.clearance_margin, fore=body.fore + opts.clearance_margin) if body else None
+    sine = opts.min_sine if away else 0.0
+    away_lo, away_hi = (np.empty_like(run_lo), np.empty_like(run_hi)) if sine else (None, None)
+    cut = False
     for flag, ref in ((False, "z"), (True, "x")):
         rows = np.flatnonzero(use_x == flag)
         for part in np.array_split(rows, -(-len(rows) // FEASIBILITY_CHUNK)) if len(rows) else ():
             fa = arm.feasible_arm_angles(poses[part], ref, margin=opts.joint_margin, keep_out=opts.keep_out or None,
                                          link_radius=grown)
             run_lo[part], run_hi[part] = fa.runs(MAX_RUNS)
+            if not sine:
+                continue
+            fa_away = away_from_singular(arm, poses[part], fa, sine)
+            cut |= fa_away is not fa
+            away_lo[part], away_hi[part] = fa_away.runs(MAX_RUNS) if fa_away is not fa else (run_lo[part], run_hi[part])
     return Samples(path, poses, use_x, phi, chi_offsets(use_x, phi), run_lo, run_hi, opts.keep_out, body,
-                   opts.clearance_margin)
+                   opts.clearance_margin, away_lo if cut else None, away_hi if cut else None)
 
 
 def _unreachable(arm, path: CartesianPath, geo, bad) -> InfeasiblePathError:

@@ -18,7 +18,7 @@ from .joint_path import branch_joints
 from .qp import solve_arm_angle_qp
 from .references import switch_bends
 
-__all__ = ["FK_TOLERANCE", "Candidate", "Outcome", "optimise", "verify"]
+__all__ = ["FK_TOLERANCE", "Candidate", "Outcome", "largest_joint_step", "optimise", "verify"]
 
 #: FK of the returned joints must reproduce every sample pose to this (metres, and the
 #: rotation matrix entries).
@@ -76,11 +76,22 @@ def _true_cost(samples, chi, q, target, weights, rho, bends) -> float:
     return cost + weights.pull * float(np.sum(wp * (chi - target) ** 2))
 
 
+def largest_joint_step(q) -> float:
+    """The largest joint step (radians) between consecutive rows of q (N, 7)."""
+    return float(np.abs(wrap_angle(np.diff(q, axis=0))).max()) if len(q) > 1 else 0.0
+
+
 def optimise(arm, samples, cand: Candidate, start, options) -> tuple:
     """(chi (N,), its joints q (N, 7)): chi chosen by the QP on the candidate's branch, re-linearised at most
     ``options.relinearize`` times (sequential QP: each step is kept only as far as it lowers the
     true objective, halving it up to ``LINE_SEARCH`` times), the start (row, chi0) fixed where
-    given; the QP's sums weighed by the path's :attr:`~planner.CartesianPath.step_ratio`."""
+    given; the QP's sums weighed by the path's :attr:`~planner.CartesianPath.step_ratio`.
+
+    (Tried on 2026-12-24 and not kept: bounding every joint's linearised step by the jump
+    threshold in the QP, as constraint rows through OSQP or as weights that keep it banded, and
+    a line search that takes no true step beyond it. On the from-q0 suites none followed a line
+    more; the bound cost 16-60% more planning time, and the line search alone lengthened the
+    timed motion of 14 near-singular lines by 4% in all.)"""
     shrink = np.minimum(RUN_END_MARGIN, 0.25 * (cand.hi - cand.lo))
     qlo = np.minimum(cand.lo + shrink, cand.chi_bar)
     qhi = np.maximum(cand.hi - shrink, cand.chi_bar)
