@@ -4,10 +4,10 @@ bound that makes them worth keeping to."""
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import assume, given
 from hypothesis import strategies as st
 
-from kinematics import InvalidArgumentError, iiwa14, paper_arm
+from kinematics import InvalidArgumentError, UnreachablePoseError, iiwa14, paper_arm
 
 from ..strategies import arms, chain_angles
 
@@ -31,7 +31,10 @@ def _grid_truth(arm, T, reference, min_sine, margin=0.0):
 @given(arm=arms(), theta=chain_angles(), min_sine=st.floats(0.01, 0.6))
 def test_the_set_is_the_arm_angles_ik_puts_away_from_the_singularities(arm, theta, min_sine):
     T = arm.fk(arm.from_chain(theta))
-    fa = arm.feasible_arm_angles(T, "auto", min_sine=min_sine)
+    try:
+        fa = arm.feasible_arm_angles(T, "auto", min_sine=min_sine)
+    except UnreachablePoseError:  # the wrist centre on the shoulder (d3 = d5, theta4 = pi; deep profile, seed 20261251)
+        assume(False)
     psi, inside, decided = _grid_truth(arm, T, str(fa.reference), min_sine)
     assert np.array_equal(fa.contains(psi)[decided], inside[decided])
 
