@@ -6,7 +6,9 @@ Prints microseconds per pose for all 8 branches (one call; a batch of 10^4 poses
 same run, the baseline: IK at 3600 arm angles per pose (0.1 degree) with the limit check,
 which is what the exact ranges replace; and the ratio. Then the cost with keep-out zones (a
 table plane, a sphere and a column, the iiwa14's default capsules: all exact cases) against
-the same call without (target: at most 2x), and with a box (a certified case).
+the same call without (target: at most 2x), and with a box (a certified case). Last, the
+cost of ``min_sine=0.25`` (the arm angles away from the shoulder and wrist singularities)
+against the plain call, in a batch.
 """
 
 from __future__ import annotations
@@ -46,6 +48,18 @@ def main(argv=None):
     print(f"  ratio baseline / exact: one call {base / single:6.1f}x, batch {base / batch:6.1f}x")
     print(f"  largest difference of the feasible fraction vs the sampling: {err:.2e} (sampling resolution {1 / 3600:.1e})")
     keep_out(arm, poses)
+    away(arm, poses)
+
+
+def away(arm, poses, min_sine=0.25):
+    """The cost of ``min_sine`` against the plain call's, in a batch, both measured alternately."""
+    n = len(poses)
+    batch, kept = interleaved([lambda T: arm.feasible_arm_angles(T), lambda T: arm.feasible_arm_angles(T, min_sine=min_sine)],
+                              [poses], 3) / n
+    cut = float(np.mean(arm.feasible_arm_angles(poses, min_sine=min_sine).measure() < arm.feasible_arm_angles(poses).measure() - 1e-12))
+    print(f"away from the singularities (min_sine = {min_sine}), same run:")
+    print(f"  batch of {n:>6}  : {kept * 1e6:9.1f} us per pose   ({kept / batch:4.1f}x the plain call's {batch * 1e6:.1f} us, "
+          f"best of 3 each, alternately); share of (pose, branch) sets it cuts: {cut:.2f}")
 
 
 def keep_out(arm, poses):
