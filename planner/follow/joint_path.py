@@ -14,14 +14,20 @@ from kinematics import SRSArm
 from kinematics.angles import wrap_angle
 from kinematics.branches import BRANCHES
 from kinematics.ik import continue_through_singular
+from kinematics.ik.singular import PAIRS, SINGULAR_SINE
 
 from ..path import CartesianPath
 
 __all__ = ["JointPath", "branch_joints", "joint_path_of", "START_BLEND"]
 
-#: Next to a singular sample (a singular start, a crossing), the joints are interpolated
-#: linearly over this fraction of the sample interval (see :meth:`JointPath.configuration_at`).
+#: Next to a singular crossing, the joints are interpolated linearly over this fraction of the
+#: sample interval (see :meth:`JointPath.configuration_at`).
 START_BLEND = 1e-4
+#: From a singular start, the joints are blended into IK's over this fraction of the first
+#: interval (see ``JointPath._blend_start``).
+START_SPREAD = 0.5
+#: ... and at most to where the singular pair's middle joint has |sin| = this.
+SPREAD_SINE = 1e-5
 #: Samples of the neighbouring runs (of equal reference) that each run's arm-angle spline also
 #: passes through, converted to the run's reference with ``phi``: the spline of the run after a
 #: reference switch then continues the motion before it, and the joints keep their rates there.
@@ -244,17 +250,18 @@ class JointPath:
         return q.reshape(s.shape + (7,))
 
     def _blend_singular(self, arm: SRSArm, s: np.ndarray, q: np.ndarray) -> np.ndarray:
-        """q (n, 7) at s (n,) with the joints within START_BLEND of a sample interval from a
-        singular sample (a singular start, a crossing) interpolated linearly from that sample's
-        planned joints: there |sin| of the singular joint is below about 1e-7 and IK's split of
-        the coupled pair loses its digits (the joints are smooth there; the TCP leaves the path
-        by far less than 1e-9 m over so short a stretch)."""
-        sides = []  # (sample, direction)
+        """q (n, 7) at s (n,) next to a singular sample: from a singular start, the split
+        blended into IK's (:meth:`_blend_start`); on both sides of a crossing, the joints within
+        START_BLEND of a sample interval interpolated linearly from that sample's planned
+        joints: there |sin| of the singular joint is below about 1e-7 and IK's split of the
+        coupled pair loses its digits (the joints are smooth there; the TCP leaves the path by
+        far less than 1e-9 m over so short a stretch)."""
+        q = q.copy()
         if self.start_slope is not None:
-            sides.append((0, 1))
+            q = self._blend_start(arm, s, q)
+        sides = []  # (sample, direction)
         for kc in ([] if self.crossings is None else self.crossings):
             sides += [(int(kc), -1), (int(kc), 1)]
-        q = q.copy()
         for kc, direction in sides:
             other = kc + direction
             if not 0 <= other < self.n_samples:
@@ -269,6 +276,53 @@ class JointPath:
             u = ((s[near] - sk) / d)[:, None]
             q[near] = self.q[kc] + u * (qd - self.q[kc])
         return q
+
+
+    def _blend_start(self, arm: SRSArm, s: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """q (n, 7) at s (n,) from a singular start with the split of each singular coupled pair
+        (its turn along the null direction) blended over ``(0, b)`` from the line between the
+        start's split and IK's at b to IK's, by a quintic smoothstep (twice differentiable where
+        it meets IK); b is ``START_SPREAD`` of the first interval, or less, to where the pair's
+        middle joint has |sin| = ``SPREAD_SINE``. IK's split is noisy there (a part in 10^7 where
+        |sin| is 1e-8) and the split it continues with need not be the start's (1.7e-5 rad apart
+        on q2 = 0 line 17 of ``benchmarks/planner.py``, which the timing could not time). The
+        other joints are IK's; a turn of the pair moves the TCP by about |sin| times the turn."""
+        b = self._start_spread(arm)
+        near = (s > self.s[0]) & (s < self.s[0] + b)
+        if not np.any(near):
+            return q
+        qb = self._configuration(arm, np.array([self.s[0] + b]), False)[0]
+        t = (s[near] - self.s[0]) / b
+        w = t**3 * (10.0 - 15.0 * t + 6.0 * t * t)
+        q0, qn = self.q[0], q[near]
+        for ja, jb, mid in PAIRS.values():
+            if abs(np.sin(arm.to_chain(q0)[mid])) >= SINGULAR_SINE:
+                continue
+            kappa = np.sign(np.cos(arm.to_chain(q0)[mid])) * (-1.0 if mid == 1 else 1.0)
+            sa, sb = arm.joint_sign[ja], arm.joint_sign[jb]
+            extra = (1.0 - w) * (t * _null_turn(qb, q0, ja, jb, sa, sb, kappa) - _null_turn(qn, q0, ja, jb, sa, sb, kappa))
+            qn = qn.copy()  # (the blended turn less IK's own)
+            qn[:, ja] += sa * extra
+            qn[:, jb] -= kappa * sb * extra
+        q[near] = qn
+        return q
+
+    def _start_spread(self, arm: SRSArm) -> float:
+        """b of :meth:`_blend_start` (units of s): the largest of ``START_SPREAD`` of the first
+        interval halved up to 40 times at which every singular pair's middle joint has |sin| <=
+        ``SPREAD_SINE`` (0 if none)."""
+        span = START_SPREAD * (self.s[1] - self.s[0])
+        trial = self.s[0] + span * 0.5 ** np.arange(40)
+        sines = np.abs(np.sin(arm.to_chain(self._configuration(arm, trial[:, None], False)[:, 0])[:, [1, 5]]))
+        singular = np.abs(np.sin(arm.to_chain(self.q[0])[[1, 5]])) < SINGULAR_SINE
+        ok = np.all(sines[:, singular] <= SPREAD_SINE, axis=1)
+        return float(trial[np.argmax(ok)] - self.s[0]) if np.any(ok) else 0.0
+
+
+def _null_turn(x, q0, ja, jb, sa, sb, kappa):
+    """The turn (...) along a coupled pair's null direction from q0's split to x's (..., 7), as
+    :func:`kinematics.ik.singular.pair_turn` (radians of the chain's theta_a)."""
+    return 0.5 * (sa * wrap_angle(x[..., ja] - q0[ja]) - kappa * sb * wrap_angle(x[..., jb] - q0[jb]))
 
 
 def joint_path_of(path: CartesianPath, smp, out, row: int, feasible_branches, slope=None, branches=None,

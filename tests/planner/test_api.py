@@ -111,9 +111,9 @@ def test_infeasible_path_error_carries_its_fields():
 
 
 def test_timing_error_carries_its_fields():
-    from .test_timing import untimeable_singular_start
+    from .test_timing import untimeable_joint_path
 
-    jp = untimeable_singular_start()
+    jp = untimeable_joint_path()
     with pytest.raises(TimingError) as info:
         time_parameterize(ARM, jp)
     err = info.value

@@ -1,6 +1,8 @@
 """Jerk-limited timing: limits by finite differences (1%), deviation from the path, rest at the
 ends, exports."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -149,22 +151,62 @@ def test_ruckig_fallback_for_a_segment_that_does_not_verify(monkeypatch):
     _check(ARM, p)
 
 
-def untimeable_singular_start():
-    """The JointPath of a line from q2 = 0 exactly (line 17 of the q2 = 0 suite of
-    ``benchmarks/planner.py``): leaving it, joint 1 turns so fast that its jerk is 2e7 times its
-    limit at s = 3e-9, beyond any slowing down."""
-    q0 = np.array([-1.8389982269531662, 0.0, -0.48596088547554683, 0.9608771596431127, 0.8348155817873444,
-                   0.9826792581298072, -0.5022338230702659])
-    T1 = np.array([[-0.49829869590884357, -0.06840859949119898, 0.8643024199730087, 0.4595775303400149],
-                   [-0.16026486496139855, -0.9724354044174078, -0.1693651596239843, 0.19429992603269677],
-                   [0.8520643066778766, -0.22291174879580866, 0.47359979891712783, 0.8867648596097877], [0, 0, 0, 1.0]])
+#: q2 = 0 lines 14 and 17 of ``benchmarks/planner.py``'s q2 = 0 suite (start, end pose):
+#: followed, but until 2026-12-24 not timed (see the test below).
+SINGULAR_LINES = {
+    14: ([1.2945101900819584, 0.0, -2.238885993651641, 0.05194843260559612, -1.796475139727292, -1.6208827812991127,
+          1.6951418810780905],
+         [[0.5187212817006419, -0.4835571446594422, 0.7050536999120353, 0.19425626469945387],
+          [-0.8168807311043793, -0.5236557412877398, 0.2418481667632862, 0.1835387198605566],
+          [0.2522580089139253, -0.7013965728923937, -0.6666398911508276, 1.056250631779515], [0.0, 0.0, 0.0, 1.0]]),
+    17: ([-1.8389982269531662, 0.0, -0.48596088547554683, 0.9608771596431127, 0.8348155817873444, 0.9826792581298072,
+          -0.5022338230702659],
+         [[-0.49829869590884357, -0.06840859949119898, 0.8643024199730087, 0.4595775303400149],
+          [-0.16026486496139855, -0.9724354044174078, -0.1693651596239843, 0.19429992603269677],
+          [0.8520643066778766, -0.22291174879580866, 0.47359979891712783, 0.8867648596097877], [0, 0, 0, 1.0]]),
+}
+
+
+def _singular_line(k):
+    q0, T1 = (np.array(v, dtype=float) for v in SINGULAR_LINES[k])
     path = CartesianPath.from_poses(np.stack([ARM.fk(q0), T1]), translation_step=0.005, rotation_step=np.deg2rad(0.5))
-    return follow_path(ARM, path, q0=q0)
+    return q0, follow_path(ARM, path, q0=q0)
 
 
-def test_a_path_leaving_a_singular_start_is_refused_with_the_joint_named():
+@pytest.mark.parametrize("k", sorted(SINGULAR_LINES))
+def test_lines_leaving_an_exactly_singular_shoulder_are_timed_from_q0(k):
+    """Leaving q2 = 0, the split of the coupled pair (q1, q3) that IK continues with differs
+    from q0's (by 1.7e-5 rad on line 17) and IK's split is noisy while |sin q2| is tiny: the
+    timing refused both lines ("joint 1 jerk reaches 2e7 times its limit", and Ruckig's
+    solver on line 14) until the split was blended into IK's over the start of the first
+    interval. The trajectory starts at q0 exactly, within every rate limit, and the TCP stays
+    on the path over that stretch."""
+    q0, jp = _singular_line(k)
+    tr = time_parameterize(ARM, jp)
+    np.testing.assert_array_equal(tr.q[0], q0)
+    for k, lim in ((1, ARM.max_velocity), (2, ARM.max_acceleration), (3, ARM.max_jerk)):
+        assert np.all(np.abs(np.diff(tr.q, k, axis=0) / tr.dt**k) <= 1.01 * lim), k  # (1%, as _check)
+    s = np.linspace(jp.s[0], jp.s[1], 401)
+    T, P = ARM.fk(jp.configuration_at(ARM, s)), jp.cartesian.pose_at(s)
+    assert np.abs(T[:, :3, 3] - P[:, :3, 3]).max() < 1e-9 and np.abs(T[:, :3, :3] - P[:, :3, :3]).max() < 1e-9
+
+
+def untimeable_joint_path():
+    """A JointPath that jumps between its samples: a planned line's with the wrist sign of its
+    branch flipped, so that IK between the samples (``configuration_at``) is on another branch
+    than the planned joints at the samples."""
+    q0 = np.array([-1.8389982269531662, 0.3, -0.48596088547554683, 0.9608771596431127, 0.8348155817873444,
+                   0.9826792581298072, -0.5022338230702659])
+    T1 = ARM.fk(q0)
+    T1[:3, 3] += [0.0, 0.1, -0.05]
+    path = CartesianPath.from_poses(np.stack([ARM.fk(q0), T1]), translation_step=0.005, rotation_step=np.deg2rad(0.5))
+    jp = follow_path(ARM, path, q0=q0)
+    return replace(jp, branch=jp.branch * np.array([1, 1, -1]))
+
+
+def test_a_joint_path_that_jumps_between_its_samples_is_refused_with_the_joint_named():
     with pytest.raises(TimingError, match=r"rate limits: joint \d (velocity|acceleration|jerk)"):
-        time_parameterize(ARM, untimeable_singular_start())
+        time_parameterize(ARM, untimeable_joint_path())
 
 
 def test_a_round_redoes_only_what_changed():
