@@ -26,27 +26,18 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .branches import BRANCHES
-from .errors import InvalidArgumentError
 from .feasibility.result import FeasibleArmAngles
 from .feasibility.sinusoids import joint_sinusoids, sinusoid, sinusoid_roots
 from .geometry import self_motion_geometry
 from .obstacles.arcs import ArcSet, from_breakpoints
 from .obstacles.clear_sets import restricted_to
-from .validation import as_pose
+from .validation import as_pose, sine_bound
 
 __all__ = ["singular_free_arcs", "away_from_singular"]
 
 #: The first branch row of each elbow solution (theta4 < 0, theta4 > 0): the cosine-type
 #: joints of a pose do not depend on the shoulder or wrist sign.
 _ELBOW_ROWS = (int(np.flatnonzero(BRANCHES[:, 1] < 0)[0]), int(np.flatnonzero(BRANCHES[:, 1] > 0)[0]))
-
-
-def _min_sine(min_sine) -> float:
-    """``min_sine`` as a float in [0, 1), or a typed error."""
-    if isinstance(min_sine, bool) or not isinstance(min_sine, (int, float, np.integer, np.floating)) \
-            or not (math.isfinite(min_sine) and 0.0 <= min_sine < 1.0):
-        raise InvalidArgumentError(f"min_sine must be a number in [0, 1), got {min_sine!r}", argument="min_sine")
-    return float(min_sine)
 
 
 def singular_free_arcs(arm, geo, min_sine: float) -> ArcSet | None:
@@ -74,7 +65,7 @@ def away_from_singular(arm, pose: ArrayLike, fa: FeasibleArmAngles, min_sine: fl
     the arm angles with ``|sin theta2|, |sin theta6| >= min_sine`` (chain angles; see the
     module docstring); ``min_sine`` in [0, 1), 0 returns ``fa``. Radians about each pose's
     reference (``fa.reference``)."""
-    min_sine = _min_sine(min_sine)
+    min_sine = sine_bound("min_sine", min_sine)
     if min_sine == 0.0:
         return fa
     T = as_pose(pose, "pose")

@@ -161,6 +161,14 @@ def poses_and_angles(pose, psi) -> tuple:
     return np.broadcast_to(T, shape + (4, 4)), np.broadcast_to(a, shape), shape
 
 
+def sine_bound(name: str, value) -> float:
+    """``value`` as a float in [0, 1) (a bound on |sin| of a joint), else a typed error naming ``name``."""
+    v = positive_number(name, value, allow_zero=True)
+    if v >= 1.0:
+        raise InvalidArgumentError(f"{name} must be below 1, got {v!r}", argument=name)
+    return v
+
+
 def positive_number(name: str, value, allow_zero: bool = False) -> float:
     """``value`` as a finite float > 0 (>= 0 with ``allow_zero``), else a typed error naming ``name``."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):

@@ -47,25 +47,29 @@ def _kappa(arm, q, mid) -> np.ndarray:
     return np.sign(np.cos(arm.to_chain(q)[..., mid])) * (-1.0 if mid == 1 else 1.0)
 
 
-def pair_turn(arm, q, towards, pair: str) -> float:
+def pair_turn(arm, q, towards, pair: str):
     """The turn t (radians of the chain's theta_a) along the null direction of ``pair``
-    ("shoulder" or "wrist") of a singular q (7,) that brings its split nearest that of
-    ``towards`` (7,) (see :func:`turn_pair`)."""
+    ("shoulder" or "wrist") of a singular q (..., 7) that brings its split nearest that of
+    ``towards`` (..., 7, broadcast) (see :func:`turn_pair`): a float for one q and one
+    ``towards``, else an array (...)."""
     a, b, mid = PAIRS[pair]
     sign = arm.joint_sign
-    ra, rb = wrap_angle(towards[a] - q[a]), wrap_angle(towards[b] - q[b])
-    return float(0.5 * (sign[a] * ra - _kappa(arm, q, mid) * sign[b] * rb))
+    q, towards = np.asarray(q, dtype=float), np.asarray(towards, dtype=float)
+    ra, rb = wrap_angle(towards[..., a] - q[..., a]), wrap_angle(towards[..., b] - q[..., b])
+    t = 0.5 * (sign[a] * ra - _kappa(arm, q, mid) * sign[b] * rb)
+    return float(t) if np.ndim(t) == 0 else t
 
 
 def turn_pair(arm, q, pair: str, t) -> np.ndarray:
-    """q (7,) with ``pair`` turned by t along its null direction (``d theta_a = t``, ``d theta_b =
-    -kappa t``; no wrapping): at a singular shoulder (wrist) the pose does not change, and the
-    joints between q and the result, on the straight line, keep it too."""
+    """q (..., 7) with ``pair`` turned by t (a number or (...)) along its null direction
+    (``d theta_a = t``, ``d theta_b = -kappa t``; no wrapping): at a singular shoulder (wrist)
+    the pose does not change, and the joints between q and the result, on the straight line,
+    keep it too."""
     a, b, mid = PAIRS[pair]
     sign = arm.joint_sign
     out = np.array(q, dtype=float, copy=True)
-    out[a] = out[a] + sign[a] * t
-    out[b] = out[b] - _kappa(arm, q, mid) * sign[b] * t
+    out[..., a] = out[..., a] + sign[a] * t
+    out[..., b] = out[..., b] - _kappa(arm, q, mid) * sign[b] * t
     return out
 
 

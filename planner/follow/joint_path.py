@@ -14,7 +14,7 @@ from kinematics import SRSArm
 from kinematics.angles import wrap_angle
 from kinematics.branches import BRANCHES
 from kinematics.ik import continue_through_singular
-from kinematics.ik.singular import PAIRS, SINGULAR_SINE
+from kinematics.ik.singular import PAIRS, SINGULAR_SINE, pair_turn, turn_pair
 
 from ..path import CartesianPath
 
@@ -277,7 +277,6 @@ class JointPath:
             q[near] = self.q[kc] + u * (qd - self.q[kc])
         return q
 
-
     def _blend_start(self, arm: SRSArm, s: np.ndarray, q: np.ndarray) -> np.ndarray:
         """q (n, 7) at s (n,) from a singular start with the split of each singular coupled pair
         (its turn along the null direction) blended over ``(0, b)`` from the line between the
@@ -295,15 +294,10 @@ class JointPath:
         t = (s[near] - self.s[0]) / b
         w = t**3 * (10.0 - 15.0 * t + 6.0 * t * t)
         q0, qn = self.q[0], q[near]
-        for ja, jb, mid in PAIRS.values():
-            if abs(np.sin(arm.to_chain(q0)[mid])) >= SINGULAR_SINE:
-                continue
-            kappa = np.sign(np.cos(arm.to_chain(q0)[mid])) * (-1.0 if mid == 1 else 1.0)
-            sa, sb = arm.joint_sign[ja], arm.joint_sign[jb]
-            extra = (1.0 - w) * (t * _null_turn(qb, q0, ja, jb, sa, sb, kappa) - _null_turn(qn, q0, ja, jb, sa, sb, kappa))
-            qn = qn.copy()  # (the blended turn less IK's own)
-            qn[:, ja] += sa * extra
-            qn[:, jb] -= kappa * sb * extra
+        theta0 = arm.to_chain(q0)
+        for pair, (_, _, mid) in PAIRS.items():
+            if abs(np.sin(theta0[mid])) < SINGULAR_SINE:  # the blended turn less IK's own
+                qn = turn_pair(arm, qn, pair, (1.0 - w) * (t * pair_turn(arm, q0, qb, pair) - pair_turn(arm, q0, qn, pair)))
         q[near] = qn
         return q
 
@@ -317,12 +311,6 @@ class JointPath:
         singular = np.abs(np.sin(arm.to_chain(self.q[0])[[1, 5]])) < SINGULAR_SINE
         ok = np.all(sines[:, singular] <= SPREAD_SINE, axis=1)
         return float(trial[np.argmax(ok)] - self.s[0]) if np.any(ok) else 0.0
-
-
-def _null_turn(x, q0, ja, jb, sa, sb, kappa):
-    """The turn (...) along a coupled pair's null direction from q0's split to x's (..., 7), as
-    :func:`kinematics.ik.singular.pair_turn` (radians of the chain's theta_a)."""
-    return 0.5 * (sa * wrap_angle(x[..., ja] - q0[ja]) - kappa * sb * wrap_angle(x[..., jb] - q0[jb]))
 
 
 def joint_path_of(path: CartesianPath, smp, out, row: int, feasible_branches, slope=None, branches=None,

@@ -10,7 +10,7 @@ from kinematics.branches import branch_index
 from kinematics.errors import ArmangleError, InvalidArgumentError
 from kinematics.geometry import AUTO_SWITCH_THRESHOLD
 from kinematics.obstacles import arm_body, as_keep_out
-from kinematics.validation import as_joints, positive_number
+from kinematics.validation import as_joints, positive_number, sine_bound
 
 from .elbow import parse_elbow
 from .qp import QPWeights
@@ -53,9 +53,9 @@ class FollowOptions:
         (:mod:`kinematics.singular_neighbourhoods`), and ``max_psi_step / max_joint_step``
         (0.25 with the defaults) guarantees that no step of the arm angle moves a joint beyond
         the jump threshold; where no branch follows the path that way, it passes through the
-        neighbourhoods. 0 (the default): off; the QP's bound on every joint's step sees the
-        fast joints without it (``benchmarks/planner.py``, "min_sine" line: on the from-q0
-        suites it followed no more lines, lengthened some lines' motion and cost planning time).
+        neighbourhoods. 0 (the default): off (``benchmarks/planner.py``, its "min_sine" suite:
+        on the from-q0 suites it followed no more lines, lengthened the motion of the lines it
+        changed and cost planning time).
     weights : QPWeights
         Weights of the arm-angle QP.
     relinearize : int
@@ -117,9 +117,7 @@ class FollowOptions:
         for name in ("max_psi_step", "max_joint_step", "switch_to_x", "switch_to_z"):
             set_(name, positive_number(name, getattr(self, name)))
         set_("joint_margin", positive_number("joint_margin", self.joint_margin, allow_zero=True))
-        set_("min_sine", positive_number("min_sine", self.min_sine, allow_zero=True))
-        if self.min_sine >= 1.0:
-            raise InvalidArgumentError(f"min_sine must be below 1, got {self.min_sine}", argument="min_sine")
+        set_("min_sine", sine_bound("min_sine", self.min_sine))
         if not AUTO_SWITCH_THRESHOLD < self.switch_to_x < self.switch_to_z < 1:
             raise InvalidArgumentError(
                 f"need {AUTO_SWITCH_THRESHOLD:g} < switch_to_x < switch_to_z < 1, got {self.switch_to_x}, {self.switch_to_z}",
