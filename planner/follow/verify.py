@@ -89,9 +89,12 @@ def optimise(arm, samples, cand: Candidate, start, options) -> tuple:
 
     (Tried on 2026-12-24 and not kept: bounding every joint's linearised step by the jump
     threshold in the QP, as constraint rows through OSQP or as weights that keep it banded, and
-    a line search that takes no true step beyond it. On the from-q0 suites none followed a line
-    more; the bound cost 16-60% more planning time, and the line search alone lengthened the
-    timed motion of 14 near-singular lines by 4% in all.)"""
+    a line search that takes no true step beyond it; on 2026-12-25 the same rows added only
+    where the answer's true joints stepped beyond it. On the from-q0 suites none followed a line
+    more; the bound cost 16-60% more planning time (the lazy rows 1.5-2x on the singular
+    suites: they mended 11 of 1197 jump refusals, the others being turns by nearly pi across a
+    near-singular arm angle), and the line search alone lengthened the timed motion of 14
+    near-singular lines by 4% in all.)"""
     shrink = np.minimum(RUN_END_MARGIN, 0.25 * (cand.hi - cand.lo))
     qlo = np.minimum(cand.lo + shrink, cand.chi_bar)
     qhi = np.maximum(cand.hi - shrink, cand.chi_bar)
