@@ -16,24 +16,33 @@ import math
 
 import numpy as np
 
+from .validation import as_float_array
+
 __all__ = ["TWO_PI", "wrap_angle", "wrap_lower", "wrap_float", "wrap_lower_float"]
 
 #: 2 pi, radians.
 TWO_PI = 2.0 * math.pi
 
 
+def _angles(x) -> np.ndarray:
+    """x as a float array: at once for a float64 array (the library's own calls), else checked
+    to be real numbers (:class:`~kinematics.errors.ShapeError` naming "angle")."""
+    return x if type(x) is np.ndarray and x.dtype == np.float64 else as_float_array(x, "angle")
+
+
 def wrap_angle(x) -> np.ndarray:
     """Wrap angles (any shape) to the half-open interval (-pi, pi], radians (an angle one
-    rounding step inside an end, whose quotient by 2 pi rounds across it, is kept inside)."""
-    x = np.asarray(x, dtype=float)
+    rounding step inside an end, whose quotient by 2 pi rounds across it, is kept inside; NaN
+    for NaN and infinite ones)."""
+    x = _angles(x)
     y = x - TWO_PI * np.ceil((x - np.pi) / TWO_PI)
     return np.where(y > np.pi, y - TWO_PI, np.where(y <= -np.pi, y + TWO_PI, y))
 
 
 def wrap_lower(x) -> np.ndarray:
     """Wrap angles (any shape) to the half-open interval [-pi, pi), radians (kept inside as
-    :func:`wrap_angle` keeps its own)."""
-    x = np.asarray(x, dtype=float)
+    :func:`wrap_angle` keeps its own; NaN for NaN and infinite ones)."""
+    x = _angles(x)
     y = x - TWO_PI * np.floor((x + np.pi) / TWO_PI)
     return np.where(y < -np.pi, y + TWO_PI, np.where(y >= np.pi, y - TWO_PI, y))
 

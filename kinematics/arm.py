@@ -37,18 +37,41 @@ from numpy.typing import ArrayLike
 from . import arm_angle as _arm_angle
 from . import chain, self_motion
 from .angles import wrap_angle
-from .errors import ArmangleError, InvalidModelError, ShapeError
+from .errors import ArmangleError, InvalidArgumentError, InvalidModelError, ShapeError
 from .feasibility import FeasibleArmAngles, feasible_arm_angles
 from .geometry import reference_attitude
 from .ik import IKResult, inverse_kinematics, inverse_kinematics_branch
 from .obstacles.clear_sets import keep_out_of
 from .singular_neighbourhoods import away_from_singular
-from .validation import as_float_array, as_pose, per_joint
+from .validation import as_float_array, as_index, as_pose, finite_number, is_real_number, per_joint
 
-__all__ = ["SRSArm", "DEFAULT_JOINT_NAMES"]
+__all__ = ["SRSArm", "DEFAULT_JOINT_NAMES", "as_arm"]
 
 #: The joint names of an arm that gives none.
 DEFAULT_JOINT_NAMES = tuple(f"q{j}" for j in range(1, 8))
+
+
+def as_arm(value, name: str = "arm") -> SRSArm:
+    """``value`` if it is an :class:`SRSArm`, else :class:`InvalidArgumentError` naming ``name``."""
+    if not isinstance(value, SRSArm):
+        raise InvalidArgumentError(f"{name} must be an SRSArm, got {type(value).__name__}", argument=name)
+    return value
+
+
+def _seven(value, name: str) -> np.ndarray:
+    """``value`` as a float array (..., 7) (NaN allowed), else a typed error naming ``name``."""
+    a = as_float_array(value, name)
+    if a.ndim < 1 or a.shape[-1] != 7:
+        raise ShapeError(f"{name} must have shape (..., 7), got {a.shape}")
+    return a
+
+
+def _four_by_four(value, name: str) -> np.ndarray:
+    """``value`` as a float array (..., 4, 4) (not checked to be rigid), else a typed error naming ``name``."""
+    a = as_float_array(value, name)
+    if a.ndim < 2 or a.shape[-2:] != (4, 4):
+        raise ShapeError(f"{name} must have shape (..., 4, 4), got {a.shape}")
+    return a
 
 
 def _frozen(a: np.ndarray) -> np.ndarray:
@@ -73,9 +96,12 @@ def _rigid(value, name: str) -> np.ndarray | None:
 
 def _joint_names(value) -> tuple:
     """``value`` validated as 7 distinct non-empty strings."""
-    if isinstance(value, str) or not hasattr(value, "__len__") or len(value) != 7:
+    try:
+        names = None if isinstance(value, str) or not hasattr(value, "__len__") else tuple(value)
+    except TypeError:  # a 0-d array
+        names = None
+    if names is None or len(names) != 7:
         raise InvalidModelError(f"joint_names must be 7 strings, got {value!r}"[:200])
-    names = tuple(value)
     if not all(isinstance(n, str) and n.strip() for n in names):
         raise InvalidModelError(f"joint_names must be non-empty strings, got {list(names)!r}"[:200])
     if len(set(names)) != 7:
@@ -141,12 +167,9 @@ class SRSArm:
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
         for key in ("d1", "d3", "d4", "d5", "d7"):
             try:
-                v = float(getattr(self, key))
-            except (TypeError, ValueError) as exc:
-                raise InvalidModelError(f"{key} must be a number, got {getattr(self, key)!r}") from exc
-            if not np.isfinite(v):
-                raise InvalidModelError(f"{key} must be finite, got {v}")
-            set_(key, v)
+                set_(key, finite_number(key, getattr(self, key)))
+            except ArmangleError as exc:
+                raise InvalidModelError(f"{exc} (metres)") from exc
         if self.d3 <= 0 or self.d5 <= 0:
             raise InvalidModelError(f"d3 and d5 must be positive, got d3={self.d3}, d5={self.d5}")
         for key in ("lower", "upper", "max_velocity", "max_acceleration", "max_jerk", "joint_sign", "joint_offset"):
@@ -165,14 +188,16 @@ class SRSArm:
             if np.any(arr <= 0):
                 j = int(np.argmax(arr <= 0))
                 raise InvalidModelError(f"{key} of joint {j + 1} must be positive, got {arr[j]}")
+        if np.any(np.abs(self.joint_offset) > 2.0 * np.pi):
+            j = int(np.argmax(np.abs(self.joint_offset) > 2.0 * np.pi))
+            raise InvalidModelError(f"joint_offset of joint {j + 1} must be within [-2 pi, 2 pi] radians, got {self.joint_offset[j]:g}")
         if not np.all(np.abs(self.joint_sign) == 1.0):
             raise InvalidModelError(f"joint_sign entries must be +1 or -1, got {self.joint_sign}")
         set_("joint_names", _joint_names(self.joint_names))
-        try:
-            approx = float(self.approximation)
-        except (TypeError, ValueError) as exc:
-            raise InvalidModelError(f"approximation must be a number of metres, got {self.approximation!r}") from exc
-        if not (np.isfinite(approx) and approx >= 0):
+        approx = float(self.approximation) if is_real_number(self.approximation) else None
+        if approx is None:
+            raise InvalidModelError(f"approximation must be a finite number of metres, got {self.approximation!r:.60}")
+        if not approx >= 0:
             raise InvalidModelError(f"approximation must be finite and >= 0 metres, got {approx}")
         set_("approximation", approx)
         if not isinstance(self.name, str):
@@ -188,6 +213,10 @@ class SRSArm:
     def joint_label(self, j: int) -> str:
         """The name of joint ``j`` (0-based) in messages and plots: ``"q4"``, followed by the
         robot's own name where it has one (``"q4 (iiwa_joint_4)"``)."""
+        index = as_index(j, "j", 7)
+        if index.ndim:
+            raise InvalidArgumentError(f"j must be one joint index (0..6), got shape {index.shape}", argument="j")
+        j = int(index)
         label = f"q{j + 1}"
         own = self.joint_names[j]
         return label if own == label else f"{label} ({own})"
@@ -199,12 +228,12 @@ class SRSArm:
         return np.array([self.d1, 0.0, self.d3, self.d4, self.d5, 0.0, self.d7])
 
     def to_chain(self, q: ArrayLike) -> np.ndarray:
-        """Robot joint values (..., 7) -> chain angles (..., 7), wrapped to (-pi, pi]."""
-        return wrap_angle(self.joint_sign * np.asarray(q, dtype=float) + self.joint_offset)
+        """Robot joint values (..., 7) -> chain angles (..., 7), wrapped to (-pi, pi] (NaN where not finite)."""
+        return wrap_angle(self.joint_sign * _seven(q, "q") + self.joint_offset)
 
     def from_chain(self, theta: ArrayLike) -> np.ndarray:
-        """Chain angles (..., 7) -> robot joint values (..., 7), wrapped to (-pi, pi]."""
-        return wrap_angle(self.joint_sign * (np.asarray(theta, dtype=float) - self.joint_offset))
+        """Chain angles (..., 7) -> robot joint values (..., 7), wrapped to (-pi, pi] (NaN where not finite)."""
+        return wrap_angle(self.joint_sign * (_seven(theta, "theta") - self.joint_offset))
 
     def within_limits(self, q: ArrayLike, margin: ArrayLike = 0.0) -> np.ndarray:
         """(...) bool: every joint of ``q`` (..., 7) inside [lower + margin, upper - margin] (NaN: False)."""
@@ -218,7 +247,7 @@ class SRSArm:
     # ----- world/base/flange/TCP ---------------------------------------------------
     def flange_pose(self, pose: ArrayLike) -> np.ndarray:
         """World <- TCP pose(s) (..., 4, 4) -> base <- flange (the chain's frame 7)."""
-        T = np.asarray(pose, dtype=float)
+        T = _four_by_four(pose, "pose")
         if self.base is not None:
             T = self._base_inv @ T
         if self.tool is not None:
@@ -227,7 +256,7 @@ class SRSArm:
 
     def tcp_pose(self, flange: ArrayLike) -> np.ndarray:
         """Base <- flange pose(s) (..., 4, 4) -> world <- TCP."""
-        T = np.asarray(flange, dtype=float)
+        T = _four_by_four(flange, "flange")
         if self.tool is not None:
             T = T @ self.tool
         if self.base is not None:

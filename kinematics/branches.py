@@ -13,7 +13,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .errors import InvalidArgumentError
+from .errors import InvalidArgumentError, ShapeError
+from .validation import as_float_array
 
 __all__ = ["BRANCHES", "branch_index", "branch_name", "short_branch_names"]
 
@@ -63,5 +64,8 @@ def branch_name(branch, short: bool = False) -> str:
 def short_branch_names(signs: ArrayLike) -> np.ndarray:
     """The short names (...) such as ``"+-+"`` of sign triples ``signs`` (..., 3) (shoulder,
     elbow, wrist; any sign > 0 is "+"), vectorised."""
-    c = np.where(np.asarray(signs) > 0, "+", "-")
+    a = as_float_array(signs, "signs")
+    if a.ndim < 1 or a.shape[-1] != 3:
+        raise ShapeError(f"signs must have shape (..., 3), got {a.shape}")
+    c = np.where(a > 0, "+", "-")
     return np.char.add(np.char.add(c[..., 0], c[..., 1]), c[..., 2])

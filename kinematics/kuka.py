@@ -29,8 +29,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .arm import SRSArm
-from .errors import InvalidArgumentError
+from .arm import as_arm
 from .validation import as_joints
 
 __all__ = ["KukaRedundancy", "kuka_redundancy", "is_lbr_iiwa", "ON_AXIS"]
@@ -60,8 +59,7 @@ def kuka_redundancy(arm, q: ArrayLike) -> KukaRedundancy:
     Raises the library's errors (:class:`~kinematics.errors.ArmangleError`) for an ``arm`` that
     is not an :class:`~kinematics.SRSArm` and joint values of the wrong shape or not finite.
     """
-    if not isinstance(arm, SRSArm):
-        raise InvalidArgumentError(f"arm must be an SRSArm, got {type(arm).__name__}", argument="arm")
+    as_arm(arm)
     q = as_joints(q, "q")
     w = arm.sew(q)[..., 2, :]  # world frame
     if arm.base is not None:

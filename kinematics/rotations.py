@@ -10,17 +10,32 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from .errors import NonFiniteError, ShapeError
-from .validation import as_float_array
+from .errors import InvalidArgumentError, NonFiniteError, ShapeError
+from .validation import ROTATION_TOLERANCE, as_finite_array, as_float_array
 
 __all__ = ["rotation_about", "nearest_pose", "rotation_angle_between"]
 
 
 def rotation_about(axis, angle) -> np.ndarray:
-    """Rotation matrices (..., 3, 3) about unit ``axis`` (..., 3) by ``angle`` (...), right-handed."""
-    k = np.asarray(axis, dtype=float)
-    a = np.asarray(angle, dtype=float)
-    shape = np.broadcast_shapes(k.shape[:-1], a.shape)
+    """Rotation matrices (..., 3, 3) about unit ``axis`` (..., 3) by ``angle`` (...), right-handed.
+
+    Raises :class:`~kinematics.errors.ShapeError` (not real numbers; an axis not (..., 3); shapes
+    that do not broadcast), :class:`~kinematics.errors.NonFiniteError` and
+    :class:`~kinematics.errors.InvalidArgumentError` for an axis whose length is not 1 (within
+    ``ROTATION_TOLERANCE``: it would scale the angle)."""
+    k = as_finite_array(axis, "axis")
+    a = as_finite_array(angle, "angle")
+    if k.ndim < 1 or k.shape[-1] != 3:
+        raise ShapeError(f"axis must have shape (..., 3), got {k.shape}")
+    with np.errstate(over="ignore"):  # (an axis of huge entries: its norm is inf, refused below)
+        norm = np.linalg.norm(k, axis=-1)
+    if np.any(np.abs(norm - 1.0) > ROTATION_TOLERANCE):
+        bad = float(norm.flat[int(np.argmax(np.abs(norm - 1.0)))])
+        raise InvalidArgumentError(f"axis must be a unit vector, got one of length {bad:.6g}", argument="axis")
+    try:
+        shape = np.broadcast_shapes(k.shape[:-1], a.shape)
+    except ValueError as exc:
+        raise ShapeError(f"axis batch shape {k.shape[:-1]} and angle shape {a.shape} do not broadcast") from exc
     rotvec = np.broadcast_to(k, shape + (3,)) * np.broadcast_to(a, shape)[..., None]
     return Rotation.from_rotvec(rotvec.reshape(-1, 3)).as_matrix().reshape(shape + (3, 3))
 

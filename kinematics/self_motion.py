@@ -40,7 +40,7 @@ def self_motion_derivative(arm: SRSArm, pose: ArrayLike, psi: ArrayLike, referen
     values, radians per radian. Poses that IK cannot solve give NaN (a single such pose raises).
     """
     reference = parse_reference(reference)
-    if isinstance(order, bool) or order not in (1, 2):
+    if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or order not in (1, 2):
         raise InvalidArgumentError(f"order must be 1 or 2, got {order!r}", argument="order")
     T, psi, shape = poses_and_angles(pose, psi)
     geo = self_motion_geometry(arm, arm.flange_pose(T), reference)

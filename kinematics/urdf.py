@@ -35,9 +35,10 @@ from pathlib import Path
 import numpy as np
 
 from .arm import SRSArm
-from .errors import InvalidModelError, NotSRSError
+from .errors import ArmangleError, InvalidModelError, NotSRSError
 from .presets import ACCELERATION_PER_VELOCITY, JERK_PER_ACCELERATION
 from .rotations import rotation_about
+from .validation import positive_number
 
 __all__ = ["from_urdf"]
 
@@ -298,8 +299,10 @@ def from_urdf(source: str | os.PathLike, base_link: str | None = None, tip_link:
     ``tolerance`` and :class:`~kinematics.errors.InvalidModelError` for a URDF that cannot
     be read or has no usable chain.
     """
-    if not (isinstance(tolerance, (int, float)) and np.isfinite(tolerance) and tolerance > 0):
-        raise InvalidModelError(f"tolerance must be a positive number (metres and radians), got {tolerance!r}")
+    try:
+        positive_number("tolerance", tolerance)
+    except ArmangleError as exc:
+        raise InvalidModelError(f"tolerance must be a positive number (metres and radians), got {tolerance!r}"[:200]) from exc
     for key, value in (("base_link", base_link), ("tip_link", tip_link), ("name", name)):
         if value is not None and not isinstance(value, str):
             raise InvalidModelError(f"{key} must be a string, got {type(value).__name__}")

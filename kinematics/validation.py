@@ -20,7 +20,9 @@ ROTATION_TOLERANCE = 1e-6
 
 __all__ = [
     "ROTATION_TOLERANCE", "as_float_array", "require_finite", "check_rotation", "as_pose", "as_joints",
-    "as_angles", "per_joint", "poses_and_angles", "validate_pose_list",
+    "as_angles", "as_finite_array", "as_index", "bounded_number", "finite_number", "is_real_number", "positive_number",
+    "sine_bound", "per_joint",
+    "poses_and_angles", "validate_pose_list",
 ]
 
 
@@ -132,11 +134,33 @@ def as_joints(value, name: str = "q") -> np.ndarray:
     return q
 
 
-def as_angles(value, name: str = "psi") -> np.ndarray:
-    """Validate an array of angles (radians), any shape."""
+def as_finite_array(value, name: str) -> np.ndarray:
+    """``value`` as a float array of any shape, every entry finite; else a typed error naming ``name``."""
     a = as_float_array(value, name)
     require_finite(a, name)
     return a
+
+
+def as_angles(value, name: str = "psi") -> np.ndarray:
+    """Validate an array of angles (radians), any shape."""
+    return as_finite_array(value, name)
+
+
+def as_index(value, name: str, n: int) -> np.ndarray:
+    """``value`` (an integer or an integer array, any shape) as int64 indices into n items, each
+    in [0, n) (negative ones are not taken: they would silently count from the end); else a
+    typed error naming ``name``."""
+    if isinstance(value, (str, bytes)):
+        raise InvalidArgumentError(f"{name} must be an integer index, got a string {value[:40]!r}", argument=name)
+    try:
+        raw = np.asarray(value)
+    except (TypeError, ValueError) as exc:
+        raise InvalidArgumentError(f"{name} must be an integer index or an array of them, got {value!r:.60}", argument=name) from exc
+    if raw.dtype.kind not in "iu":
+        raise InvalidArgumentError(f"{name} must be an integer index or an array of them, got {value!r:.60}", argument=name)
+    if raw.size and (raw.min() < 0 or raw.max() >= n):
+        raise InvalidArgumentError(f"{name} must lie in [0, {n - 1}], got {value!r:.60}", argument=name)
+    return raw.astype(np.int64)
 
 
 def per_joint(value, name: str, n: int = 7) -> np.ndarray:
@@ -169,11 +193,41 @@ def sine_bound(name: str, value) -> float:
     return v
 
 
+def bounded_number(name: str, value, lo: float, hi: float, low_open: bool = False) -> float:
+    """``value`` (a real number, not a bool) as a float in [lo, hi] ((lo, hi] with ``low_open``),
+    else :class:`InvalidArgumentError` naming ``name`` and the range."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise InvalidArgumentError(f"{name} must be a number, got {value!r:.60}", argument=name)
+    v = float(value) if abs(value) <= max(abs(lo), abs(hi)) else math.inf  # (an integer beyond float range too)
+    if not (math.isfinite(v) and (lo < v if low_open else lo <= v) and v <= hi):
+        raise InvalidArgumentError(f"{name} must be a number in {'(' if low_open else '['}{lo:g}, {hi:g}], got {value!r:.60}",
+                                   argument=name)
+    return v
+
+
+def is_real_number(value) -> bool:
+    """True for a finite real number (int, float or their NumPy scalars, not a bool) within float range."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        return False
+    try:
+        return math.isfinite(value)
+    except OverflowError:  # an integer beyond float range
+        return False
+
+
+def finite_number(name: str, value) -> float:
+    """``value`` as a float if :func:`is_real_number`, else :class:`InvalidArgumentError` naming ``name``."""
+    if not is_real_number(value):
+        what = "finite" if isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool) else "a number"
+        raise InvalidArgumentError(f"{name} must be {what}, got {value!r:.60}", argument=name)
+    return float(value)
+
+
 def positive_number(name: str, value, allow_zero: bool = False) -> float:
     """``value`` as a finite float > 0 (>= 0 with ``allow_zero``), else a typed error naming ``name``."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise InvalidArgumentError(f"{name} must be a number, got {value!r}", argument=name)
-    v = float(value)
+        raise InvalidArgumentError(f"{name} must be a number, got {value!r:.60}", argument=name)
+    v = float(value) if is_real_number(value) else math.inf
     if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
         bound = ">= 0" if allow_zero else "> 0"
         raise InvalidArgumentError(f"{name} must be finite and {bound}, got {v!r}", argument=name)

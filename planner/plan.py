@@ -9,6 +9,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from kinematics import SRSArm
+from kinematics.arm import as_arm
 from kinematics.obstacles import ArmBody, arm_body, body_clearance
 
 from .errors import InfeasiblePathError
@@ -74,6 +75,7 @@ def plan(
     Raises :class:`~planner.errors.PathError`, :class:`~planner.errors.InfeasiblePathError`,
     :class:`~planner.errors.TimingError` or :class:`~kinematics.errors.InvalidArgumentError`.
     """
+    as_arm(arm)
     opts = FollowOptions.build(options, **follow_options)
     shape = dict(blend_radius=blend_radius, via=via, center=center, spline=spline)
     cart = CartesianPath.from_poses(waypoints, translation_step, rotation_step, stop=stop, **shape)

@@ -56,8 +56,8 @@ class JointArc:
 def _table(sign, offset, lower, upper, margin):
     out = []
     for j in range(7):
-        lo = max(lower[j] + margin[j], -math.pi)
-        hi = min(upper[j] - margin[j], math.pi)
+        lo = min(max(lower[j] + margin[j], -math.pi), math.pi)  # (in [-pi, pi] for any margin: an arc
+        hi = max(min(upper[j] - margin[j], math.pi), -math.pi)  # wider than half the range is empty)
         length = hi - lo
         start = (lo if sign[j] > 0 else -hi) + offset[j]
         ends = tuple((b, math.cos(b), math.sin(b), is_start)

@@ -26,7 +26,6 @@ sorted, disjoint and lie in [-pi, pi]; an interval through +-pi is two pieces ``
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -34,7 +33,7 @@ from numpy.typing import ArrayLike
 
 from ..errors import InvalidArgumentError, Status, raise_for_status
 from ..geometry import parse_reference, self_motion_geometry
-from ..validation import ROTATION_TOLERANCE, as_pose, per_joint, validate_pose_list
+from ..validation import ROTATION_TOLERANCE, as_pose, is_real_number, per_joint, validate_pose_list
 from . import scalar
 from .events import event_arcs
 from .parity import parity_arcs
@@ -67,7 +66,7 @@ def _single_pose(arm, pose, reference, margin):
     """The plain-float method for one real (4, 4) pose, or None (not clean, or the batch path raises)."""
     if not isinstance(pose, np.ndarray) or pose.shape != (4, 4) or pose.dtype.kind not in "fiu":
         return None
-    if isinstance(margin, (float, int)) and not isinstance(margin, bool) and math.isfinite(margin) and margin >= 0:
+    if is_real_number(margin) and margin >= 0:
         m = [float(margin)] * 7
     else:
         m = _margin(margin).tolist()
@@ -111,7 +110,7 @@ def feasible_arm_angles(
     the typed error of IK; in a batch such poses have no feasible arm angle and a status.
     """
     reference = parse_reference(reference)
-    if method not in METHODS:
+    if not isinstance(method, str) or method not in METHODS:
         raise InvalidArgumentError(f"method must be one of {', '.join(METHODS)}; got {method!r}", argument="method")
     if method in ("auto", "scalar"):
         fast = _single_pose(arm, pose, reference, margin)

@@ -9,7 +9,6 @@ to robot joint values. Units: metres, radians; poses are world <- TCP.
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -18,7 +17,7 @@ from numpy.typing import ArrayLike
 from ..branches import BRANCHES, branch_index
 from ..errors import Status, raise_for_status
 from ..geometry import parse_reference, self_motion_geometry
-from ..validation import ROTATION_TOLERANCE, poses_and_angles, validate_pose_list
+from ..validation import ROTATION_TOLERANCE, is_real_number, poses_and_angles, validate_pose_list
 from . import scalar
 from .batch import robot_branch, robot_solutions
 from .result import IKResult
@@ -91,12 +90,10 @@ def _single_pose(arm, pose, psi, reference):
     """The plain-float fast path for one real (4, 4) pose and a scalar psi; None to use the batch path."""
     if (
         not isinstance(pose, np.ndarray) or pose.shape != (4, 4) or pose.dtype.kind not in "fiu"
-        or isinstance(psi, bool) or not isinstance(psi, (float, int, np.floating, np.integer))
+        or not is_real_number(psi)
     ):
-        return None
+        return None  # (a psi that is not a finite number: the batch path raises the typed error)
     psi_f = float(psi)
-    if not math.isfinite(psi_f):
-        return None  # the batch path raises the typed error
     T = pose.tolist()
     if validate_pose_list(T, ROTATION_TOLERANCE) is not None:
         return None  # the batch path raises the typed error

@@ -18,6 +18,7 @@ naming the field); ``name`` labels the shape in messages.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass, field
 
@@ -166,6 +167,8 @@ class Cylinder:
 
 SHAPES = (Plane, Sphere, Box, Cylinder)
 #: The shapes by the type names that path and trajectory files use.
+#: Keep-out shapes accepted in one list at most (every one is checked at every sample).
+MAX_SHAPES = 1000
 SHAPE_TYPES = {"plane": Plane, "sphere": Sphere, "box": Box, "cylinder": Cylinder}
 
 
@@ -178,7 +181,13 @@ def as_keep_out(value, name: str = "keep_out") -> tuple:
     if isinstance(value, (str, bytes)) or not hasattr(value, "__iter__"):
         raise InvalidArgumentError(f"{name} must be a shape or a list of shapes (Plane, Sphere, Box, Cylinder), "
                                    f"got {type(value).__name__}", argument=name)
-    shapes = tuple(value)
+    try:
+        shapes = tuple(itertools.islice(value, MAX_SHAPES + 1))  # (an endless iterator is not read to the end)
+    except TypeError as exc:  # e.g. a 0-d array, which has __iter__ but cannot be iterated
+        raise InvalidArgumentError(f"{name} must be a shape or a list of shapes (Plane, Sphere, Box, Cylinder), "
+                                   f"got {type(value).__name__}", argument=name) from exc
+    if len(shapes) > MAX_SHAPES:
+        raise InvalidArgumentError(f"{name} must have at most {MAX_SHAPES:,} shapes", argument=name)
     for i, s in enumerate(shapes):
         if not isinstance(s, SHAPES):
             raise InvalidArgumentError(f"{name}[{i}] must be a Plane, Sphere, Box or Cylinder, got {type(s).__name__}",

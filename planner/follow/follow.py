@@ -59,6 +59,7 @@ import numpy as np
 
 from kinematics import SRSArm
 from kinematics.angles import TWO_PI
+from kinematics.arm import as_arm
 from kinematics.branches import BRANCHES, branch_index, branch_name
 from kinematics.errors import InvalidArgumentError
 from kinematics.geometry import self_motion_geometry
@@ -199,6 +200,7 @@ def follow_path(arm: SRSArm, path: CartesianPath, options: FollowOptions | None 
     sample, s, waypoint and the blocking joints per branch) if no branch follows the path, and
     :class:`~kinematics.errors.InvalidArgumentError` for a bad option.
     """
+    as_arm(arm)
     opts = FollowOptions.build(options, **overrides)
     if not isinstance(path, CartesianPath):
         raise InvalidArgumentError(f"path must be a CartesianPath, got {type(path).__name__}", argument="path")

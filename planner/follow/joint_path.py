@@ -12,9 +12,11 @@ from scipy.interpolate import CubicSpline
 
 from kinematics import SRSArm
 from kinematics.angles import wrap_angle
+from kinematics.arm import as_arm
 from kinematics.branches import BRANCHES
 from kinematics.ik import continue_through_singular
 from kinematics.ik.singular import PAIRS, SINGULAR_SINE, pair_turn, turn_pair
+from kinematics.validation import as_finite_array, as_index
 
 from ..path import CartesianPath
 
@@ -117,7 +119,7 @@ class JointPath:
         """(..., 3) the branch of samples k (the one of the interval that starts there): ``branch``
         everywhere, unless the path passes through singular points (``crossings``, sample
         indices), where the shoulder or wrist sign flips."""
-        k = np.asarray(k)
+        k = as_index(k, "k", self.n_samples)
         if self.branches is None:
             return np.broadcast_to(self.branch, k.shape + (3,))
         return self.branches[k]
@@ -182,7 +184,8 @@ class JointPath:
         references, blended at a switch: :meth:`arm_angle_at`) on this path's branch, so the TCP
         is exactly on the path between samples too. At a sample's own s the
         planned joints ``q`` are returned (the same split of a singular shoulder or wrist)."""
-        return self._configuration(arm, np.clip(np.asarray(s, dtype=float), self.s[0], self.s[-1]), True)
+        as_arm(arm)
+        return self._configuration(arm, np.clip(as_finite_array(s, "s"), self.s[0], self.s[-1]), True)
 
     def arm_angle_at(self, s: ArrayLike, arm: SRSArm | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(psi, reference) at path parameters s (...): the arm angle (radians) that
@@ -190,7 +193,9 @@ class JointPath:
         a reference switch that needs phi at s: ``arm`` gives it exactly (as
         :meth:`configuration_at` has it); without it, a spline of the samples' phi (within
         5e-4 rad of it on the 14 switching lines measured on 2026-12-24)."""
-        s = np.clip(np.asarray(s, dtype=float), self.s[0], self.s[-1])
+        if arm is not None:
+            as_arm(arm)
+        s = np.clip(as_finite_array(s, "s"), self.s[0], self.s[-1])
         return self._arm_angle(s, self._interval(s), arm)
 
     def _arm_angle(self, s: np.ndarray, k: np.ndarray, arm: SRSArm | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -232,7 +237,7 @@ class JointPath:
         """:meth:`configuration_at` on clipped s, blending near singular samples if ``blend``."""
         k = self._interval(s)
         psi, reference = self._arm_angle(s, k, arm)
-        use_x = reference == "x"
+        use_x = np.asarray(reference) == "x"
         poses = self.cartesian.pose_at(s).reshape(-1, 4, 4)
         x = use_x.ravel()
         if self.branches is None:

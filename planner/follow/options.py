@@ -10,7 +10,7 @@ from kinematics.branches import branch_index
 from kinematics.errors import ArmangleError, InvalidArgumentError
 from kinematics.geometry import AUTO_SWITCH_THRESHOLD
 from kinematics.obstacles import arm_body, as_keep_out
-from kinematics.validation import as_joints, positive_number, sine_bound
+from kinematics.validation import as_float_array, as_joints, positive_number, sine_bound
 
 from .elbow import parse_elbow
 from .qp import QPWeights
@@ -110,7 +110,7 @@ class FollowOptions:
             if q0.shape != (7,):
                 raise InvalidArgumentError(f"q0 must have shape (7,), got {q0.shape}", argument="q0")
             set_("q0", q0)
-        if self.prefer not in PREFER:
+        if not isinstance(self.prefer, str) or self.prefer not in PREFER:
             raise InvalidArgumentError(f"prefer must be one of {', '.join(PREFER)}, got {self.prefer!r}", argument="prefer")
         if self.prefer == "start" and self.q0 is None:
             raise InvalidArgumentError('prefer="start" needs a start configuration q0', argument="prefer")
@@ -140,8 +140,8 @@ class FollowOptions:
         if self.preferred_psi is None:
             return None
         try:
-            pz = np.asarray(self.preferred_psi, dtype=float)
-        except (TypeError, ValueError):
+            pz = as_float_array(self.preferred_psi, "preferred_psi")
+        except ArmangleError:
             pz = np.array(np.nan)
         if pz.ndim == 0:
             pz = np.full(n_waypoints, float(pz))

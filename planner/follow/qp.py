@@ -27,7 +27,6 @@ outweighs the pull by (1 / rho)^4.
 
 from __future__ import annotations
 
-import math
 import warnings
 from dataclasses import dataclass
 
@@ -38,6 +37,7 @@ from scipy.linalg import LinAlgError, solveh_banded
 
 from kinematics.angles import wrap_angle
 from kinematics.errors import InvalidArgumentError
+from kinematics.validation import is_real_number
 
 __all__ = ["solve_arm_angle_qp", "QPWeights"]
 
@@ -56,7 +56,7 @@ class QPWeights:
         """Validate the weights (raises :class:`InvalidArgumentError`)."""
         for name in ("smooth", "pull"):
             v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) or not (math.isfinite(v) and v >= 0):
+            if not (is_real_number(v) and v >= 0):
                 raise InvalidArgumentError(f"QPWeights.{name} must be a finite number >= 0, got {v!r}", argument=name)
             object.__setattr__(self, name, float(v))
 

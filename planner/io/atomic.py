@@ -1,6 +1,6 @@
 """Atomic file writing: every file armangle writes goes through a temporary file in the same
 folder and a rename, so an existing file is either replaced whole or left untouched (an
-interrupted write leaves no half file behind)."""
+interrupted write leaves no half file behind); and the check that a file argument is a path."""
 
 from __future__ import annotations
 
@@ -12,7 +12,17 @@ from pathlib import Path
 
 from ..errors import OutputFileError
 
-__all__ = ["atomic_path"]
+__all__ = ["atomic_path", "as_file_path"]
+
+
+def as_file_path(value, error=OutputFileError, name: str = "path") -> Path:
+    """``value`` (a str or an os.PathLike, not empty) as a Path; else ``error`` (a library error
+    class taking the message) naming ``name``."""
+    if isinstance(value, bytes):
+        value = os.fsdecode(value)
+    if not isinstance(value, (str, os.PathLike)) or not os.fspath(value):
+        raise error(f"{name} must be a file path (a str or os.PathLike), got {value!r:.60}")
+    return Path(value)
 
 
 def _mode(path: Path) -> int:
@@ -30,7 +40,7 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     """A temporary path beside ``path`` (same suffix) to write to; renamed onto ``path`` when
     the block ends without an exception, deleted otherwise. The parent folder must exist
     (:class:`~planner.errors.OutputFileError` otherwise, as for any file that cannot be written)."""
-    path = Path(path)
+    path = as_file_path(path)
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
     except OSError as exc:

@@ -72,6 +72,7 @@ from kinematics.presets import ACCELERATION_PER_VELOCITY, JERK_PER_ACCELERATION,
 
 from ..errors import PathFileError
 from ..follow.elbow import ELBOW_DIRECTIONS
+from .atomic import as_file_path
 from .fields import number, quaternion_rotation, rpy_to_matrix, show, unknown, vector
 from .keep_out_file import keep_out_zones
 from .path_shape import check_arcs, shape_options
@@ -254,7 +255,7 @@ def urdf_visuals_of(path: str | os.PathLike, urdf: str | os.PathLike | None = No
     robot given by a preset or a geometry. Call it after :func:`load_path_file` has checked the file."""
     from kinematics.urdf_visuals import urdf_visuals
 
-    path = Path(path)
+    path = as_file_path(path, PathFileError)
     text = path.read_bytes().decode("utf-8-sig")
     doc = json.loads(text) if path.suffix.lower() == ".json" else tomllib.loads(text)
     robot = doc.get("robot", {}) if urdf is None else {"urdf": str(Path(urdf).resolve())}
@@ -275,7 +276,7 @@ def load_path_file(path: str | os.PathLike, urdf: str | os.PathLike | None = Non
 
     ``urdf`` (a file) replaces the file's ``[robot]`` table by ``{urdf = ...}`` (the CLI's
     ``--urdf``)."""
-    path = Path(path)
+    path = as_file_path(path, PathFileError)
     kind = "JSON" if path.suffix.lower() == ".json" else "TOML"
     try:
         text = path.read_bytes().decode("utf-8-sig")  # a UTF-8 byte-order mark is allowed

@@ -52,7 +52,7 @@ from kinematics.kuka import is_lbr_iiwa
 from kinematics.obstacles import keep_out_description, keep_out_from_description
 
 from ..errors import TrajectoryFileError
-from .atomic import atomic_path
+from .atomic import as_file_path, atomic_path
 from .ros import joint_trajectory, write_mcap
 from .trajectory_csv import read_csv, write_csv
 from .trajectory_yaml import yaml_document, yaml_text
@@ -100,6 +100,7 @@ def write_arrays(path: str | os.PathLike, arrays: dict, fmt: str | None = None) 
     """Write a trajectory's ``arrays`` as ``fmt`` (one of :data:`EXTENSIONS`; by default the
     extension of ``path``): t (T,), q, qd, qdd, jerk (T, 7), s (T,), and optionally psi,
     reference, branch (T,) and arm (an :class:`~kinematics.SRSArm`)."""
+    path = as_file_path(path)
     ext = _extension(path) if fmt is None else _extension("x" + fmt)
     a = _filled(arrays)
     with atomic_path(path) as tmp:
@@ -223,7 +224,7 @@ def _checked(path: Path, d: dict) -> dict:
 def read_arrays(path: str | os.PathLike) -> dict:
     """The arrays of a trajectory file: a dict with t, q, qd, qdd, s, jerk (None if a CSV of the
     first format), psi, reference and branch (None if not stored) and arm (None if not stored)."""
-    path = Path(path)
+    path = as_file_path(path, TrajectoryFileError)
     ext = _extension(path)
     if ext not in READABLE:
         raise TrajectoryFileError(f"{path}: armangle writes {ext} files for other tools and reads {', '.join(READABLE)}; "

@@ -29,11 +29,11 @@ from scipy.spatial.transform import Rotation
 
 from kinematics.errors import ArmangleError
 from kinematics.rotations import rotation_angle_between
-from kinematics.validation import as_float_array, as_pose
+from kinematics.validation import as_float_array, as_index, as_pose, positive_number
 
 from ..errors import PathError
 from .curve import PathCurve
-from .shape_inputs import arcs_of, blend_radii, stop_flags
+from .shape_inputs import arcs_of, blend_radii, checked, path_parameters, stop_flags
 from .spline import SplineCurve
 
 __all__ = ["CartesianPath", "DEFAULT_TRANSLATION_STEP", "DEFAULT_ROTATION_STEP", "DUPLICATE_TOLERANCE", "MAX_SAMPLES", "MAX_COORDINATE"]
@@ -151,8 +151,7 @@ class CartesianPath:
         if len(W) < 2:
             raise PathError(f"a path needs at least two waypoints, got {len(W)}")
         for name, v in (("translation_step", translation_step), ("rotation_step", rotation_step)):
-            if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) or not (np.isfinite(v) and v > 0):
-                raise PathError(f"{name} must be a positive finite number, got {v!r}")
+            checked(positive_number, name, v)
         far = np.flatnonzero(np.abs(W[:, :3, 3]).max(axis=1) > MAX_COORDINATE)
         if len(far):
             i = int(far[0])
@@ -284,13 +283,13 @@ class CartesianPath:
     def pose_at(self, s: ArrayLike) -> np.ndarray:
         """Poses (..., 4, 4) at path parameters s (...), clipped to [0, K]: the lines, arcs,
         slerps and blends, exactly as the samples are made."""
-        s = np.asarray(s, dtype=float)
+        s = path_parameters(s)
         return self.curve.pose(self._where(s.reshape(-1))).reshape(s.shape + (4, 4))
 
     def tcp_rate(self, s: ArrayLike) -> np.ndarray:
         """|dp/ds| (...) at s (...): metres of TCP translation per unit of s (on a line
         without blends, the segment's length)."""
-        s = np.asarray(s, dtype=float)
+        s = path_parameters(s)
         flat = np.clip(s.reshape(-1), 0.0, self.n_stretches)
         k = np.minimum(np.floor(flat).astype(np.int64), self.n_stretches - 1)
         v, _ = self.curve.rates(self._where(flat))
@@ -336,24 +335,22 @@ class CartesianPath:
         the other samples are unchanged."""
         if isinstance(parts, bool) or not isinstance(parts, (int, np.integer)) or parts < 1:
             raise PathError(f"parts must be an integer >= 1, got {parts!r}")
-        try:
-            idx = np.unique(np.asarray(intervals, dtype=np.int64))
-        except (TypeError, ValueError, OverflowError) as exc:
-            raise PathError(f"intervals must be integer interval indices, got {intervals!r}") from exc
+        if parts > MAX_SAMPLES:
+            raise PathError(f"parts must be at most {MAX_SAMPLES:,} (a path has at most that many samples), got {parts!r}")
+        idx = np.unique(checked(as_index, intervals, "intervals", self.n_samples - 1))
         if len(idx) == 0 or parts == 1:
             return self
-        if idx[0] < 0 or idx[-1] >= self.n_samples - 1:
-            raise PathError(f"interval indices must lie in [0, {self.n_samples - 2}], got {idx[0]}..{idx[-1]}")
+        if self.n_samples + len(idx) * (parts - 1) > MAX_SAMPLES:
+            raise PathError(f"cutting {len(idx)} intervals into {parts} would give more than {MAX_SAMPLES:,} samples")
         u = np.arange(1, parts) / parts
         return self.with_samples((self.s[idx, None] + u * (self.s[idx + 1] - self.s[idx])[:, None]).ravel())
 
     def with_samples(self, new_s: ArrayLike) -> CartesianPath:
         """The path with samples added at path parameters ``new_s`` (strictly inside (0, K),
         not equal to an existing sample's s); the waypoints and the other samples unchanged."""
-        try:
-            new_s = np.unique(as_float_array(new_s, "new_s").ravel())
-        except ArmangleError as exc:
-            raise PathError(str(exc)) from exc
+        new_s = np.unique(checked(as_float_array, new_s, "new_s").ravel())
+        if self.n_samples + len(new_s) > MAX_SAMPLES:
+            raise PathError(f"{len(new_s)} new samples would give more than {MAX_SAMPLES:,}")
         if not np.all(np.isfinite(new_s)) or np.any(np.isin(new_s, self.s)) or np.any(
                 (new_s <= 0) | (new_s >= self.n_stretches)):
             raise PathError("new samples must lie strictly inside the path, away from the existing ones")
@@ -374,16 +371,22 @@ class CartesianPath:
 
     def waypoint_of(self, sample: int) -> int:
         """The waypoint whose segment holds ``sample`` (the last waypoint for the final sample)."""
-        return self.waypoint_at(float(self.s[sample]))
+        index = checked(as_index, sample, "sample", self.n_samples)
+        if index.ndim:
+            raise PathError(f"sample must be one sample index, got shape {index.shape}")
+        return self.waypoint_at(float(self.s[int(index)]))
 
     def waypoint_at(self, s: float) -> int:
         """The waypoint whose segment holds path parameter s (the last waypoint at the end)."""
+        s = path_parameters(s)
+        if s.ndim:
+            raise PathError(f"s must be one path parameter, got shape {s.shape}")
         return int(np.clip(np.searchsorted(self.waypoint_s, s, side="right") - 1, 0, len(self.waypoints) - 1))
 
     def segment_at(self, s: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """(segment index, fraction between its two waypoints' s) at s (...): for values given
         per waypoint and blended along the path."""
-        s = np.asarray(s, dtype=float)
+        s = path_parameters(s)
         seg = np.clip(np.searchsorted(self.waypoint_s, s, side="right") - 1, 0, len(self.waypoints) - 2)
         w0, w1 = self.waypoint_s[seg], self.waypoint_s[seg + 1]
         return seg, np.clip((s - w0) / (w1 - w0), 0.0, 1.0)

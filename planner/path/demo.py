@@ -4,7 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from kinematics.errors import InvalidArgumentError
 from kinematics.rotations import rotation_about
+from kinematics.validation import bounded_number
+
+#: The largest radius, height and half length (metres) of the built-in paths' arguments.
+MAX_EXTENT = 10.0
 
 __all__ = ["arc_around_base", "line_over_base", "demo_waypoints"]
 
@@ -13,6 +18,11 @@ def arc_around_base(span_deg: float = 161.0, n_waypoints: int = 41, radius: floa
     """Waypoints (n, 4, 4) on a horizontal circle around the base, azimuth -span..+span degrees,
     the tool pointing down with its x axis radial. For spans near 160 degrees joint 1 reaches
     its limit, so only some branches can follow it."""
+    span_deg = bounded_number("span_deg", span_deg, 0.0, 180.0, low_open=True)
+    if isinstance(n_waypoints, bool) or not isinstance(n_waypoints, (int, np.integer)) or not 2 <= n_waypoints <= 10_000:
+        raise InvalidArgumentError(f"n_waypoints must be an integer in [2, 10000], got {n_waypoints!r}", argument="n_waypoints")
+    radius = bounded_number("radius", radius, 0.0, MAX_EXTENT, low_open=True)
+    height = bounded_number("height", height, -MAX_EXTENT, MAX_EXTENT)
     W = []
     for a in np.deg2rad(np.linspace(-span_deg, span_deg, n_waypoints)):
         T = np.eye(4)
@@ -27,6 +37,8 @@ def arc_around_base(span_deg: float = 161.0, n_waypoints: int = 41, radius: floa
 def line_over_base(height: float = 0.9, half_length: float = 0.3) -> np.ndarray:
     """Two waypoints of a straight line whose wrist centre passes over the base (through the
     z0 axis): the tool points along +x, the line runs along x at ``height``."""
+    height = bounded_number("height", height, -MAX_EXTENT, MAX_EXTENT)
+    half_length = bounded_number("half_length", half_length, 0.0, MAX_EXTENT, low_open=True)
     R = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])
     T0 = np.eye(4)
     T0[:3, :3] = R

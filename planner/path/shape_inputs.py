@@ -1,5 +1,6 @@
 """Validation of the options that shape a path between its waypoints: the blend radius, the
-stops and the via points or centres of arcs (:meth:`planner.CartesianPath.from_poses`).
+stops and the via points or centres of arcs (:meth:`planner.CartesianPath.from_poses`); and of
+the path parameters and indices its methods take.
 
 Each bad value raises :class:`~planner.errors.PathError` naming the argument, the waypoint and
 the problem.
@@ -7,17 +8,35 @@ the problem.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Mapping
 
 import numpy as np
 
+from kinematics.errors import ArmangleError
+from kinematics.validation import as_finite_array, as_float_array
+
 from ..errors import PathError
 from .curve import arc_through
 
-__all__ = ["blend_radii", "stop_flags", "arcs_of"]
+__all__ = ["blend_radii", "stop_flags", "arcs_of", "checked", "path_parameters"]
 
 #: The largest blend radius accepted, metres (a bound on obviously wrong units).
 MAX_BLEND_RADIUS = 100.0
+
+
+def checked(check, value, *args):
+    """``check(value, *args)`` (a checker of :mod:`kinematics.validation`) with the library's
+    errors raised as :class:`PathError`."""
+    try:
+        return check(value, *args)
+    except ArmangleError as exc:
+        raise PathError(str(exc)) from exc
+
+
+def path_parameters(s) -> np.ndarray:
+    """Path parameters s (any shape) as a finite float array, else a :class:`PathError` naming s."""
+    return checked(as_finite_array, s, "s")
 
 
 def _is_number(v) -> bool:
@@ -28,14 +47,14 @@ def blend_radii(blend_radius, M: int) -> np.ndarray:
     """The wanted blend radius per waypoint (M,), metres, from a scalar or M values (each
     finite, >= 0; the ends' values are not used: the ends are exact)."""
     if _is_number(blend_radius):
-        r = np.full(M, float(blend_radius))
+        r = np.full(M, float(blend_radius) if abs(blend_radius) <= MAX_BLEND_RADIUS else np.inf)
         if not (np.isfinite(r[0]) and 0 <= r[0] <= MAX_BLEND_RADIUS):
             raise PathError(f"blend_radius must be a finite number of metres in [0, {MAX_BLEND_RADIUS:g}], got {blend_radius!r}")
     else:
         try:
-            r = np.asarray(blend_radius, dtype=float)
-        except (TypeError, ValueError) as exc:
-            raise PathError(f"blend_radius must be a number of metres or one per waypoint ({M}), got {blend_radius!r}") from exc
+            r = as_float_array(blend_radius, "blend_radius")
+        except ArmangleError as exc:
+            raise PathError(f"blend_radius must be a number of metres or one per waypoint ({M}): {exc}") from exc
         if r.shape != (M,):
             raise PathError(f"blend_radius must be a number of metres or one per waypoint ({M}), got shape {r.shape}")
     bad = np.flatnonzero(~(np.isfinite(r) & (r >= 0) & (r <= MAX_BLEND_RADIUS)))
@@ -50,7 +69,10 @@ def stop_flags(stop, M: int) -> np.ndarray:
     """(M,) bool: where the motion must rest, from None or M booleans; the ends always."""
     flags = np.zeros(M, dtype=bool)
     if stop is not None:
-        values = list(stop) if not isinstance(stop, (str, bytes, Mapping)) and np.ndim(stop) == 1 else None
+        try:
+            values = None if isinstance(stop, (str, bytes, Mapping)) else list(itertools.islice(stop, M + 1))
+        except TypeError:  # not iterable (a number, a 0-d array)
+            values = None
         if values is None or len(values) != M or not all(isinstance(v, (bool, np.bool_)) for v in values):
             raise PathError(f"stop must be None or one boolean per waypoint ({M}), got {stop!r}")
         flags[:] = values

@@ -3,12 +3,12 @@ joint rate limits it works against: :class:`RateLimits`."""
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, fields
 
 import numpy as np
 
 from kinematics.errors import InvalidArgumentError
+from kinematics.validation import is_real_number
 
 __all__ = ["TimingConfig", "RateLimits"]
 
@@ -86,7 +86,7 @@ class TimingConfig:
                 if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < counts[f.name]:
                     raise InvalidArgumentError(f"{f.name} must be an integer >= {counts[f.name]}, got {v!r}", argument=f.name)
                 continue
-            ok = not isinstance(v, bool) and isinstance(v, (int, float, np.integer, np.floating)) and math.isfinite(v)
+            ok = is_real_number(v)
             if f.name == "max_segment_duration":
                 ok = ok and v > 0
             elif f.name == "max_slowdown":

@@ -75,15 +75,17 @@ Units: seconds, radians; s is dimensionless (stretch index + fraction), so s_dot
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from kinematics import SRSArm, short_branch_names
-from kinematics.errors import InvalidArgumentError
+from kinematics.arm import as_arm
+from kinematics.errors import ArmangleError, InvalidArgumentError
+from kinematics.validation import as_float_array, is_real_number
 
 from ..errors import TimingError
+from ..follow import JointPath
 from .config import RateLimits, TimingConfig
 from .fallback import ruckig_segment
 from .grid import PathGrid
@@ -92,9 +94,6 @@ from .rates import join, predicted_ratios, rate_error, sample_ratios, segments_o
 from .start_motion import start_motion_samples
 from .trajectory import Trajectory
 
-if TYPE_CHECKING:
-    from ..follow import JointPath
-
 __all__ = ["time_parameterize", "dwell_seconds", "DT_RANGE", "MAX_TRAJECTORY_SAMPLES"]
 
 #: The TCP may exceed ``cartesian_speed`` by this factor on a sample before a repair slows it.
@@ -102,6 +101,11 @@ TCP_SPEED_TOLERANCE = 1.005
 #: The accepted sample periods, seconds: at most 50 ms (coarser samples would let
 #: :meth:`Trajectory.at` leave the path between them), at least 10 us.
 DT_RANGE = (1e-5, 0.05)
+#: The largest accepted ``cartesian_speed``, m/s (a TCP speed beyond it is no process speed;
+#: the joint limits bind far below), ``subdivisions`` and ``max_repairs``.
+MAX_CARTESIAN_SPEED = 1000.0
+MAX_SUBDIVISIONS = 1000
+MAX_REPAIRS = 1000
 #: The most samples a trajectory may have (a bound on the memory and time asked for).
 MAX_TRAJECTORY_SAMPLES = 20_000_000
 
@@ -198,22 +202,18 @@ def _filtered_time_law(joints, law: TimeLaw, max_repairs: int, speed_ratios=None
 
 def _check_arguments(dt, speed_scale, cartesian_speed, subdivisions, max_repairs, config):
     """Typed errors for bad arguments of :func:`time_parameterize`; returns the config."""
-    def number(v) -> bool:
-        return not isinstance(v, bool) and isinstance(v, (int, float, np.integer, np.floating)) and math.isfinite(v)
-
-    if not (number(speed_scale) and 0 < speed_scale <= 1):
+    if not (is_real_number(speed_scale) and 0 < speed_scale <= 1):
         raise InvalidArgumentError(f"speed_scale must be a number in (0, 1], got {speed_scale!r}", argument="speed_scale")
-    if not (number(dt) and DT_RANGE[0] <= dt <= DT_RANGE[1]):
+    if not (is_real_number(dt) and DT_RANGE[0] <= dt <= DT_RANGE[1]):
         raise InvalidArgumentError(
             f"dt must be a number of seconds in [{DT_RANGE[0]:g}, {DT_RANGE[1]:g}], got {dt!r}", argument="dt"
         )
-    if isinstance(subdivisions, bool) or not isinstance(subdivisions, (int, np.integer)) or subdivisions < 1:
-        raise InvalidArgumentError(f"subdivisions must be an integer >= 1, got {subdivisions!r}", argument="subdivisions")
-    if isinstance(max_repairs, bool) or not isinstance(max_repairs, (int, np.integer)) or max_repairs < 0:
-        raise InvalidArgumentError(f"max_repairs must be an integer >= 0, got {max_repairs!r}", argument="max_repairs")
-    if cartesian_speed is not None and not (number(cartesian_speed) and cartesian_speed > 0):
-        raise InvalidArgumentError(f"cartesian_speed must be a positive number (m/s) or None, got {cartesian_speed!r}",
-                                   argument="cartesian_speed")
+    for name, v, least, most in (("subdivisions", subdivisions, 1, MAX_SUBDIVISIONS), ("max_repairs", max_repairs, 0, MAX_REPAIRS)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not least <= v <= most:
+            raise InvalidArgumentError(f"{name} must be an integer in [{least}, {most}], got {v!r}", argument=name)
+    if cartesian_speed is not None and not (is_real_number(cartesian_speed) and 0 < cartesian_speed <= MAX_CARTESIAN_SPEED):
+        raise InvalidArgumentError(f"cartesian_speed must be a number of m/s in (0, {MAX_CARTESIAN_SPEED:g}] or None, "
+                                   f"got {cartesian_speed!r}", argument="cartesian_speed")
     if config is None:
         return TimingConfig()
     if not isinstance(config, TimingConfig):
@@ -259,6 +259,10 @@ def time_parameterize(
     stop of the path. Raises :class:`TimingError` if the limits cannot be met (naming the path
     parameter, the joint and the limit) and :class:`InvalidArgumentError` for a bad argument.
     """
+    as_arm(arm)
+    if not isinstance(joint_path, JointPath):
+        raise InvalidArgumentError(f"joint_path must be a JointPath (from follow_path), got {type(joint_path).__name__}",
+                                   argument="joint_path")
     cfg = _check_arguments(dt, speed_scale, cartesian_speed, subdivisions, max_repairs, config)
     rests = _dwell_samples(dwell, joint_path.cartesian, dt)
     lim = RateLimits.of(arm, speed_scale)
@@ -303,8 +307,8 @@ def dwell_seconds(dwell, M: int) -> np.ndarray:
     """``dwell`` as (M,) seconds in [0, 3600], one per waypoint, or an
     :class:`InvalidArgumentError` naming it."""
     try:
-        d = np.asarray(dwell, dtype=float)
-    except (TypeError, ValueError):
+        d = as_float_array(dwell, "dwell")
+    except ArmangleError:
         d = np.array(np.nan)
     if d.shape != (M,) or not np.all(np.isfinite(d) & (d >= 0) & (d <= 3600)):
         raise InvalidArgumentError(f"dwell must be one number of seconds in [0, 3600] per waypoint ({M}), got {dwell!r}"[:200],

@@ -19,6 +19,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from kinematics.arm import as_arm
+from kinematics.errors import InvalidArgumentError, ShapeError
+from kinematics.validation import as_finite_array, positive_number
+
+from ..path import CartesianPath
+from .trajectory import Trajectory
+
 __all__ = ["Slowdown", "SpeedReport", "speed_report", "tcp_speed", "SPEED_TOLERANCE"]
 
 #: A sample within this fraction below the process speed counts as at the speed.
@@ -100,7 +107,12 @@ def _binding(traj, arm, k0: int, k1: int) -> tuple:
 def tcp_speed(cartesian, s: np.ndarray, dt: float) -> np.ndarray:
     """The TCP speed (T,), m/s, of samples s (T,) taken every ``dt`` seconds along the
     :class:`~planner.CartesianPath` ``cartesian``: its |dp/ds| times the path speed."""
-    s = np.asarray(s, dtype=float)
+    if not isinstance(cartesian, CartesianPath):
+        raise InvalidArgumentError(f"cartesian must be a CartesianPath, got {type(cartesian).__name__}", argument="cartesian")
+    s = as_finite_array(s, "s")
+    dt = positive_number("dt", dt)
+    if s.ndim != 1:
+        raise ShapeError(f"s must have shape (T,), got {s.shape}")
     if len(s) < 2:
         return np.zeros(len(s))
     return cartesian.tcp_rate(s) * np.abs(np.gradient(s, dt))
@@ -110,7 +122,10 @@ def speed_report(traj, cartesian, speed: float, arm=None) -> SpeedReport:
     """The :class:`SpeedReport` of trajectory ``traj`` (samples t, s, qd, qdd, jerk) along
     the :class:`~planner.CartesianPath` ``cartesian`` for the process speed ``speed`` (m/s);
     ``arm`` (default ``traj.arm``) gives the limits."""
-    arm = traj.arm if arm is None else arm
+    if not isinstance(traj, Trajectory):
+        raise InvalidArgumentError(f"traj must be a Trajectory, got {type(traj).__name__}", argument="traj")
+    speed = positive_number("speed", speed)
+    arm = as_arm(traj.arm if arm is None else arm, "arm (this trajectory records none)" if traj.arm is None and arm is None else "arm")
     dt = float(traj.t[1] - traj.t[0]) if len(traj.t) > 1 else 1.0
     v = tcp_speed(cartesian, traj.s, dt)
     fast = v >= (1.0 - SPEED_TOLERANCE) * speed

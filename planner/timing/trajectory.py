@@ -18,6 +18,7 @@ from kinematics.arm import DEFAULT_JOINT_NAMES
 from kinematics.errors import InvalidArgumentError
 from kinematics.kuka import is_lbr_iiwa
 from kinematics.obstacles import ArmBody
+from kinematics.validation import as_finite_array
 
 from ..errors import TrajectoryFileError
 from ..io.ros import joint_trajectory
@@ -65,7 +66,7 @@ class Trajectory:
     def at(self, t: ArrayLike) -> tuple:
         """(q, qd, qdd) at times t (...), each (..., 7): cubic Hermite between samples for q
         (C1, from q and qd), linear for qd and qdd; clamped to the ends."""
-        t = np.clip(np.asarray(t, dtype=float), self.t[0], self.t[-1])
+        t = np.clip(as_finite_array(t, "t"), self.t[0], self.t[-1])
         i = np.clip(np.searchsorted(self.t, t, side="right") - 1, 0, len(self.t) - 2)
         h = self.t[i + 1] - self.t[i]
         u = ((t - self.t[i]) / h)[..., None]

@@ -12,18 +12,16 @@
 from __future__ import annotations
 
 import os
-from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from kinematics import branch_index, branch_name
+from kinematics.errors import InvalidArgumentError
 
-from ..io.atomic import atomic_path
+from ..errors import OutputFileError
+from ..io.atomic import as_file_path, atomic_path
+from ..plan import Plan
 from ..timing.process_speed import tcp_speed
-
-if TYPE_CHECKING:
-    from ..plan import Plan
 
 __all__ = ["plot_joints", "plot_feasibility", "plot_rates", "plot_speed", "save_plots"]
 
@@ -36,6 +34,13 @@ def _plt():
     import matplotlib.pyplot as plt
 
     return plt
+
+
+def _checked(plan, path) -> None:
+    """Typed errors unless ``plan`` is a :class:`~planner.plan.Plan` and ``path`` a file path."""
+    if not isinstance(plan, Plan):
+        raise InvalidArgumentError(f"plan must be a Plan (from planner.plan), got {type(plan).__name__}", argument="plan")
+    as_file_path(path)
 
 
 def _save(plt, fig, path) -> str:
@@ -70,6 +75,7 @@ def _mark(ax, t, rests, label=None):
 
 def plot_joints(plan: Plan, path: str | os.PathLike) -> str:
     """The 7 joints over time with their position limits (degrees) and the waypoints into the PNG ``path``."""
+    _checked(plan, path)
     plt = _plt()
     arm, tr = plan.arm, plan.trajectory
     fig, axes = plt.subplots(7, 1, figsize=(8, 11), sharex=True)
@@ -96,6 +102,9 @@ def plot_feasibility(plan: Plan, path: str | os.PathLike, n_psi: int = 360) -> s
     """psi (about each sample's reference) over s for the plan's branch (each sample's, where
     the path passes through singular points): grey where a joint limit is violated, red where
     only a keep-out zone blocks (a plan with zones)."""
+    _checked(plan, path)
+    if isinstance(n_psi, bool) or not isinstance(n_psi, (int, np.integer)) or not 8 <= n_psi <= 3600:
+        raise InvalidArgumentError(f"n_psi must be an integer in [8, 3600], got {n_psi!r}", argument="n_psi")
     plt = _plt()
     arm, jp = plan.arm, plan.path
     rows = np.array([branch_index(b) for b in jp.branch_of(np.arange(jp.n_samples))])  # per sample (crossings)
@@ -141,6 +150,7 @@ def plot_rates(plan: Plan, path: str | os.PathLike) -> str:
     """Velocity, acceleration and jerk of every joint into the PNG ``path``: in deg/s, deg/s^2 and
     deg/s^3 (left) and as a fraction of each joint's limit (right), from finite differences of
     the samples, with the waypoints marked."""
+    _checked(plan, path)
     plt = _plt()
     arm, tr = plan.arm, plan.trajectory
     dt = tr.dt
@@ -177,6 +187,7 @@ def plot_speed(plan: Plan, path: str | os.PathLike) -> str:
     """The TCP speed (m/s) over the path's length (m) into the PNG ``path``: the process speed
     (with a ``cartesian_speed``) dashed, the blends shaded grey, the stops marked, and each
     slowdown of :attr:`Plan.report` shaded red with the joint and the limit that cause it."""
+    _checked(plan, path)
     plt = _plt()
     tr, cart = plan.trajectory, plan.cartesian
     speed = plan.report.tcp_speed if plan.report is not None else tcp_speed(cart, tr.s, tr.dt)
@@ -208,7 +219,11 @@ def plot_speed(plan: Plan, path: str | os.PathLike) -> str:
 
 def save_plots(plan: Plan, directory: str | os.PathLike) -> list[str]:
     """Write joints.png, feasibility.png, rates.png and speed.png into ``directory``; returns the paths."""
-    d = Path(directory)
-    d.mkdir(parents=True, exist_ok=True)
+    _checked(plan, ".")
+    d = as_file_path(directory, name="directory")
+    try:
+        d.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputFileError(f"cannot make the folder {d}: {exc.strerror or exc}", path=str(d)) from exc
     return [plot_joints(plan, d / "joints.png"), plot_feasibility(plan, d / "feasibility.png"), plot_rates(plan, d / "rates.png"),
             plot_speed(plan, d / "speed.png")]

@@ -20,24 +20,22 @@ import io
 import os
 import subprocess
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from kinematics import InvalidArgumentError, SRSArm
+from kinematics.arm import as_arm
 from kinematics.chain import chain_frames
 
-from ..io.atomic import atomic_path
+from ..io.atomic import as_file_path, atomic_path
+from ..plan import Plan
+from ..timing import Trajectory
 from .hud import with_hud
 from .meshes import add_urdf_visuals, urdf_visual_transforms
 from .primitives import segment_transform as _segment_transform
 from .primitives import triangle_transform as _triangle_transform
 from .static_scene import StaticScene
 from .zones import add_capsules, capsule_objects, draw_keep_out
-
-if TYPE_CHECKING:
-    from ..plan import Plan
-    from ..timing import Trajectory
 
 __all__ = ["preview", "stop_preview", "save_preview", "build_scene"]
 
@@ -112,16 +110,20 @@ def _motion_of(plan_or_traj, arm=None, title=None, visuals=None) -> _Motion:
     the built-in links (used only when :attr:`~kinematics.urdf_visuals.UrdfVisuals.complete`)."""
     if title is not None and not isinstance(title, str):
         raise InvalidArgumentError(f"title must be a string, got {type(title).__name__}", argument="title")
-    if hasattr(plan_or_traj, "trajectory"):
+    if arm is not None:
+        as_arm(arm)
+    if isinstance(plan_or_traj, Plan):
         tr, arm, tcp = plan_or_traj.trajectory, plan_or_traj.arm, plan_or_traj.cartesian.poses[:, :3, 3]
         what = f"{len(plan_or_traj.cartesian.waypoints)} waypoints"
-    else:
+    elif isinstance(plan_or_traj, Trajectory):
         tr = plan_or_traj
         arm = tr.arm if arm is None else arm
         if arm is None:
             raise InvalidArgumentError("this trajectory records no arm: pass arm=", argument="arm")
         tcp = arm.fk(tr.q[:: max(1, len(tr.q) // 2000)])[:, :3, 3]
         what = "trajectory"
+    else:
+        raise InvalidArgumentError(f"plan must be a Plan or a Trajectory, got {type(plan_or_traj).__name__}", argument="plan")
     n = len(tr.t)
     refs = np.full(n, "z") if tr.reference is None else tr.reference
     psi = np.full(n, np.nan) if tr.psi is None else tr.psi
@@ -340,6 +342,7 @@ def save_preview(plan: Plan | Trajectory, path: str | os.PathLike, arm: SRSArm |
     this process (:class:`~planner.viz.static_scene.StaticScene`): no server is started."""
     import meshcat
 
+    as_file_path(path)
     m = _motion_of(plan, arm, title, visuals)
     vis = meshcat.Visualizer(window=StaticScene())
     _build(vis, m, _FPS)
