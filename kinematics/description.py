@@ -29,9 +29,10 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from .arm import SRSArm
+from .arm import SRSArm, as_arm
 from .errors import ArmangleError, InvalidModelError
 from .presets import PRESETS
+from .validation import positive_number
 
 __all__ = ["arm_description", "arm_from_description", "arm_differences", "preset_name"]
 
@@ -45,6 +46,9 @@ _OPTIONAL = ("preset", "approximation")
 def arm_differences(a: SRSArm, b: SRSArm, tolerance: float = 1e-12) -> list[str]:
     """The fields in which arms ``a`` and ``b`` differ (beyond ``tolerance``), each as
     ``"d3 0.42 vs 0.4"``; empty when they are the same arm (their names aside)."""
+    as_arm(a, "a")
+    as_arm(b, "b")
+    tolerance = positive_number("tolerance", tolerance, allow_zero=True)
     out = []
     for key in _LENGTHS:
         if abs(getattr(a, key) - getattr(b, key)) > tolerance:

@@ -14,7 +14,27 @@ import numpy as np
 
 from ..angles import TWO_PI, wrap_lower
 from ..branches import branch_index
+from ..errors import InvalidArgumentError, ShapeError
+from ..validation import as_angles, as_index
 from .limits import DEDUP
+
+#: The most runs :meth:`FeasibleArmAngles.runs` returns per pose and branch.
+MAX_RUNS = 1000
+
+
+def _pose_index(index, batch: tuple) -> tuple:
+    """``index`` (an integer, or a tuple of one per batch dimension) as a tuple of ints inside
+    the batch shape ``batch``, else :class:`InvalidArgumentError` naming it."""
+    index = index if isinstance(index, tuple) else (index,)
+    if len(index) != len(batch):
+        raise InvalidArgumentError(f"index must have one entry per batch dimension {batch}, got {index!r:.60}", argument="index")
+    out = []
+    for d, (i, n) in enumerate(zip(index, batch, strict=True)):
+        k = as_index(i, f"index[{d}]", n)
+        if k.ndim:
+            raise InvalidArgumentError(f"index[{d}] must be one integer, got shape {k.shape}", argument="index")
+        out.append(int(k))
+    return tuple(out)
 
 __all__ = ["ArmAngleIntervals", "FeasibleArmAngles"]
 
@@ -31,7 +51,7 @@ class ArmAngleIntervals:
 
     def contains(self, psi) -> np.ndarray:
         """(...) bool: psi (...) radians lies in an interval and on no singular arm angle."""
-        p = wrap_lower(np.asarray(psi, dtype=float))
+        p = wrap_lower(as_angles(psi, "psi"))
         inside = np.zeros(p.shape, dtype=bool)
         for lo, hi in self.intervals:
             inside |= (p >= lo) & (p <= hi)
@@ -51,8 +71,11 @@ class ArmAngleIntervals:
         return len(self.intervals) == 0
 
     def interval_containing(self, psi) -> tuple | None:
-        """(lo, hi) of the interval containing psi, or None."""
-        p = float(wrap_lower(np.asarray(psi, dtype=float)))
+        """(lo, hi) of the interval containing psi (one angle, radians), or None."""
+        p = wrap_lower(as_angles(psi, "psi"))
+        if p.ndim:
+            raise ShapeError(f"psi must be one angle, got shape {p.shape}")
+        p = float(p)
         for lo, hi in self.intervals:
             if lo <= p <= hi:
                 return float(lo), float(hi)
@@ -99,7 +122,13 @@ class FeasibleArmAngles:
         return np.sum(np.where(valid & self.feasible, hi - lo, 0.0), axis=-1)
 
     def _arc_of(self, psi):
-        p = wrap_lower(np.asarray(psi, dtype=float))[..., None, None]  # (..., 1, 1)
+        p = wrap_lower(as_angles(psi, "psi"))
+        batch = self.count.shape[:-1]
+        try:
+            np.broadcast_shapes(p.shape, batch)
+        except ValueError as exc:
+            raise ShapeError(f"psi shape {p.shape} does not broadcast against the pose batch shape {batch}") from exc
+        p = p[..., None, None]  # (..., 1, 1)
         lo, hi, valid = self.arc_bounds()
         le = valid & (lo <= p)
         k = np.sum(le, axis=-1) - 1
@@ -164,6 +193,8 @@ class FeasibleArmAngles:
         hi > pi). A branch feasible on the whole circle (and free of singular arm angles) has
         ``lo = -inf, hi = inf``.
         """
+        if isinstance(max_runs, bool) or not isinstance(max_runs, (int, np.integer)) or not 1 <= max_runs <= MAX_RUNS:
+            raise InvalidArgumentError(f"max_runs must be an integer in [1, {MAX_RUNS}], got {max_runs!r:.60}", argument="max_runs")
         lo_a, hi_a, valid = self.arc_bounds()
         K = lo_a.shape[-1]
         n = np.maximum(self.count, 1)[..., None]
@@ -209,8 +240,7 @@ class FeasibleArmAngles:
 
         Long by design: one walk around the circle that merges, unwraps and splits the runs.
         """
-        index = index if isinstance(index, tuple) else (index,)
-        sel = index + (branch_index(branch),)
+        sel = _pose_index(index, self.count.shape[:-1]) + (branch_index(branch),)
         n = int(self.count[sel])
         pts = self.points[sel][:n]
         sing = self.singular_point[sel][:n]

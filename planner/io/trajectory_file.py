@@ -40,6 +40,7 @@ from __future__ import annotations
 import json
 import os
 import zipfile
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
@@ -47,9 +48,10 @@ import yaml
 
 from kinematics import BRANCHES, arm_description, arm_from_description, kuka_redundancy, short_branch_names
 from kinematics.arm import DEFAULT_JOINT_NAMES
-from kinematics.errors import ArmangleError
+from kinematics.errors import ArmangleError, InvalidArgumentError
 from kinematics.kuka import is_lbr_iiwa
 from kinematics.obstacles import keep_out_description, keep_out_from_description
+from kinematics.validation import as_float_array
 
 from ..errors import TrajectoryFileError
 from .atomic import as_file_path, atomic_path
@@ -96,13 +98,36 @@ def _filled(arrays: dict) -> dict:
     return out
 
 
+def _checked_arrays(arrays) -> Mapping:
+    """``arrays`` if it holds t (T,), q, qd, qdd, jerk (T, 7) and s (T,) as real numbers, else
+    :class:`InvalidArgumentError` naming the array."""
+    if not isinstance(arrays, Mapping):
+        raise InvalidArgumentError(f"arrays must be a dict of a trajectory's arrays, got {type(arrays).__name__}", argument="arrays")
+    shapes = {"t": (), "q": (7,), "qd": (7,), "qdd": (7,), "jerk": (7,), "s": ()}
+    n = None
+    for key, tail in shapes.items():
+        if key not in arrays:
+            raise InvalidArgumentError(f"arrays must hold {', '.join(shapes)}; {key} is missing", argument="arrays")
+        try:
+            a = as_float_array(arrays[key], f"arrays[{key!r}]")
+        except ArmangleError as exc:
+            raise InvalidArgumentError(str(exc), argument="arrays") from exc
+        n = len(a) if n is None and a.ndim else n
+        if a.shape != (n,) + tail:
+            raise InvalidArgumentError(f"arrays[{key!r}] must have shape {(n if n is not None else 'T',) + tail}, got {a.shape}",
+                                       argument="arrays")
+    return arrays
+
+
 def write_arrays(path: str | os.PathLike, arrays: dict, fmt: str | None = None) -> None:
     """Write a trajectory's ``arrays`` as ``fmt`` (one of :data:`EXTENSIONS`; by default the
     extension of ``path``): t (T,), q, qd, qdd, jerk (T, 7), s (T,), and optionally psi,
     reference, branch (T,) and arm (an :class:`~kinematics.SRSArm`)."""
     path = as_file_path(path)
+    if fmt is not None and not isinstance(fmt, str):
+        raise InvalidArgumentError(f"fmt must be None or one of {', '.join(EXTENSIONS)}, got {fmt!r:.60}", argument="fmt")
     ext = _extension(path) if fmt is None else _extension("x" + fmt)
-    a = _filled(arrays)
+    a = _filled(_checked_arrays(arrays))
     with atomic_path(path) as tmp:
         if ext == ".csv":
             write_csv(tmp, a, FORMAT)

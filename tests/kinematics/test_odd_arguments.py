@@ -17,6 +17,9 @@ Q = np.array([0.1, 0.5, 0.2, -1.2, 0.3, 0.8, 0.1])
 T = ARM.fk(Q)
 T2 = ARM.fk(Q + 0.05)
 ODD = odd_values(T, np.stack([T, T2]))
+FA = ARM.feasible_arm_angles(np.stack([T, T2]))
+INTERVALS = FA.intervals(0, 0)
+IK = ARM.ik(T, 0.1)
 MODEL = {k: getattr(ARM, k) for k in ("d1", "d3", "d4", "d5", "d7", "lower", "upper", "max_velocity", "max_acceleration", "max_jerk",
                                      "joint_sign", "joint_offset", "base", "tool", "name", "joint_names", "approximation")}
 
@@ -54,6 +57,14 @@ CASES = [
     ("rotation_about", K.rotation_about, ([0.0, 0.0, 1.0], 0.1), {}, False),
     ("nearest_pose", K.nearest_pose, (T,), {}, False),
     ("wrap_angle", K.wrap_angle, (0.1,), {}, True),
+    ("FeasibleArmAngles.contains", FA.contains, (0.1,), {}, False),
+    ("FeasibleArmAngles.interval_containing", FA.interval_containing, (0.1,), {}, False),
+    ("FeasibleArmAngles.intervals", FA.intervals, (0,), {"branch": 0}, False),
+    ("FeasibleArmAngles.runs", FA.runs, (), {"max_runs": 6}, False),
+    ("ArmAngleIntervals.contains", INTERVALS.contains, (0.1,), {}, False),
+    ("ArmAngleIntervals.interval_containing", INTERVALS.interval_containing, (0.1,), {}, False),
+    ("IKResult.solution", IK.solution, ((1, 1, 1),), {}, False),
+    ("arm_differences", K.arm_differences, (ARM, K.iiwa7()), {"tolerance": 1e-12}, False),
 ]
 
 

@@ -12,6 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import planner as P
+import planner.io as IO
 import planner.path as PP
 import planner.timing as PT
 import planner.viz as V
@@ -69,6 +70,9 @@ def cases(tmp):
         ("plot_joints", V.plot_joints, (PLAN, tmp / "j.png"), {}),
         ("plot_feasibility", V.plot_feasibility, (PLAN, tmp / "f.png"), {"n_psi": 36}),
         ("save_plots", V.save_plots, (PLAN, tmp / "plots"), {}),
+        ("load_path_file", IO.load_path_file, (tmp / "missing.toml",), {"urdf": None}),
+        ("write_arrays", IO.write_arrays, (tmp / "w.npz", TRAJ._arrays()), {"fmt": None}),
+        ("read_arrays", IO.read_arrays, (tmp / "missing.npz",), {}),
         ("TimingConfig", P.TimingConfig, (), {}),
         ("QPWeights", P.QPWeights, (), {"smooth": 10.0, "pull": 1e-3}),
     ]
@@ -89,7 +93,8 @@ def test_every_argument_meets_odd_values_with_a_typed_error(name, tmp_path, monk
 
 
 @settings(max_examples=examples(60))
-@given(st.sampled_from([n for n in NAMES if not n.startswith(("save_", "plot_", "Trajectory.save", "Trajectory.to_"))]), st.data())
+@given(st.sampled_from([n for n in NAMES if not n.startswith(("save_", "plot_", "Trajectory.save", "Trajectory.to_", "write_"))]),
+       st.data())
 def test_random_junk_in_any_argument_gives_a_typed_error(tmp_path_factory, name, data):
     folder = tmp_path_factory.mktemp("odd")
     _, fn, args, kwargs = next(c for c in cases(folder) if c[0] == name)
