@@ -40,6 +40,7 @@
     # elbow = "up"               # "up", "down", "left", "right" (base axes), [x, y, z] (m), or one per waypoint
     joint_margin_deg = 0.57
     max_psi_step_deg = 2.86
+    max_joint_step_deg = 11.46   # a joint step between samples beyond this is a jump (refined, else refused)
     # min_sine = 0.25            # keep |sin q2|, |sin q6| >= this where the path allows (0: off)
     dt = 0.001                   # seconds
     q0_deg = [0, 30, 0, -60, 0, 60, 0]   # the robot's joints at the start (optional; the path's
@@ -86,7 +87,7 @@ _URDF_KEYS = {"urdf", "base_link", "tip_link", "tolerance", "name", "tool_xyz", 
               "package_roots"}
 _WAYPOINT_KEYS = {"position", "quaternion", "rpy_deg", "blend_radius", "stop", "via", "center", "dwell"}
 _OPTION_KEYS = {"translation_step", "rotation_step_deg", "speed_scale", "cartesian_speed", "preferred_psi_deg",
-                "joint_margin_deg", "max_psi_step_deg", "dt", "q0_deg", "link_radius", "clearance_margin", "elbow",
+                "joint_margin_deg", "max_psi_step_deg", "max_joint_step_deg", "dt", "q0_deg", "link_radius", "clearance_margin", "elbow",
                 "blend_radius", "spline", "min_sine"}
 
 
@@ -209,9 +210,13 @@ def _options(d, n_waypoints):
     for key, field, conv in (("translation_step", "translation_step", 1.0), ("rotation_step", "rotation_step_deg", np.pi / 180),
                              ("speed_scale", "speed_scale", 1.0), ("cartesian_speed", "cartesian_speed", 1.0),
                              ("joint_margin", "joint_margin_deg", np.pi / 180), ("max_psi_step", "max_psi_step_deg", np.pi / 180),
+                             ("max_joint_step", "max_joint_step_deg", np.pi / 180),
                              ("dt", "dt", 1.0), ("clearance_margin", "clearance_margin", 1.0), ("min_sine", "min_sine", 1.0)):
         if field in d:
             plan_kw[key] = number(d[field], f"options.{field}") * conv
+    if not 0.0 < plan_kw.get("max_joint_step", 1.0) <= np.pi:
+        raise PathFileError(f"options.max_joint_step_deg must be in (0, 180], got {show(d['max_joint_step_deg'])}",
+                            field="options.max_joint_step_deg")
     if not 0.0 <= plan_kw.get("min_sine", 0.0) < 1.0:
         raise PathFileError(f"options.min_sine must be in [0, 1), got {show(d['min_sine'])}", field="options.min_sine")
     if "link_radius" in d:  # metres: both capsules, or [upper arm, forearm]

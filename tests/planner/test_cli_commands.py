@@ -109,3 +109,23 @@ def test_ctrl_c_ends_a_plan_with_one_line_and_exit_130(tmp_path):
     lines = [ln for ln in err.splitlines() if not ln.startswith("[armangle]")]
     assert lines == ["armangle plan: interrupted"], err
     assert not (tmp_path / "t.csv").exists()
+
+
+def test_a_path_file_sets_the_jump_threshold(tmp_path):
+    from planner import plan
+    from planner.io import load_path_file
+
+    text = ('[robot]\npreset = "iiwa14"\n[[waypoints]]\nposition = [0.55, -0.3, 0.35]\nquaternion = [0, 1, 0, 0]\n'
+            '[[waypoints]]\nposition = [0.55, 0.25, 0.35]\nrpy_deg = [180, 0, 30]\n[options]\nmax_joint_step_deg = {}\n')
+    f = tmp_path / "p.toml"
+    f.write_text(text.format(0.5))
+    arm, W, kw = load_path_file(f)
+    assert kw["max_joint_step"] == pytest.approx(0.5 * 3.141592653589793 / 180)
+    jp = plan(arm, W, **kw).path
+    assert abs(jp.q[1:] - jp.q[:-1]).max() <= kw["max_joint_step"]  # (samples are inserted where a joint steps further)
+    assert jp.n_samples > plan(arm, W, **{**kw, "max_joint_step": 0.2}).path.n_samples
+    for bad in (0, 200):
+        f.write_text(text.format(bad))
+        out = _run("plan", str(f), "-o", str(tmp_path / "t.csv"))
+        assert out.returncode == 2 and "Traceback" not in out.stderr
+        assert out.stderr.strip().splitlines() == [f"armangle plan: {f}: options.max_joint_step_deg must be in (0, 180], got {bad}"]

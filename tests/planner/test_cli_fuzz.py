@@ -35,7 +35,7 @@ def _mutations():
     """GOOD with one field replaced by a random value, or a random document."""
     paths = [("robot",), ("robot", "preset"), ("robot", "d1"), ("waypoints",), ("waypoints", 0), ("waypoints", 0, "position"),
              ("waypoints", 1, "rpy_deg"), ("waypoints", 0, "quaternion"), ("options",), ("options", "speed_scale"),
-             ("options", "max_psi_step_deg"), ("options", "preferred_psi_deg"), ("options", "dt"), ("options", "min_sine"),
+             ("options", "max_psi_step_deg"), ("options", "preferred_psi_deg"), ("options", "dt"), ("options", "min_sine"), ("options", "max_joint_step_deg"),
              ("extra",)]
     return st.one_of(json_values, st.tuples(st.sampled_from(paths), json_values))
 
