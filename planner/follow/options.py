@@ -55,7 +55,11 @@ class FollowOptions:
         the jump threshold; where no branch follows the path that way, it passes through the
         neighbourhoods. 0 (the default): off (``benchmarks/planner.py``, its "min_sine" suite:
         on the from-q0 suites it followed no more lines, lengthened the motion of the lines it
-        changed and cost planning time).
+        changed and cost planning time). A small value can do harm: where the path would pass
+        through a singular point (the shoulder or wrist sign flips, the joints smooth through
+        it), the path then skirts it at ``|sin| = min_sine``, where the pair turns at up to
+        ``1 / min_sine`` per radian of arm angle (generic from-q0 line 32: 0.58 s timed
+        through the wrist singular point, 5.8 s with ``min_sine=0.01``).
     weights : QPWeights
         Weights of the arm-angle QP.
     relinearize : int
