@@ -191,6 +191,15 @@ def test_lines_leaving_an_exactly_singular_shoulder_are_timed_from_q0(k):
     assert np.abs(T[:, :3, 3] - P[:, :3, 3]).max() < 1e-9 and np.abs(T[:, :3, :3] - P[:, :3, :3]).max() < 1e-9
 
 
+def test_a_first_refusal_for_a_jump_takes_the_greedy_seed_before_the_detours():
+    """From q0, holding q0's arm angle is refused for a jump on q2 = 0 line 17; the greedy
+    follower's arm angles, seeded into the QP next, give a joint path timed in 0.86 s. When the
+    mid-range preference and the refinements came first (before 2026-12-25), the path they
+    found took 8.5 s."""
+    q0, jp = _singular_line(17)
+    assert time_parameterize(ARM, jp).duration < 1.5
+
+
 def untimeable_joint_path():
     """A JointPath that jumps between its samples: a planned line's with the wrist sign of its
     branch flipped, so that IK between the samples (``configuration_at``) is on another branch
