@@ -156,6 +156,8 @@ def as_index(value, name: str, n: int) -> np.ndarray:
         raw = np.asarray(value)
     except (TypeError, ValueError) as exc:
         raise InvalidArgumentError(f"{name} must be an integer index or an array of them, got {value!r:.60}", argument=name) from exc
+    if raw.size == 0 and raw.dtype.kind in "fiu":  # (an empty list is float64: no index, whatever its type)
+        return raw.astype(np.int64)
     if raw.dtype.kind not in "iu":
         raise InvalidArgumentError(f"{name} must be an integer index or an array of them, got {value!r:.60}", argument=name)
     if raw.size and (raw.min() < 0 or raw.max() >= n):

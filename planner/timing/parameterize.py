@@ -203,17 +203,17 @@ def _filtered_time_law(joints, law: TimeLaw, max_repairs: int, speed_ratios=None
 def _check_arguments(dt, speed_scale, cartesian_speed, subdivisions, max_repairs, config):
     """Typed errors for bad arguments of :func:`time_parameterize`; returns the config."""
     if not (is_real_number(speed_scale) and 0 < speed_scale <= 1):
-        raise InvalidArgumentError(f"speed_scale must be a number in (0, 1], got {speed_scale!r}", argument="speed_scale")
+        raise InvalidArgumentError(f"speed_scale must be a number in (0, 1], got {speed_scale!r:.60}", argument="speed_scale")
     if not (is_real_number(dt) and DT_RANGE[0] <= dt <= DT_RANGE[1]):
         raise InvalidArgumentError(
-            f"dt must be a number of seconds in [{DT_RANGE[0]:g}, {DT_RANGE[1]:g}], got {dt!r}", argument="dt"
+            f"dt must be a number of seconds in [{DT_RANGE[0]:g}, {DT_RANGE[1]:g}], got {dt!r:.60}", argument="dt"
         )
     for name, v, least, most in (("subdivisions", subdivisions, 1, MAX_SUBDIVISIONS), ("max_repairs", max_repairs, 0, MAX_REPAIRS)):
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not least <= v <= most:
-            raise InvalidArgumentError(f"{name} must be an integer in [{least}, {most}], got {v!r}", argument=name)
+            raise InvalidArgumentError(f"{name} must be an integer in [{least}, {most}], got {v!r:.60}", argument=name)
     if cartesian_speed is not None and not (is_real_number(cartesian_speed) and 0 < cartesian_speed <= MAX_CARTESIAN_SPEED):
         raise InvalidArgumentError(f"cartesian_speed must be a number of m/s in (0, {MAX_CARTESIAN_SPEED:g}] or None, "
-                                   f"got {cartesian_speed!r}", argument="cartesian_speed")
+                                   f"got {cartesian_speed!r:.60}", argument="cartesian_speed")
     if config is None:
         return TimingConfig()
     if not isinstance(config, TimingConfig):

@@ -117,6 +117,7 @@ def test_a_sample_s_gives_the_planned_joints_of_that_sample():
 def test_the_checks_name_the_argument_and_the_problem():
     with pytest.raises(P.PathError, match="intervals must be an integer index"):
         PATH.refined([0.5], 2)  # (had been truncated to interval 0)
+    assert PATH.refined([], 2) is PATH  # (no interval to cut, whatever the empty list's dtype)
     with pytest.raises(P.PathError, match="parts must be at most"):
         PATH.refined([0], 10**7)
     with pytest.raises(InvalidArgumentError, match="arm must be an SRSArm, got NoneType"):
