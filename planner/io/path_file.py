@@ -73,6 +73,7 @@ from kinematics.presets import ACCELERATION_PER_VELOCITY, JERK_PER_ACCELERATION,
 
 from ..errors import PathFileError
 from ..follow.elbow import ELBOW_DIRECTIONS
+from ..timing.config import DT_RANGE, MAX_CARTESIAN_SPEED
 from .atomic import as_file_path
 from .fields import number, quaternion_rotation, rpy_to_matrix, show, unknown, vector
 from .keep_out_file import keep_out_zones
@@ -86,9 +87,21 @@ _ROBOT_KEYS = {"preset", "d1", "d3", "d4", "d5", "d7", "lower_deg", "upper_deg",
 _URDF_KEYS = {"urdf", "base_link", "tip_link", "tolerance", "name", "tool_xyz", "tool_rpy_deg", "tool_quaternion",
               "package_roots"}
 _WAYPOINT_KEYS = {"position", "quaternion", "rpy_deg", "blend_radius", "stop", "via", "center", "dwell"}
-_OPTION_KEYS = {"translation_step", "rotation_step_deg", "speed_scale", "cartesian_speed", "preferred_psi_deg",
-                "joint_margin_deg", "max_psi_step_deg", "max_joint_step_deg", "dt", "q0_deg", "link_radius", "clearance_margin", "elbow",
-                "blend_radius", "spline", "min_sine"}
+#: The numbers of ``[options]``: field -> (keyword of :func:`planner.plan`, factor to its unit,
+#: the accepted range and whether each end is open or closed), checked before planning.
+_NUMBERS = {
+    "translation_step": ("translation_step", 1.0, 0.0, np.inf, "()"),
+    "rotation_step_deg": ("rotation_step", np.pi / 180, 0.0, 180.0, "(]"),
+    "speed_scale": ("speed_scale", 1.0, 0.0, 1.0, "(]"),
+    "cartesian_speed": ("cartesian_speed", 1.0, 0.0, MAX_CARTESIAN_SPEED, "(]"),
+    "joint_margin_deg": ("joint_margin", np.pi / 180, 0.0, 180.0, "[]"),
+    "max_psi_step_deg": ("max_psi_step", np.pi / 180, 0.0, 180.0, "(]"),
+    "max_joint_step_deg": ("max_joint_step", np.pi / 180, 0.0, 180.0, "(]"),
+    "dt": ("dt", 1.0, DT_RANGE[0], DT_RANGE[1], "[]"),
+    "clearance_margin": ("clearance_margin", 1.0, 0.0, np.inf, "[)"),
+    "min_sine": ("min_sine", 1.0, 0.0, 1.0, "[)"),
+}
+_OPTION_KEYS = set(_NUMBERS) | {"preferred_psi_deg", "q0_deg", "link_radius", "elbow", "blend_radius", "spline"}
 
 
 def _urdf_robot(d, folder: Path):
@@ -207,18 +220,13 @@ def _options(d, n_waypoints):
         raise PathFileError("[options] must be a table")
     unknown(d, _OPTION_KEYS, "[options]")
     plan_kw = {}
-    for key, field, conv in (("translation_step", "translation_step", 1.0), ("rotation_step", "rotation_step_deg", np.pi / 180),
-                             ("speed_scale", "speed_scale", 1.0), ("cartesian_speed", "cartesian_speed", 1.0),
-                             ("joint_margin", "joint_margin_deg", np.pi / 180), ("max_psi_step", "max_psi_step_deg", np.pi / 180),
-                             ("max_joint_step", "max_joint_step_deg", np.pi / 180),
-                             ("dt", "dt", 1.0), ("clearance_margin", "clearance_margin", 1.0), ("min_sine", "min_sine", 1.0)):
+    for field, (key, conv, lo, hi, bounds) in _NUMBERS.items():
         if field in d:
-            plan_kw[key] = number(d[field], f"options.{field}") * conv
-    if not 0.0 < plan_kw.get("max_joint_step", 1.0) <= np.pi:
-        raise PathFileError(f"options.max_joint_step_deg must be in (0, 180], got {show(d['max_joint_step_deg'])}",
-                            field="options.max_joint_step_deg")
-    if not 0.0 <= plan_kw.get("min_sine", 0.0) < 1.0:
-        raise PathFileError(f"options.min_sine must be in [0, 1), got {show(d['min_sine'])}", field="options.min_sine")
+            v = number(d[field], f"options.{field}")
+            if not ((lo < v) if bounds[0] == "(" else (lo <= v)) or not ((v < hi) if bounds[1] == ")" else (v <= hi)):
+                raise PathFileError(f"options.{field} must be in {bounds[0]}{lo:g}, {hi:g}{bounds[1]}, got {show(d[field])}",
+                                    field=f"options.{field}")
+            plan_kw[key] = v * conv
     if "link_radius" in d:  # metres: both capsules, or [upper arm, forearm]
         v = d["link_radius"]
         plan_kw["link_radius"] = tuple(vector(v, 2, "options.link_radius")) if isinstance(v, list) else number(v, "options.link_radius")

@@ -86,7 +86,7 @@ from kinematics.validation import as_float_array, is_real_number
 
 from ..errors import TimingError
 from ..follow import JointPath
-from .config import RateLimits, TimingConfig
+from .config import DT_RANGE, MAX_CARTESIAN_SPEED, RateLimits, TimingConfig
 from .fallback import ruckig_segment
 from .grid import PathGrid
 from .law import TimeLaw, base_caps
@@ -98,12 +98,8 @@ __all__ = ["time_parameterize", "dwell_seconds", "DT_RANGE", "MAX_TRAJECTORY_SAM
 
 #: The TCP may exceed ``cartesian_speed`` by this factor on a sample before a repair slows it.
 TCP_SPEED_TOLERANCE = 1.005
-#: The accepted sample periods, seconds: at most 50 ms (coarser samples would let
-#: :meth:`Trajectory.at` leave the path between them), at least 10 us.
-DT_RANGE = (1e-5, 0.05)
-#: The largest accepted ``cartesian_speed``, m/s (a TCP speed beyond it is no process speed;
-#: the joint limits bind far below), ``subdivisions`` and ``max_repairs``.
-MAX_CARTESIAN_SPEED = 1000.0
+#: The largest accepted ``subdivisions`` and ``max_repairs`` (``DT_RANGE`` and
+#: ``MAX_CARTESIAN_SPEED``: :mod:`planner.timing.config`).
 MAX_SUBDIVISIONS = 1000
 MAX_REPAIRS = 1000
 #: The most samples a trajectory may have (a bound on the memory and time asked for).

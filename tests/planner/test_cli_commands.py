@@ -129,3 +129,16 @@ def test_a_path_file_sets_the_jump_threshold(tmp_path):
         out = _run("plan", str(f), "-o", str(tmp_path / "t.csv"))
         assert out.returncode == 2 and "Traceback" not in out.stderr
         assert out.stderr.strip().splitlines() == [f"armangle plan: {f}: options.max_joint_step_deg must be in (0, 180], got {bad}"]
+
+
+@pytest.mark.parametrize("field,value,bounds", [("cartesian_speed", "5000.0", "(0, 1000]"), ("dt", "1.0", "[1e-05, 0.05]"),
+                                                ("speed_scale", "2.0", "(0, 1]"), ("translation_step", "-1.0", "(0, inf)"),
+                                                ("joint_margin_deg", "-1", "[0, 180]"), ("min_sine", "1.0", "[0, 1)"),
+                                                ("max_psi_step_deg", "0", "(0, 180]"), ("clearance_margin", "-0.01", "[0, inf)")])
+def test_a_path_files_numbers_are_checked_against_their_ranges_before_planning(tmp_path, field, value, bounds):
+    f = tmp_path / "p.toml"
+    f.write_text('[robot]\npreset = "iiwa14"\n[[waypoints]]\nposition = [0.55, -0.3, 0.35]\nquaternion = [0, 1, 0, 0]\n'
+                 f'[[waypoints]]\nposition = [0.55, 0.25, 0.35]\nrpy_deg = [180, 0, 30]\n[options]\n{field} = {value}\n')
+    out = _run("plan", str(f), "-o", str(tmp_path / "t.csv"))
+    assert out.returncode == 2
+    assert out.stderr.strip().splitlines() == [f"armangle plan: {f}: options.{field} must be in {bounds}, got {value}"]
