@@ -5,7 +5,9 @@ without its docstring.
 
 Imports are read from the source (ast), at any depth of a module (function-level imports
 count too), so a cycle hidden behind a late import is found as well; imports under
-``if TYPE_CHECKING:`` (annotations only, never run) do not count.
+``if TYPE_CHECKING:`` (annotations only, never run) do not count. Importing ``pkg.mod``
+counts as importing ``pkg`` (its ``__init__``) too, unless ``pkg`` holds the importer: a
+cycle through a package's ``__init__`` fails at import time as well (2026-12-25: one did).
 """
 
 from __future__ import annotations
@@ -73,6 +75,17 @@ def _imports(module: str, path: Path, known: dict) -> set:
     return found
 
 
+def _with_packages(module: str, targets: set, known: dict) -> set:
+    """``targets`` and the packages each one's import runs first (not ``module``'s own ancestors)."""
+    own = {".".join(module.split(".")[:k]) for k in range(1, module.count(".") + 1)}
+    out = set(targets)
+    for t in targets:
+        parts = t.split(".")
+        out.update(p for p in (".".join(parts[:k]) for k in range(1, len(parts))) if p in known and p not in own)
+    out.discard(module)
+    return out
+
+
 def _cycles(graph: dict) -> list:
     """Strongly connected components with more than one module (Tarjan)."""
     index, low, stack, on, out = {}, {}, [], set(), []
@@ -108,10 +121,10 @@ def _cycles(graph: dict) -> list:
 
 def main(root: Path) -> int:
     known = _modules(root)
-    # a package's __init__ re-exports its modules; importing "pkg.mod" also runs pkg/__init__,
-    # but a module importing from its own package's __init__ is what makes a real cycle, so the
-    # graph keeps every edge as written
-    graph = {m: _imports(m, p, known) for m, p in known.items()}
+    # importing "pkg.mod" first runs pkg/__init__ (unless pkg is the importer's own package or
+    # an ancestor of it, whose __init__ is already running): an edge to it as well, since a
+    # cycle through a package's __init__ fails at import time like any other
+    graph = {m: _with_packages(m, _imports(m, p, known), known) for m, p in known.items()}
     problems = [f"import cycle: {' -> '.join(c)}" for c in _cycles(graph)]
     for p in known.values():
         lines = p.read_text().splitlines()

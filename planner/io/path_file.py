@@ -71,9 +71,9 @@ from kinematics import SRSArm
 from kinematics.errors import ArmangleError
 from kinematics.presets import ACCELERATION_PER_VELOCITY, JERK_PER_ACCELERATION, PRESETS
 
+from ..argument_ranges import DT_RANGE, MAX_CARTESIAN_SPEED
 from ..errors import PathFileError
 from ..follow.elbow import ELBOW_DIRECTIONS
-from ..timing.config import DT_RANGE, MAX_CARTESIAN_SPEED
 from .atomic import as_file_path
 from .fields import number, quaternion_rotation, rpy_to_matrix, show, unknown, vector
 from .keep_out_file import keep_out_zones

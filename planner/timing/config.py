@@ -1,6 +1,5 @@
-"""The tuning of the jerk-limited timing, validated once: :class:`TimingConfig`; the joint
-rate limits it works against: :class:`RateLimits`; and the accepted ranges of the timing's
-arguments that path files check too."""
+"""The tuning of the jerk-limited timing, validated once: :class:`TimingConfig`; and the
+joint rate limits it works against: :class:`RateLimits`."""
 
 from __future__ import annotations
 
@@ -11,14 +10,7 @@ import numpy as np
 from kinematics.errors import InvalidArgumentError
 from kinematics.validation import is_real_number
 
-__all__ = ["TimingConfig", "RateLimits", "DT_RANGE", "MAX_CARTESIAN_SPEED"]
-
-#: The accepted sample periods, seconds: at most 50 ms (coarser samples would let
-#: :meth:`Trajectory.at` leave the path between them), at least 10 us.
-DT_RANGE = (1e-5, 0.05)
-#: The largest accepted ``cartesian_speed``, m/s (a TCP speed beyond it is no process speed;
-#: the joint limits bind far below).
-MAX_CARTESIAN_SPEED = 1000.0
+__all__ = ["TimingConfig", "RateLimits"]
 
 
 @dataclass(frozen=True)

@@ -84,9 +84,10 @@ from kinematics.arm import as_arm
 from kinematics.errors import ArmangleError, InvalidArgumentError
 from kinematics.validation import as_float_array, is_real_number
 
+from ..argument_ranges import DT_RANGE, MAX_CARTESIAN_SPEED
 from ..errors import TimingError
 from ..follow import JointPath
-from .config import DT_RANGE, MAX_CARTESIAN_SPEED, RateLimits, TimingConfig
+from .config import RateLimits, TimingConfig
 from .fallback import ruckig_segment
 from .grid import PathGrid
 from .law import TimeLaw, base_caps
@@ -99,7 +100,7 @@ __all__ = ["time_parameterize", "dwell_seconds", "DT_RANGE", "MAX_TRAJECTORY_SAM
 #: The TCP may exceed ``cartesian_speed`` by this factor on a sample before a repair slows it.
 TCP_SPEED_TOLERANCE = 1.005
 #: The largest accepted ``subdivisions`` and ``max_repairs`` (``DT_RANGE`` and
-#: ``MAX_CARTESIAN_SPEED``: :mod:`planner.timing.config`).
+#: ``MAX_CARTESIAN_SPEED``: :mod:`planner.argument_ranges`).
 MAX_SUBDIVISIONS = 1000
 MAX_REPAIRS = 1000
 #: The most samples a trajectory may have (a bound on the memory and time asked for).
