@@ -34,10 +34,11 @@ def as_float_array(value, name: str) -> np.ndarray:
     try:
         raw = np.asarray(value)
         if raw.dtype.kind in "cbOUSV":
-            if raw.dtype.kind == "O":  # e.g. Python ints beyond float range, or mixed objects
-                arr = np.asarray(raw.tolist(), dtype=float)
-                if arr.dtype.kind == "f":
-                    return arr
+            # an object array holds Python ints beyond int64 (taken, as floats) or other objects
+            # (refused one by one: a sequence inside, such as range(10**9), is not expanded)
+            if raw.dtype.kind == "O" and all(isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
+                                             for v in raw.flat):
+                return np.asarray(raw.tolist(), dtype=float)
             raise TypeError(raw.dtype)
         return np.asarray(raw, dtype=float)
     except (TypeError, ValueError, OverflowError) as exc:

@@ -19,8 +19,11 @@ def odd_values(pose, poses):
     """Values no argument of armangle takes as they are (or takes and must check): wrong types,
     shapes and dtypes, NaN and infinities, numbers beyond float range, ragged lists; ``pose``
     (4, 4) and ``poses`` (2, 4, 4) are valid poses, odd where a number or a joint vector is
-    meant."""
-    return [None, True, 1, -1, 0, 1.5, -1e-300, np.nan, np.inf, -np.inf, 1e308, 2**70, 10**400, 1j, "x", b"x", {}, object(),
+    meant; one object array holds ``range(10**9)`` (found by the deep profile, seed 20261256:
+    converting it took over a minute)."""
+    huge = np.empty(2, dtype=object)
+    huge[:] = [range(10**9), 1.0]  # (a sequence inside an object array: expanding it would take minutes)
+    return [huge, None, True, 1, -1, 0, 1.5, -1e-300, np.nan, np.inf, -np.inf, 1e308, 2**70, 10**400, 1j, "x", b"x", {}, object(),
             (1, 2), [], [[]], [1, [2]], np.zeros(0), np.zeros((0, 7)), np.array(1.0), np.float32(0.5), np.int64(3),
             np.zeros(7, dtype=complex), np.array(["a"] * 7), np.zeros(7, dtype=object), np.full(7, np.nan), np.zeros((2, 7)),
             np.zeros(6), np.zeros((3, 3)), np.full(3, 1e308), np.eye(4), np.full((4, 4), np.nan), pose, poses]
