@@ -54,6 +54,15 @@ def run_readme_block(heading: str, cwd) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-c", code], cwd=cwd, capture_output=True, text=True, timeout=300)
 
 
+def two_waypoint_file(folder, options: str) -> Path:
+    """A path file ``p.toml`` in ``folder``: the iiwa14 on a 0.55 m line with a 30 degree turn,
+    with the ``[options]`` lines ``options`` (TOML text)."""
+    f = Path(folder) / "p.toml"
+    f.write_text('[robot]\npreset = "iiwa14"\n[[waypoints]]\nposition = [0.55, -0.3, 0.35]\nquaternion = [0, 1, 0, 0]\n'
+                 f'[[waypoints]]\nposition = [0.55, 0.25, 0.35]\nrpy_deg = [180, 0, 30]\n[options]\n{options}\n')
+    return f
+
+
 def cli(*args, cwd=None) -> subprocess.CompletedProcess:
     """Run ``armangle *args`` in this process (``planner.cli.main``, as the console script
     does, with stdout and stderr captured and argparse's exits kept), optionally in ``cwd``:

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from ..helpers import cli
+from ..helpers import cli, two_waypoint_file
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -115,17 +115,14 @@ def test_a_path_file_sets_the_jump_threshold(tmp_path):
     from planner import plan
     from planner.io import load_path_file
 
-    text = ('[robot]\npreset = "iiwa14"\n[[waypoints]]\nposition = [0.55, -0.3, 0.35]\nquaternion = [0, 1, 0, 0]\n'
-            '[[waypoints]]\nposition = [0.55, 0.25, 0.35]\nrpy_deg = [180, 0, 30]\n[options]\nmax_joint_step_deg = {}\n')
-    f = tmp_path / "p.toml"
-    f.write_text(text.format(0.5))
+    f = two_waypoint_file(tmp_path, "max_joint_step_deg = 0.5")
     arm, W, kw = load_path_file(f)
     assert kw["max_joint_step"] == pytest.approx(0.5 * 3.141592653589793 / 180)
     jp = plan(arm, W, **kw).path
     assert abs(jp.q[1:] - jp.q[:-1]).max() <= kw["max_joint_step"]  # (samples are inserted where a joint steps further)
     assert jp.n_samples > plan(arm, W, **{**kw, "max_joint_step": 0.2}).path.n_samples
     for bad in (0, 200):
-        f.write_text(text.format(bad))
+        two_waypoint_file(tmp_path, f"max_joint_step_deg = {bad}")
         out = _run("plan", str(f), "-o", str(tmp_path / "t.csv"))
         assert out.returncode == 2 and "Traceback" not in out.stderr
         assert out.stderr.strip().splitlines() == [f"armangle plan: {f}: options.max_joint_step_deg must be in (0, 180], got {bad}"]
@@ -136,9 +133,7 @@ def test_a_path_file_sets_the_jump_threshold(tmp_path):
                                                 ("joint_margin_deg", "-1", "[0, 180]"), ("min_sine", "1.0", "[0, 1)"),
                                                 ("max_psi_step_deg", "0", "(0, 180]"), ("clearance_margin", "-0.01", "[0, inf)")])
 def test_a_path_files_numbers_are_checked_against_their_ranges_before_planning(tmp_path, field, value, bounds):
-    f = tmp_path / "p.toml"
-    f.write_text('[robot]\npreset = "iiwa14"\n[[waypoints]]\nposition = [0.55, -0.3, 0.35]\nquaternion = [0, 1, 0, 0]\n'
-                 f'[[waypoints]]\nposition = [0.55, 0.25, 0.35]\nrpy_deg = [180, 0, 30]\n[options]\n{field} = {value}\n')
+    f = two_waypoint_file(tmp_path, f"{field} = {value}")
     out = _run("plan", str(f), "-o", str(tmp_path / "t.csv"))
     assert out.returncode == 2
     assert out.stderr.strip().splitlines() == [f"armangle plan: {f}: options.{field} must be in {bounds}, got {value}"]

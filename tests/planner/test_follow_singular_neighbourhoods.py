@@ -8,7 +8,7 @@ from kinematics import InvalidArgumentError, iiwa14
 from planner import CartesianPath, FollowOptions, PathFileError, follow_path, plan, time_parameterize
 from planner.io import load_path_file
 
-from ..helpers import cli
+from ..helpers import cli, two_waypoint_file
 
 
 def _line(arm, q0, end):
@@ -77,15 +77,12 @@ def test_bad_min_sine_is_refused_by_name(bad):
 
 
 def test_a_path_file_asks_for_it_and_a_bad_value_is_one_line_naming_it(tmp_path):
-    text = ('[robot]\npreset = "iiwa14"\n[[waypoints]]\nposition = [0.55, -0.3, 0.35]\nquaternion = [0, 1, 0, 0]\n'
-            '[[waypoints]]\nposition = [0.55, 0.25, 0.35]\nrpy_deg = [180, 0, 30]\n[options]\nmin_sine = {}\n')
-    f = tmp_path / "p.toml"
-    f.write_text(text.format(0.98))
+    f = two_waypoint_file(tmp_path, "min_sine = 0.98")
     arm, W, kw = load_path_file(f)
     assert kw["min_sine"] == 0.98
     assert _sines(arm, plan(arm, W, **kw).path.q) >= 0.98 - 1e-9
     assert _sines(arm, plan(arm, W, **{**kw, "min_sine": 0.0}).path.q) < 0.98  # (the default: 0.948)
-    f.write_text(text.format(1.5))
+    two_waypoint_file(tmp_path, "min_sine = 1.5")
     with pytest.raises(PathFileError) as info:
         load_path_file(f)
     assert info.value.field == "options.min_sine"
