@@ -1,5 +1,6 @@
 """Structure checks of the packages (run by .ci/run): no import cycle between the project's
-modules, no module over MAX_MODULE_LINES lines, no function over MAX_FUNCTION_LINES lines
+modules, the planner's stages importing only earlier ones (``PLANNER_LAYERS``), no module over
+MAX_MODULE_LINES lines, no function over MAX_FUNCTION_LINES lines
 unless its docstring says why ("Long by design: ..."); a function's length is counted
 without its docstring.
 
@@ -17,6 +18,11 @@ import sys
 from pathlib import Path
 
 PACKAGES = ("kinematics", "planner")
+#: The planner's stages in the order they may import each other (a module imports only from its
+#: own stage and those before it; the README's Layout draws them as arrows). The top-level
+#: ``planner`` package re-exports, so it may import any of them.
+PLANNER_LAYERS = (("errors", "argument_ranges"), ("path", "demo_paths"), ("follow",), ("io",), ("timing",), ("plan",), ("viz",),
+                  ("cli",))
 MAX_MODULE_LINES = 400
 MAX_FUNCTION_LINES = 60
 REASON = "Long by design"
@@ -119,13 +125,32 @@ def _cycles(graph: dict) -> list:
     return out
 
 
+def _layer_problems(graph: dict) -> list:
+    """Imports between the planner's stages against :data:`PLANNER_LAYERS` (a later stage imported
+    by an earlier one)."""
+    rank = {name: k for k, names in enumerate(PLANNER_LAYERS) for name in names}
+
+    def stage(m):
+        parts = m.split(".")
+        return parts[1] if parts[0] == "planner" and len(parts) > 1 else None
+
+    out = []
+    for m in sorted(graph):
+        a = stage(m)
+        for t in sorted(graph[m]):
+            b = stage(t)
+            if a and b and a != b and rank.get(b, -1) > rank.get(a, len(PLANNER_LAYERS)):
+                out.append(f"layering: {m} imports {t} (planner.{b} comes after planner.{a})")
+    return out
+
+
 def main(root: Path) -> int:
     known = _modules(root)
     # importing "pkg.mod" first runs pkg/__init__ (unless pkg is the importer's own package or
     # an ancestor of it, whose __init__ is already running): an edge to it as well, since a
     # cycle through a package's __init__ fails at import time like any other
     graph = {m: _with_packages(m, _imports(m, p, known), known) for m, p in known.items()}
-    problems = [f"import cycle: {' -> '.join(c)}" for c in _cycles(graph)]
+    problems = [f"import cycle: {' -> '.join(c)}" for c in _cycles(graph)] + _layer_problems(graph)
     for p in known.values():
         lines = p.read_text().splitlines()
         if len(lines) > MAX_MODULE_LINES:
