@@ -1,5 +1,5 @@
 """Structure checks of the packages (run by .ci/run): no import cycle between the project's
-modules, the planner's stages importing only earlier ones (``PLANNER_LAYERS``), no module over
+modules, each package's stages importing only earlier ones (``LAYERS``), no module over
 MAX_MODULE_LINES lines, no function over MAX_FUNCTION_LINES lines
 unless its docstring says why ("Long by design: ..."); a function's length is counted
 without its docstring.
@@ -18,11 +18,16 @@ import sys
 from pathlib import Path
 
 PACKAGES = ("kinematics", "planner")
-#: The planner's stages in the order they may import each other (a module imports only from its
-#: own stage and those before it; the README's Layout draws them as arrows). The top-level
-#: ``planner`` package re-exports, so it may import any of them.
-PLANNER_LAYERS = (("errors", "argument_ranges"), ("path", "demo_paths"), ("follow",), ("io",), ("timing",), ("plan",), ("viz",),
-                  ("cli",))
+#: Each package's stages (its modules and subpackages) in the order they may import each other:
+#: a module imports only from its own stage and those before it (the README's Layout draws them
+#: as arrows). A package's own ``__init__`` re-exports, so it may import any of them.
+LAYERS = {
+    "kinematics": (("errors", "validation", "angles", "branches", "rotations"), ("chain",), ("geometry",), ("ik",),
+                   ("feasibility",), ("obstacles",), ("singular_neighbourhoods", "self_motion", "arm_angle"), ("arm",),
+                   ("presets", "kuka", "numerical", "paper"), ("description", "urdf"), ("urdf_visuals",)),
+    "planner": (("errors", "argument_ranges"), ("path", "demo_paths"), ("follow",), ("io",), ("timing",), ("plan",), ("viz",),
+                ("cli",)),
+}
 MAX_MODULE_LINES = 400
 MAX_FUNCTION_LINES = 60
 REASON = "Long by design"
@@ -126,21 +131,25 @@ def _cycles(graph: dict) -> list:
 
 
 def _layer_problems(graph: dict) -> list:
-    """Imports between the planner's stages against :data:`PLANNER_LAYERS` (a later stage imported
-    by an earlier one)."""
-    rank = {name: k for k, names in enumerate(PLANNER_LAYERS) for name in names}
-
-    def stage(m):
-        parts = m.split(".")
-        return parts[1] if parts[0] == "planner" and len(parts) > 1 else None
-
+    """Imports between a package's stages against :data:`LAYERS` (a later stage imported by an
+    earlier one, or a stage missing from the list)."""
     out = []
-    for m in sorted(graph):
-        a = stage(m)
-        for t in sorted(graph[m]):
-            b = stage(t)
-            if a and b and a != b and rank.get(b, -1) > rank.get(a, len(PLANNER_LAYERS)):
-                out.append(f"layering: {m} imports {t} (planner.{b} comes after planner.{a})")
+    for pkg, layers in LAYERS.items():
+        rank = {name: k for k, names in enumerate(layers) for name in names}
+
+        def stage(m, pkg=pkg):
+            parts = m.split(".")
+            return parts[1] if parts[0] == pkg and len(parts) > 1 else None
+
+        for m in sorted(graph):
+            a = stage(m)
+            if a is not None and a not in rank:
+                out.append(f"layering: {m} is in no stage of LAYERS[{pkg!r}]")
+                continue
+            for t in sorted(graph[m]):
+                b = stage(t)
+                if a and b and a != b and rank.get(b, -1) > rank[a]:
+                    out.append(f"layering: {m} imports {t} ({pkg}.{b} comes after {pkg}.{a})")
     return out
 
 
