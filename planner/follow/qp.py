@@ -218,7 +218,7 @@ def _osqp(P, qv, G, h, lb, ub, x0, max_iter):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # an inexact OSQP exit is handled by the caller
         return qpsolvers.solve_qp(P, qv, G=G, h=h, lb=lb, ub=ub, solver="osqp", initvals=x0, eps_abs=1e-9, eps_rel=1e-9,
-                                  max_iter=max_iter, polish=False, verbose=False)
+                                  max_iter=max_iter, polishing=False, raise_error=False, verbose=False)
 
 
 def _unconstrained_minimiser(P, qv):

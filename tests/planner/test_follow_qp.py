@@ -22,7 +22,7 @@ def _dense_reference(chi_bar, q_bar, J, lo, hi, target, max_step, w):
     G = np.vstack([D1, -D1])
     h = np.concatenate([max_step - D1 @ chi_bar, max_step + D1 @ chi_bar])
     x = qpsolvers.solve_qp(sp.csc_matrix(P), q, G=sp.csc_matrix(G), h=h, lb=lo - chi_bar, ub=hi - chi_bar,
-                           solver="osqp", eps_abs=1e-10, eps_rel=1e-10, max_iter=200000)
+                           solver="osqp", eps_abs=1e-10, eps_rel=1e-10, max_iter=200000, raise_error=False)
     return chi_bar + x, P, q
 
 
@@ -61,7 +61,8 @@ def _dense_weighted(chi_bar, q_bar, J, lo, hi, target, max_step, w, rho):
     G = np.vstack([D1, -D1])
     h = np.concatenate([max_step - D1 @ chi_bar, max_step + D1 @ chi_bar])
     x = qpsolvers.solve_qp(sp.csc_matrix(P), q, G=sp.csc_matrix(G), h=h, lb=lo - chi_bar, ub=hi - chi_bar,
-                           solver="osqp", eps_abs=1e-11, eps_rel=1e-11, max_iter=400000, polish=True)
+                           solver="osqp", eps_abs=1e-11, eps_rel=1e-11, max_iter=400000, polishing=True,
+                           raise_error=False)
     obj = lambda c: 0.5 * (c - chi_bar) @ P @ (c - chi_bar) + q @ (c - chi_bar)  # noqa: E731
     return chi_bar + x, obj
 
