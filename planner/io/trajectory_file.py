@@ -199,8 +199,9 @@ def _json(path: Path) -> dict:
 
 
 def _npz(path: Path) -> dict:
-    """The arrays of an NPZ trajectory (either format)."""
-    with np.load(path, allow_pickle=False) as d:
+    """The arrays of an NPZ trajectory (either format). (The file is opened here, so that a
+    damaged one is closed too: ``np.load(path)`` leaves it open when the zip cannot be read.)"""
+    with open(path, "rb") as fh, np.load(fh, allow_pickle=False) as d:
         out = {k: d[k] for k in ("t", "q", "qd", "qdd", "jerk", "s")}
         if "format" in d and str(d["format"]) == FORMAT:
             out.update({k: d[k] for k in ("psi", "reference", "branch")})

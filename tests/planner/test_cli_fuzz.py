@@ -1,8 +1,10 @@
 """Malformed path files and trajectory files: a typed error naming the problem, and through
 the CLI exit 2 with one line on stderr, never a traceback (hypothesis over documents)."""
 
+import gc
 import json
 import re
+import warnings
 
 import numpy as np
 import pytest
@@ -132,8 +134,12 @@ def test_a_trajectory_file_cut_short_is_refused(tmp_path, trajectory, ext):
     trajectory.save(f)
     data = f.read_bytes()
     f.write_bytes(data[: len(data) // 3])
-    with pytest.raises(TrajectoryFileError):
-        read_trajectory(f)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        with pytest.raises(TrajectoryFileError):
+            read_trajectory(f)
+        gc.collect()
+    assert not [w for w in caught if issubclass(w.category, ResourceWarning)]  # (np.load(path) left a damaged NPZ open)
 
 
 def test_a_csv_cut_at_a_line_end_is_refused_and_names_the_count(tmp_path, trajectory):
