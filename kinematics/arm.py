@@ -43,7 +43,7 @@ from .geometry import reference_attitude
 from .ik import IKResult, inverse_kinematics, inverse_kinematics_branch
 from .obstacles.clear_sets import keep_out_of
 from .singular_neighbourhoods import away_from_singular
-from .validation import as_float_array, as_index, as_pose, finite_number, is_real_number, per_joint
+from .validation import as_float_array, as_joint_array, as_one_index, as_pose, finite_number, is_real_number, per_joint
 
 __all__ = ["SRSArm", "DEFAULT_JOINT_NAMES", "as_arm"]
 
@@ -56,14 +56,6 @@ def as_arm(value, name: str = "arm") -> SRSArm:
     if not isinstance(value, SRSArm):
         raise InvalidArgumentError(f"{name} must be an SRSArm, got {type(value).__name__}", argument=name)
     return value
-
-
-def _seven(value, name: str) -> np.ndarray:
-    """``value`` as a float array (..., 7) (NaN allowed), else a typed error naming ``name``."""
-    a = as_float_array(value, name)
-    if a.ndim < 1 or a.shape[-1] != 7:
-        raise ShapeError(f"{name} must have shape (..., 7), got {a.shape}")
-    return a
 
 
 def _four_by_four(value, name: str) -> np.ndarray:
@@ -194,12 +186,9 @@ class SRSArm:
         if not np.all(np.abs(self.joint_sign) == 1.0):
             raise InvalidModelError(f"joint_sign entries must be +1 or -1, got {self.joint_sign}")
         set_("joint_names", _joint_names(self.joint_names))
-        approx = float(self.approximation) if is_real_number(self.approximation) else None
-        if approx is None:
-            raise InvalidModelError(f"approximation must be a finite number of metres, got {self.approximation!r:.60}")
-        if not approx >= 0:
-            raise InvalidModelError(f"approximation must be finite and >= 0 metres, got {approx}")
-        set_("approximation", approx)
+        if not (is_real_number(self.approximation) and self.approximation >= 0):
+            raise InvalidModelError(f"approximation must be a finite number of metres >= 0, got {self.approximation!r:.60}")
+        set_("approximation", float(self.approximation))
         if not isinstance(self.name, str):
             raise InvalidModelError(f"name must be a string, got {type(self.name).__name__}")
         set_("base", _rigid(self.base, "base"))
@@ -213,10 +202,7 @@ class SRSArm:
     def joint_label(self, j: int) -> str:
         """The name of joint ``j`` (0-based) in messages and plots: ``"q4"``, followed by the
         robot's own name where it has one (``"q4 (iiwa_joint_4)"``)."""
-        index = as_index(j, "j", 7)
-        if index.ndim:
-            raise InvalidArgumentError(f"j must be one joint index (0..6), got shape {index.shape}", argument="j")
-        j = int(index)
+        j = as_one_index(j, "j", 7)
         label = f"q{j + 1}"
         own = self.joint_names[j]
         return label if own == label else f"{label} ({own})"
@@ -229,17 +215,15 @@ class SRSArm:
 
     def to_chain(self, q: ArrayLike) -> np.ndarray:
         """Robot joint values (..., 7) -> chain angles (..., 7), wrapped to (-pi, pi] (NaN where not finite)."""
-        return wrap_angle(self.joint_sign * _seven(q, "q") + self.joint_offset)
+        return wrap_angle(self.joint_sign * as_joint_array(q, "q") + self.joint_offset)
 
     def from_chain(self, theta: ArrayLike) -> np.ndarray:
         """Chain angles (..., 7) -> robot joint values (..., 7), wrapped to (-pi, pi] (NaN where not finite)."""
-        return wrap_angle(self.joint_sign * (_seven(theta, "theta") - self.joint_offset))
+        return wrap_angle(self.joint_sign * (as_joint_array(theta, "theta") - self.joint_offset))
 
     def within_limits(self, q: ArrayLike, margin: ArrayLike = 0.0) -> np.ndarray:
         """(...) bool: every joint of ``q`` (..., 7) inside [lower + margin, upper - margin] (NaN: False)."""
-        q = as_float_array(q, "q")
-        if q.ndim < 1 or q.shape[-1] != 7:
-            raise ShapeError(f"q must have shape (..., 7), got {q.shape}")
+        q = as_joint_array(q, "q")
         m = per_joint(margin, "margin")
         with np.errstate(invalid="ignore"):
             return np.all((q >= self.lower + m) & (q <= self.upper - m), axis=-1)

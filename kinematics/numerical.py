@@ -19,7 +19,7 @@ from scipy.spatial.transform import Rotation
 from .angles import wrap_angle
 from .arm import SRSArm
 from .errors import InvalidArgumentError
-from .validation import as_joints, as_pose, positive_number
+from .validation import as_joints, as_pose, is_integer, positive_number
 
 __all__ = ["dls_ik", "greedy_follow", "GreedyResult"]
 
@@ -88,7 +88,7 @@ class GreedyResult:
 
 def _count(name: str, value) -> int:
     """``value`` as an int >= 1, else a typed error naming ``name``."""
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+    if not is_integer(value) or value < 1:
         raise InvalidArgumentError(f"{name} must be an integer >= 1, got {value!r}", argument=name)
     return int(value)
 

@@ -22,7 +22,7 @@ from .chain import chain_frames
 from .errors import InvalidArgumentError, Status, raise_for_status
 from .feasibility.sinusoids import joint_sinusoids
 from .geometry import parse_reference, self_motion_geometry
-from .validation import as_joints, poses_and_angles
+from .validation import as_joints, is_integer, poses_and_angles
 
 if TYPE_CHECKING:
     from .arm import SRSArm
@@ -40,7 +40,7 @@ def self_motion_derivative(arm: SRSArm, pose: ArrayLike, psi: ArrayLike, referen
     values, radians per radian. Poses that IK cannot solve give NaN (a single such pose raises).
     """
     reference = parse_reference(reference)
-    if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or order not in (1, 2):
+    if not is_integer(order) or order not in (1, 2):
         raise InvalidArgumentError(f"order must be 1 or 2, got {order!r}", argument="order")
     T, psi, shape = poses_and_angles(pose, psi)
     geo = self_motion_geometry(arm, arm.flange_pose(T), reference)

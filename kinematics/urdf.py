@@ -38,7 +38,7 @@ from .arm import SRSArm
 from .errors import ArmangleError, InvalidModelError, NotSRSError
 from .presets import ACCELERATION_PER_VELOCITY, JERK_PER_ACCELERATION
 from .rotations import rotation_about
-from .validation import positive_number
+from .validation import is_integer, positive_number
 
 __all__ = ["from_urdf"]
 
@@ -306,7 +306,7 @@ def from_urdf(source: str | os.PathLike, base_link: str | None = None, tip_link:
     for key, value in (("base_link", base_link), ("tip_link", tip_link), ("name", name)):
         if value is not None and not isinstance(value, str):
             raise InvalidModelError(f"{key} must be a string, got {type(value).__name__}")
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
+    if not is_integer(seed):
         raise InvalidModelError(f"seed must be an integer, got {seed!r}")
     urdf = load_urdf(source)
     chain = urdf_chain(urdf, base_link, tip_link)

@@ -19,8 +19,9 @@ from .errors import InvalidArgumentError, NonFiniteError, NotARotationError, Sha
 ROTATION_TOLERANCE = 1e-6
 
 __all__ = [
-    "ROTATION_TOLERANCE", "as_float_array", "require_finite", "check_rotation", "as_pose", "as_joints",
-    "as_angles", "as_finite_array", "as_index", "bounded_number", "finite_number", "is_real_number", "positive_number",
+    "ROTATION_TOLERANCE", "as_float_array", "require_finite", "check_rotation", "as_pose", "as_joint_array", "as_joints",
+    "as_angles", "as_finite_array", "as_index", "as_one_index", "bounded_number", "finite_number", "is_integer", "is_real_number",
+    "positive_number",
     "sine_bound", "per_joint",
     "poses_and_angles", "validate_pose_list",
 ]
@@ -126,11 +127,17 @@ def as_pose(value, name: str = "pose", tol: float = ROTATION_TOLERANCE) -> np.nd
     return T
 
 
-def as_joints(value, name: str = "q") -> np.ndarray:
-    """Validate a (..., 7) joint array (radians)."""
+def as_joint_array(value, name: str = "q") -> np.ndarray:
+    """``value`` as a (..., 7) float array (NaN and infinities allowed), else a typed error naming ``name``."""
     q = as_float_array(value, name)
     if q.ndim < 1 or q.shape[-1] != 7:
         raise ShapeError(f"{name} must have shape (..., 7), got {q.shape}")
+    return q
+
+
+def as_joints(value, name: str = "q") -> np.ndarray:
+    """Validate a (..., 7) joint array (radians), every entry finite."""
+    q = as_joint_array(value, name)
     require_finite(q, name)
     return q
 
@@ -166,6 +173,14 @@ def as_index(value, name: str, n: int) -> np.ndarray:
     return raw.astype(np.int64)
 
 
+def as_one_index(value, name: str, n: int) -> int:
+    """``value`` as one index into n items (:func:`as_index` of a scalar), else a typed error naming ``name``."""
+    k = as_index(value, name, n)
+    if k.ndim:
+        raise InvalidArgumentError(f"{name} must be one index in [0, {n - 1}], got shape {k.shape}", argument=name)
+    return int(k)
+
+
 def per_joint(value, name: str, n: int = 7) -> np.ndarray:
     """A scalar or length-n vector as a finite (n,) array."""
     a = as_float_array(value, name)
@@ -199,13 +214,15 @@ def sine_bound(name: str, value) -> float:
 def bounded_number(name: str, value, lo: float, hi: float, low_open: bool = False) -> float:
     """``value`` (a real number, not a bool) as a float in [lo, hi] ((lo, hi] with ``low_open``),
     else :class:`InvalidArgumentError` naming ``name`` and the range."""
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise InvalidArgumentError(f"{name} must be a number, got {value!r:.60}", argument=name)
-    v = float(value) if abs(value) <= max(abs(lo), abs(hi)) else math.inf  # (an integer beyond float range too)
-    if not (math.isfinite(v) and (lo < v if low_open else lo <= v) and v <= hi):
+    if not (is_real_number(value) and (lo < value if low_open else lo <= value) and value <= hi):
         raise InvalidArgumentError(f"{name} must be a number in {'(' if low_open else '['}{lo:g}, {hi:g}], got {value!r:.60}",
                                    argument=name)
-    return v
+    return float(value)
+
+
+def is_integer(value) -> bool:
+    """True for an int or a NumPy integer (not a bool)."""
+    return isinstance(value, (int, np.integer)) and not isinstance(value, bool)
 
 
 def is_real_number(value) -> bool:

@@ -15,8 +15,10 @@ import numpy as np
 from ..angles import TWO_PI, wrap_lower
 from ..branches import branch_index
 from ..errors import InvalidArgumentError, ShapeError
-from ..validation import as_angles, as_index
+from ..validation import as_angles, as_one_index, is_integer
 from .limits import DEDUP
+
+__all__ = ["ArmAngleIntervals", "FeasibleArmAngles"]
 
 #: The most runs :meth:`FeasibleArmAngles.runs` returns per pose and branch.
 MAX_RUNS = 1000
@@ -28,15 +30,7 @@ def _pose_index(index, batch: tuple) -> tuple:
     index = index if isinstance(index, tuple) else (index,)
     if len(index) != len(batch):
         raise InvalidArgumentError(f"index must have one entry per batch dimension {batch}, got {index!r:.60}", argument="index")
-    out = []
-    for d, (i, n) in enumerate(zip(index, batch, strict=True)):
-        k = as_index(i, f"index[{d}]", n)
-        if k.ndim:
-            raise InvalidArgumentError(f"index[{d}] must be one integer, got shape {k.shape}", argument="index")
-        out.append(int(k))
-    return tuple(out)
-
-__all__ = ["ArmAngleIntervals", "FeasibleArmAngles"]
+    return tuple(as_one_index(i, f"index[{d}]", n) for d, (i, n) in enumerate(zip(index, batch, strict=True)))
 
 
 @dataclass(frozen=True)
@@ -193,7 +187,7 @@ class FeasibleArmAngles:
         hi > pi). A branch feasible on the whole circle (and free of singular arm angles) has
         ``lo = -inf, hi = inf``.
         """
-        if isinstance(max_runs, bool) or not isinstance(max_runs, (int, np.integer)) or not 1 <= max_runs <= MAX_RUNS:
+        if not is_integer(max_runs) or not 1 <= max_runs <= MAX_RUNS:
             raise InvalidArgumentError(f"max_runs must be an integer in [1, {MAX_RUNS}], got {max_runs!r:.60}", argument="max_runs")
         lo_a, hi_a, valid = self.arc_bounds()
         K = lo_a.shape[-1]

@@ -36,6 +36,12 @@ SPREAD_SINE = 1e-5
 SWITCH_PAD = 2
 
 
+def _smoothstep(t):
+    """The quintic smoothstep ``10 t^3 - 15 t^4 + 6 t^5`` (0 to 1 on [0, 1], its first and second
+    derivatives 0 at both ends), elementwise."""
+    return t**3 * (10.0 - 15.0 * t + 6.0 * t * t)
+
+
 def branch_joints(arm: SRSArm, poses: np.ndarray, psi: np.ndarray, use_x: np.ndarray, branch: ArrayLike,
                   first: np.ndarray | None = None, force: np.ndarray | None = None) -> np.ndarray:
     """Joint values (N, 7) of one branch along a path: IK of poses (N, 4, 4) at arm angles
@@ -218,7 +224,7 @@ class JointPath:
                 phi_s = phi(s[m]) if arm is None else arm.reference_offset(self.cartesian.pose_at(s[m]).reshape(-1, 4, 4))
                 a, b = (self._run_psi_x(r, s[m], phi_s) for r in (ra, rb))
                 t = (s[m] - lo) / (hi - lo)
-                psi[m] = b + (1.0 - t**3 * (10.0 - 15.0 * t + 6.0 * t * t)) * wrap_angle(a - b)
+                psi[m] = b + (1.0 - _smoothstep(t)) * wrap_angle(a - b)
                 ref[m] = "x"
         return psi, ref
 
@@ -297,7 +303,7 @@ class JointPath:
             return q
         qb = self._configuration(arm, np.array([self.s[0] + b]), False)[0]
         t = (s[near] - self.s[0]) / b
-        w = t**3 * (10.0 - 15.0 * t + 6.0 * t * t)
+        w = _smoothstep(t)
         q0, qn = self.q[0], q[near]
         theta0 = arm.to_chain(q0)
         for pair, (_, _, mid) in PAIRS.items():

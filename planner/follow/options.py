@@ -10,7 +10,7 @@ from kinematics.branches import branch_index
 from kinematics.errors import ArmangleError, InvalidArgumentError
 from kinematics.geometry import AUTO_SWITCH_THRESHOLD
 from kinematics.obstacles import arm_body, as_keep_out
-from kinematics.validation import as_float_array, as_joints, positive_number, sine_bound
+from kinematics.validation import as_float_array, as_joints, is_integer, positive_number, sine_bound
 
 from .elbow import parse_elbow
 from .qp import QPWeights
@@ -127,7 +127,7 @@ class FollowOptions:
                 f"need {AUTO_SWITCH_THRESHOLD:g} < switch_to_x < switch_to_z < 1, got {self.switch_to_x}, {self.switch_to_z}",
                 argument="switch_to_x",
             )
-        if isinstance(self.relinearize, bool) or not isinstance(self.relinearize, (int, np.integer)) or self.relinearize < 1:
+        if not is_integer(self.relinearize) or self.relinearize < 1:
             raise InvalidArgumentError(f"relinearize must be an integer >= 1, got {self.relinearize!r}", argument="relinearize")
         set_("elbow", parse_elbow(self.elbow))
         if self.elbow is not None and self.preferred_psi is not None:

@@ -29,7 +29,7 @@ from scipy.spatial.transform import Rotation
 
 from kinematics.errors import ArmangleError
 from kinematics.rotations import rotation_angle_between
-from kinematics.validation import as_float_array, as_index, as_pose, positive_number
+from kinematics.validation import as_float_array, as_index, as_one_index, as_pose, is_integer, positive_number
 
 from ..errors import PathError
 from .curve import PathCurve
@@ -333,7 +333,7 @@ class CartesianPath:
         """The path with each sample interval ``intervals`` (indices into the N-1 intervals)
         cut into ``parts`` equal pieces in s (new samples on the same curve); the waypoints and
         the other samples are unchanged."""
-        if isinstance(parts, bool) or not isinstance(parts, (int, np.integer)) or parts < 1:
+        if not is_integer(parts) or parts < 1:
             raise PathError(f"parts must be an integer >= 1, got {parts!r}")
         if parts > MAX_SAMPLES:
             raise PathError(f"parts must be at most {MAX_SAMPLES:,} (a path has at most that many samples), got {parts!r}")
@@ -371,10 +371,7 @@ class CartesianPath:
 
     def waypoint_of(self, sample: int) -> int:
         """The waypoint whose segment holds ``sample`` (the last waypoint for the final sample)."""
-        index = checked(as_index, sample, "sample", self.n_samples)
-        if index.ndim:
-            raise PathError(f"sample must be one sample index, got shape {index.shape}")
-        return self.waypoint_at(float(self.s[int(index)]))
+        return self.waypoint_at(float(self.s[checked(as_one_index, sample, "sample", self.n_samples)]))
 
     def waypoint_at(self, s: float) -> int:
         """The waypoint whose segment holds path parameter s (the last waypoint at the end)."""

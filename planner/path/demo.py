@@ -6,7 +6,7 @@ import numpy as np
 
 from kinematics.errors import InvalidArgumentError
 from kinematics.rotations import rotation_about
-from kinematics.validation import bounded_number
+from kinematics.validation import bounded_number, is_integer
 
 #: The largest radius, height and half length (metres) of the built-in paths' arguments.
 MAX_EXTENT = 10.0
@@ -19,7 +19,7 @@ def arc_around_base(span_deg: float = 161.0, n_waypoints: int = 41, radius: floa
     the tool pointing down with its x axis radial. For spans near 160 degrees joint 1 reaches
     its limit, so only some branches can follow it."""
     span_deg = bounded_number("span_deg", span_deg, 0.0, 180.0, low_open=True)
-    if isinstance(n_waypoints, bool) or not isinstance(n_waypoints, (int, np.integer)) or not 2 <= n_waypoints <= 10_000:
+    if not is_integer(n_waypoints) or not 2 <= n_waypoints <= 10_000:
         raise InvalidArgumentError(f"n_waypoints must be an integer in [2, 10000], got {n_waypoints!r}", argument="n_waypoints")
     radius = bounded_number("radius", radius, 0.0, MAX_EXTENT, low_open=True)
     height = bounded_number("height", height, -MAX_EXTENT, MAX_EXTENT)

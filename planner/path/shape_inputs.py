@@ -14,7 +14,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from kinematics.errors import ArmangleError
-from kinematics.validation import as_finite_array, as_float_array
+from kinematics.validation import as_finite_array, as_float_array, is_integer, is_real_number
 
 from ..errors import PathError
 from .curve import arc_through
@@ -47,9 +47,9 @@ def blend_radii(blend_radius, M: int) -> np.ndarray:
     """The wanted blend radius per waypoint (M,), metres, from a scalar or M values (each
     finite, >= 0; the ends' values are not used: the ends are exact)."""
     if _is_number(blend_radius):
-        r = np.full(M, float(blend_radius) if abs(blend_radius) <= MAX_BLEND_RADIUS else np.inf)
-        if not (np.isfinite(r[0]) and 0 <= r[0] <= MAX_BLEND_RADIUS):
-            raise PathError(f"blend_radius must be a finite number of metres in [0, {MAX_BLEND_RADIUS:g}], got {blend_radius!r}")
+        if not (is_real_number(blend_radius) and 0 <= blend_radius <= MAX_BLEND_RADIUS):
+            raise PathError(f"blend_radius must be a finite number of metres in [0, {MAX_BLEND_RADIUS:g}], got {blend_radius!r:.60}")
+        r = np.full(M, float(blend_radius))
     else:
         try:
             r = as_float_array(blend_radius, "blend_radius")
@@ -93,7 +93,7 @@ def _points(name, mapping, M, max_coordinate) -> dict:
                         f"got {mapping!r}")
     out = {}
     for k, p in mapping.items():
-        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 1 <= k <= M - 1:
+        if not is_integer(k) or not 1 <= k <= M - 1:
             raise PathError(f"{name} keys must be waypoint indices in [1, {M - 1}] (the arc ends there), got {k!r}")
         try:
             v = np.asarray(p, dtype=float)

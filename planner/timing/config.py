@@ -8,7 +8,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from kinematics.errors import InvalidArgumentError
-from kinematics.validation import is_real_number
+from kinematics.validation import is_integer, is_real_number
 
 __all__ = ["TimingConfig", "RateLimits"]
 
@@ -83,7 +83,7 @@ class TimingConfig:
         for f in fields(self):
             v = getattr(self, f.name)
             if f.name in counts:
-                if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < counts[f.name]:
+                if not is_integer(v) or v < counts[f.name]:
                     raise InvalidArgumentError(f"{f.name} must be an integer >= {counts[f.name]}, got {v!r}", argument=f.name)
                 continue
             ok = is_real_number(v)

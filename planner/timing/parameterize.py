@@ -82,7 +82,7 @@ from numpy.typing import ArrayLike
 from kinematics import SRSArm, short_branch_names
 from kinematics.arm import as_arm
 from kinematics.errors import ArmangleError, InvalidArgumentError
-from kinematics.validation import as_float_array, is_real_number
+from kinematics.validation import as_float_array, is_integer, is_real_number
 
 from ..argument_ranges import DT_RANGE, MAX_CARTESIAN_SPEED
 from ..errors import TimingError
@@ -206,7 +206,7 @@ def _check_arguments(dt, speed_scale, cartesian_speed, subdivisions, max_repairs
             f"dt must be a number of seconds in [{DT_RANGE[0]:g}, {DT_RANGE[1]:g}], got {dt!r:.60}", argument="dt"
         )
     for name, v, least, most in (("subdivisions", subdivisions, 1, MAX_SUBDIVISIONS), ("max_repairs", max_repairs, 0, MAX_REPAIRS)):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not least <= v <= most:
+        if not is_integer(v) or not least <= v <= most:
             raise InvalidArgumentError(f"{name} must be an integer in [{least}, {most}], got {v!r:.60}", argument=name)
     if cartesian_speed is not None and not (is_real_number(cartesian_speed) and 0 < cartesian_speed <= MAX_CARTESIAN_SPEED):
         raise InvalidArgumentError(f"cartesian_speed must be a number of m/s in (0, {MAX_CARTESIAN_SPEED:g}] or None, "

@@ -17,6 +17,7 @@ import numpy as np
 
 from kinematics import branch_index, branch_name
 from kinematics.errors import InvalidArgumentError
+from kinematics.validation import is_integer
 
 from ..errors import OutputFileError
 from ..io.atomic import as_file_path, atomic_path
@@ -103,7 +104,7 @@ def plot_feasibility(plan: Plan, path: str | os.PathLike, n_psi: int = 360) -> s
     the path passes through singular points): grey where a joint limit is violated, red where
     only a keep-out zone blocks (a plan with zones)."""
     _checked(plan, path)
-    if isinstance(n_psi, bool) or not isinstance(n_psi, (int, np.integer)) or not 8 <= n_psi <= 3600:
+    if not is_integer(n_psi) or not 8 <= n_psi <= 3600:
         raise InvalidArgumentError(f"n_psi must be an integer in [8, 3600], got {n_psi!r}", argument="n_psi")
     plt = _plt()
     arm, jp = plan.arm, plan.path
