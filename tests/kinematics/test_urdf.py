@@ -130,6 +130,15 @@ _VALUE = st.one_of(st.sampled_from(["", "nan", "inf", "-1e400", "1 2", "a b c", 
                    st.floats(allow_nan=True, allow_infinity=True).map(repr), st.text(max_size=12))
 
 
+def test_a_joint_origin_beyond_reach_of_any_arm_is_refused_by_name():
+    """An origin 1.8e308 m out overflowed the axes' geometry into an internal AssertionError
+    (deep profile, seed 20261259); a kilometre and more is a unit error."""
+    text = IIWA14_URDF.replace('xyz="0 0.1845 0"', 'xyz="0 1.7976931348623155e+308 0"', 1)
+    assert text != IIWA14_URDF
+    with pytest.raises(InvalidModelError, match=r"its origin lies 1.8e\+308 m from its parent link \(more than 1000 m"):
+        from_urdf(text)
+
+
 @settings(max_examples=examples(60), deadline=None)
 @given(data=st.data())
 def test_a_damaged_urdf_gives_a_typed_error_never_a_raw_one(data):
