@@ -129,13 +129,17 @@ class FeasibleArmAngles:
         k = np.where(k < 0, self.count - 1, k)
         return p[..., 0], np.maximum(k, 0)
 
+    @staticmethod
+    def _along(arr, k) -> np.ndarray:
+        """arr (batch..., 8, K) at the arc indices k (..., 8), batch broadcast against k's shape."""
+        return np.take_along_axis(np.broadcast_to(arr, k.shape + arr.shape[-1:]), k[..., None], -1)[..., 0]
+
     def contains(self, psi) -> np.ndarray:
         """(..., 8) bool: psi (...) is feasible for each branch (False at singular arm angles).
 
         psi broadcasts against the batch shape: (N, B) angles for B poses give (N, B, 8)."""
         p, k = self._arc_of(psi)
-        feasible = np.broadcast_to(self.feasible, k.shape + self.feasible.shape[-1:])
-        ok = np.take_along_axis(feasible, k[..., None], -1)[..., 0] & (self.count > 0)
+        ok = self._along(self.feasible, k) & (self.count > 0)
         near_sing = np.abs(wrap_lower(self.points - p[..., None] + np.pi) - np.pi) <= DEDUP
         return ok & ~np.any(near_sing & self.singular_point, axis=-1)
 
@@ -148,28 +152,28 @@ class FeasibleArmAngles:
         n = np.maximum(self.count, 1)
         K = self.points.shape[-1]
         feas = self.feasible & valid
-        ok = np.take_along_axis(feas, k[..., None], -1)[..., 0]
-        a_lo = np.take_along_axis(lo, k[..., None], -1)[..., 0]
-        a_hi = np.take_along_axis(hi, k[..., None], -1)[..., 0]
+        ok = self._along(feas, k)
+        a_lo = self._along(lo, k)
+        a_hi = self._along(hi, k)
         out_lo, out_hi = a_lo.copy(), a_hi.copy()
         full = np.all(feas | ~valid, axis=-1) & ~np.any(self.singular_point & valid, axis=-1) & (self.count > 0)
         # extend forward
         going = ok.copy()
         for step in range(1, K):
             j = (k + step) % n
-            sing = np.take_along_axis(self.singular_point, j[..., None], -1)[..., 0]
-            f = np.take_along_axis(feas, j[..., None], -1)[..., 0]
+            sing = self._along(self.singular_point, j)
+            f = self._along(feas, j)
             going &= f & ~sing & (step < n)
-            length = np.take_along_axis(hi - lo, j[..., None], -1)[..., 0]
+            length = self._along(hi - lo, j)
             out_hi = np.where(going, out_hi + length, out_hi)
         going = ok.copy()
         for step in range(1, K):
             j = (k - step) % n
             jn = (j + 1) % n
-            sing = np.take_along_axis(self.singular_point, jn[..., None], -1)[..., 0]
-            f = np.take_along_axis(feas, j[..., None], -1)[..., 0]
+            sing = self._along(self.singular_point, jn)
+            f = self._along(feas, j)
             going &= f & ~sing & (step < n)
-            length = np.take_along_axis(hi - lo, j[..., None], -1)[..., 0]
+            length = self._along(hi - lo, j)
             out_lo = np.where(going, out_lo - length, out_lo)
         # unwrap so that the interval contains psi itself (psi below the first point lies on the last arc)
         res = np.stack([out_lo, out_hi], axis=-1)

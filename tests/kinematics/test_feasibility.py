@@ -113,6 +113,21 @@ def test_interval_containing_and_helpers():
     assert fa.contains(psi0).shape == (8,)
 
 
+def test_angles_broadcast_against_the_pose_batch():
+    """(N, B) angles for B poses give (N, B, 8) and (N, B, 8, 2), entry by entry the answer for
+    that angle alone (interval_containing raised a raw ValueError for them: deep profile, seed
+    20261260)."""
+    arm = iiwa14()
+    q = np.array([0.2, 0.7, -0.3, -1.2, 0.4, 0.9, 0.1])
+    fa = arm.feasible_arm_angles(arm.fk(np.stack([q, q + 0.05])))
+    psi = np.array([[0.1, 0.2], [1.0, -2.0], [3.0, 0.5]])
+    ic, c = fa.interval_containing(psi), fa.contains(psi)
+    assert ic.shape == (3, 2, 8, 2) and c.shape == (3, 2, 8)
+    for n, b in np.ndindex(3, 2):
+        np.testing.assert_array_equal(ic[n, b], fa.interval_containing(psi[n, b])[b])
+        np.testing.assert_array_equal(c[n, b], fa.contains(psi[n, b])[b])
+
+
 def test_wrapped_interval_through_pi():
     arm = paper_arm(lower=np.full(7, -np.pi), upper=np.full(7, np.pi))
     pose = arm.fk(np.array([0.3, 0.8, 0.2, -1.0, 0.5, 0.7, 0.1]))
