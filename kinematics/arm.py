@@ -43,12 +43,28 @@ from .geometry import reference_attitude
 from .ik import IKResult, inverse_kinematics, inverse_kinematics_branch
 from .obstacles.clear_sets import keep_out_of
 from .singular_neighbourhoods import away_from_singular
-from .validation import as_float_array, as_joint_array, as_one_index, as_pose, finite_number, is_real_number, per_joint
+from .validation import (
+    MAX_LENGTH,
+    as_float_array,
+    as_joint_array,
+    as_one_index,
+    as_pose,
+    finite_number,
+    is_real_number,
+    per_joint,
+)
 
-__all__ = ["SRSArm", "DEFAULT_JOINT_NAMES", "as_arm"]
+__all__ = ["SRSArm", "DEFAULT_JOINT_NAMES", "MIN_LINK", "RATE_RANGES", "as_arm"]
 
 #: The joint names of an arm that gives none.
 DEFAULT_JOINT_NAMES = tuple(f"q{j}" for j in range(1, 8))
+#: The shortest upper arm ``d3`` and forearm ``d5``, metres (shorter ones are a unit error, and
+#: d3 = d5 = 1e-300 underflowed the elbow triangle).
+MIN_LINK = 1e-3
+#: The accepted range of each joint rate limit, rad/s, rad/s^2, rad/s^3: far beyond any robot's
+#: either way (1e300 overflowed the timing's squares, 1e-300 divided by zero).
+RATE_RANGES = {"max_velocity": (1e-6, 1e3, "rad/s"), "max_acceleration": (1e-6, 1e6, "rad/s^2"),
+               "max_jerk": (1e-3, 1e9, "rad/s^3")}
 
 
 def as_arm(value, name: str = "arm") -> SRSArm:
@@ -83,6 +99,9 @@ def _rigid(value, name: str) -> np.ndarray | None:
         raise InvalidModelError(f"{name} must be a 4x4 rigid transform: {exc}") from exc
     if T.shape != (4, 4):
         raise InvalidModelError(f"{name} must be a single 4x4 transform, got shape {T.shape}")
+    if np.abs(T[:3, 3]).max() > MAX_LENGTH:
+        raise InvalidModelError(f"{name}'s translation must be at most {MAX_LENGTH:g} m, got {np.abs(T[:3, 3]).max():.3g} m "
+                                "(lengths are metres)")
     return _frozen(T)
 
 
@@ -108,18 +127,20 @@ class SRSArm:
     Parameters
     ----------
     d1, d3, d4, d5, d7 : float
-        Chain lengths in metres: shoulder height ``d1``, upper arm ``d3 > 0``, elbow offset
-        ``d4`` (any sign), forearm ``d5 > 0``, flange distance from the wrist ``d7``.
+        Chain lengths in metres: shoulder height ``d1``, upper arm ``d3``, elbow offset
+        ``d4`` (any sign), forearm ``d5``, flange distance from the wrist ``d7``; each at most
+        ``MAX_LENGTH`` (1000 m) long, ``d3`` and ``d5`` at least ``MIN_LINK`` (1 mm).
     lower, upper : (7,) array
         Joint position limits in the robot's joint values, radians, ``lower < upper``.
     max_velocity, max_acceleration, max_jerk : (7,) array or scalar
-        Positive rate limits per joint (rad/s, rad/s^2, rad/s^3).
+        Rate limits per joint (rad/s, rad/s^2, rad/s^3), each within its ``RATE_RANGES``
+        (1e-6 to 1e3 rad/s, 1e-6 to 1e6 rad/s^2, 1e-3 to 1e9 rad/s^3).
     joint_sign, joint_offset : (7,) array
         Map from robot joint values to chain angles, ``theta = sign * q + offset``; signs are +-1.
     base : (4, 4) array or None
-        World <- robot base rigid transform (None: identity).
+        World <- robot base rigid transform (None: identity), translation at most 1000 m.
     tool : (4, 4) array or None
-        Flange (chain frame 7) <- TCP rigid transform (None: identity).
+        Flange (chain frame 7) <- TCP rigid transform (None: identity), translation at most 1000 m.
     name : str
         A label used in messages and previews.
     joint_names : sequence of 7 str
@@ -162,8 +183,12 @@ class SRSArm:
                 set_(key, finite_number(key, getattr(self, key)))
             except ArmangleError as exc:
                 raise InvalidModelError(f"{exc} (metres)") from exc
-        if self.d3 <= 0 or self.d5 <= 0:
-            raise InvalidModelError(f"d3 and d5 must be positive, got d3={self.d3}, d5={self.d5}")
+            if abs(getattr(self, key)) > MAX_LENGTH:
+                raise InvalidModelError(f"{key} must be at most {MAX_LENGTH:g} m long, got {getattr(self, key):.3g} m "
+                                        "(lengths are metres)")
+        if self.d3 < MIN_LINK or self.d5 < MIN_LINK:
+            raise InvalidModelError(f"d3 and d5 must be at least {MIN_LINK * 1e3:g} mm, got d3={self.d3:.6g}, "
+                                    f"d5={self.d5:.6g} m")
         for key in ("lower", "upper", "max_velocity", "max_acceleration", "max_jerk", "joint_sign", "joint_offset"):
             try:
                 arr = per_joint(getattr(self, key), key)
@@ -175,11 +200,14 @@ class SRSArm:
             raise InvalidModelError(
                 f"joint {j + 1}: lower limit {self.lower[j]:.6g} rad is not below upper limit {self.upper[j]:.6g} rad"
             )
-        for key in ("max_velocity", "max_acceleration", "max_jerk"):
+        for key, (lo, hi, unit) in RATE_RANGES.items():
             arr = getattr(self, key)
             if np.any(arr <= 0):
                 j = int(np.argmax(arr <= 0))
                 raise InvalidModelError(f"{key} of joint {j + 1} must be positive, got {arr[j]}")
+            if np.any((arr < lo) | (arr > hi)):
+                j = int(np.argmax((arr < lo) | (arr > hi)))
+                raise InvalidModelError(f"{key} of joint {j + 1} must be within [{lo:g}, {hi:g}] {unit}, got {arr[j]:.3g}")
         if np.any(np.abs(self.joint_offset) > 2.0 * np.pi):
             j = int(np.argmax(np.abs(self.joint_offset) > 2.0 * np.pi))
             raise InvalidModelError(f"joint_offset of joint {j + 1} must be within [-2 pi, 2 pi] radians, got {self.joint_offset[j]:g}")

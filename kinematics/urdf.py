@@ -38,15 +38,12 @@ from .arm import SRSArm
 from .errors import ArmangleError, InvalidModelError, NotSRSError
 from .presets import ACCELERATION_PER_VELOCITY, JERK_PER_ACCELERATION
 from .rotations import rotation_about
-from .validation import is_integer, positive_number
+from .validation import MAX_LENGTH, is_integer, positive_number
 
 __all__ = ["from_urdf"]
 
 #: Random configurations over the joint ranges on which the model is compared with the URDF.
 CHECK_SAMPLES = 2000
-#: The farthest a joint's origin may lie from its parent link, metres (a link of an arm is a
-#: metre or so; a larger offset is a unit error, and 1e308 overflowed the axes' geometry).
-MAX_OFFSET = 1e3
 
 
 def load_urdf(source):
@@ -117,13 +114,13 @@ def _moving(chain) -> list:
 
 
 def _origin(j) -> np.ndarray:
-    """The joint's origin (4, 4), checked finite and within ``MAX_OFFSET`` of its parent."""
+    """The joint's origin (4, 4), checked finite and within ``MAX_LENGTH`` of its parent."""
     T = np.eye(4) if j.origin is None else np.asarray(j.origin, float)
     if T.shape != (4, 4) or not np.all(np.isfinite(T)):
         raise InvalidModelError(f"joint {j.name}: its origin is not a finite transform")
-    if np.abs(T[:3, 3]).max() > MAX_OFFSET:
+    if np.abs(T[:3, 3]).max() > MAX_LENGTH:
         raise InvalidModelError(f"joint {j.name}: its origin lies {np.abs(T[:3, 3]).max():.3g} m from its parent link (more than "
-                                f"{MAX_OFFSET:g} m: positions are metres)")
+                                f"{MAX_LENGTH:g} m: positions are metres)")
     return T
 
 

@@ -17,11 +17,15 @@ from .errors import InvalidArgumentError, NonFiniteError, NotARotationError, Sha
 #: Largest accepted deviation of a rotation block from orthonormality,
 #: ``max|R^T R - I|``, and of the bottom row of a homogeneous matrix from ``[0, 0, 0, 1]``.
 ROTATION_TOLERANCE = 1e-6
+#: The largest length accepted anywhere, metres: a link, a joint's offset, a base or tool
+#: translation, a waypoint's position. No arm reaches this far, so a larger number is a unit
+#: error (millimetres given as metres); far larger ones overflowed the geometry.
+MAX_LENGTH = 1e3
 
 __all__ = [
-    "ROTATION_TOLERANCE", "as_float_array", "require_finite", "check_rotation", "as_pose", "as_joint_array", "as_joints",
+    "MAX_LENGTH", "ROTATION_TOLERANCE", "as_float_array", "require_finite", "check_rotation", "as_pose", "as_joint_array", "as_joints",
     "as_angles", "as_finite_array", "as_index", "as_one_index", "bounded_number", "finite_number", "is_integer", "is_real_number",
-    "positive_number",
+    "length", "positive_number",
     "sine_bound", "per_joint",
     "poses_and_angles", "validate_pose_list",
 ]
@@ -251,4 +255,12 @@ def positive_number(name: str, value, allow_zero: bool = False) -> float:
     if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
         bound = ">= 0" if allow_zero else "> 0"
         raise InvalidArgumentError(f"{name} must be finite and {bound}, got {v!r}", argument=name)
+    return v
+
+
+def length(name: str, value, allow_zero: bool = False) -> float:
+    """``value`` as a length in metres: :func:`positive_number`, and at most ``MAX_LENGTH``."""
+    v = positive_number(name, value, allow_zero)
+    if v > MAX_LENGTH:
+        raise InvalidArgumentError(f"{name} must be at most {MAX_LENGTH:g} m, got {v:.3g} (lengths are metres)", argument=name)
     return v

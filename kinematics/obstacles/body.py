@@ -22,7 +22,7 @@ import numpy as np
 
 from ..chain import chain_frames
 from ..errors import InvalidArgumentError
-from ..validation import as_joints, positive_number
+from ..validation import as_joints, length
 
 __all__ = ["ArmBody", "DEFAULT_LINK_RADIUS", "FALLBACK_LINK_RADIUS", "arm_body", "body_circles", "body_points"]
 
@@ -43,8 +43,8 @@ class ArmBody:
     elbow_only: bool = False
 
     def __post_init__(self):
-        object.__setattr__(self, "upper", positive_number("link_radius", self.upper, allow_zero=True))
-        object.__setattr__(self, "fore", positive_number("link_radius", self.fore, allow_zero=True))
+        object.__setattr__(self, "upper", length("link_radius", self.upper, allow_zero=True))
+        object.__setattr__(self, "fore", length("link_radius", self.fore, allow_zero=True))
         if not isinstance(self.elbow_only, bool):
             raise InvalidArgumentError("elbow_only must be True or False", argument="elbow_only")
 

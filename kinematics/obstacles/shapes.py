@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import ArmangleError, InvalidArgumentError
-from ..validation import as_float_array, check_rotation, positive_number, require_finite
+from ..validation import MAX_LENGTH, as_float_array, check_rotation, length, require_finite
 
 __all__ = ["Plane", "Sphere", "Box", "Cylinder", "SHAPES", "SHAPE_TYPES", "as_keep_out", "segment_distance"]
 
@@ -35,8 +35,10 @@ GOLDEN_STEPS = 30
 _INV_PHI = (math.sqrt(5.0) - 1.0) / 2.0
 
 
-def _vector(value, name: str) -> np.ndarray:
-    """A finite (3,) vector, or a typed error naming ``name``."""
+def _vector(value, name: str, metres: bool = True) -> np.ndarray:
+    """A finite (3,) vector, or a typed error naming ``name``; ``metres``: each entry at most
+    ``MAX_LENGTH`` in size (a point, a centre, a size: farther is a unit error, and 1e300
+    overflowed the distances)."""
     try:
         v = as_float_array(value, name)
         if v.shape != (3,):
@@ -46,6 +48,9 @@ def _vector(value, name: str) -> np.ndarray:
         raise
     except ArmangleError as exc:
         raise InvalidArgumentError(str(exc), argument=name) from exc
+    if metres and np.abs(v).max() > MAX_LENGTH:
+        raise InvalidArgumentError(f"{name}'s entries must be at most {MAX_LENGTH:g} m in size, got {v.tolist()} (lengths are metres)",
+                                   argument=name)
     v = v.copy()
     v.setflags(write=False)
     return v
@@ -68,11 +73,11 @@ class Plane:
 
     def __post_init__(self):
         object.__setattr__(self, "point", _vector(self.point, "point"))
-        n = _vector(self.normal, "normal")
-        norm = float(np.linalg.norm(n))
-        if not norm > 1e-12:
+        n = _vector(self.normal, "normal", metres=False)
+        if not np.abs(n).max() > 1e-12:
             raise InvalidArgumentError("normal must not be the zero vector", argument="normal")
-        n = n / norm
+        n = n / np.abs(n).max()  # (its norm cannot overflow)
+        n = n / np.linalg.norm(n)
         n.setflags(write=False)
         object.__setattr__(self, "normal", n)
         object.__setattr__(self, "name", _label(self.name))
@@ -92,7 +97,7 @@ class Sphere:
 
     def __post_init__(self):
         object.__setattr__(self, "center", _vector(self.center, "center"))
-        object.__setattr__(self, "radius", positive_number("radius", self.radius))
+        object.__setattr__(self, "radius", length("radius", self.radius))
         object.__setattr__(self, "name", _label(self.name))
 
     def signed_distance(self, p) -> np.ndarray:
@@ -150,9 +155,9 @@ class Cylinder:
 
     def __post_init__(self):
         object.__setattr__(self, "center", _vector(self.center, "center"))
-        object.__setattr__(self, "radius", positive_number("radius", self.radius))
+        object.__setattr__(self, "radius", length("radius", self.radius))
         if self.height is not None:
-            object.__setattr__(self, "height", positive_number("height", self.height))
+            object.__setattr__(self, "height", length("height", self.height))
         object.__setattr__(self, "name", _label(self.name))
 
     def signed_distance(self, p) -> np.ndarray:

@@ -10,7 +10,7 @@ from kinematics.branches import branch_index
 from kinematics.errors import ArmangleError, InvalidArgumentError
 from kinematics.geometry import AUTO_SWITCH_THRESHOLD
 from kinematics.obstacles import arm_body, as_keep_out
-from kinematics.validation import as_float_array, as_joints, is_integer, positive_number, sine_bound
+from kinematics.validation import as_float_array, as_joints, is_integer, length, positive_number, sine_bound
 
 from .elbow import parse_elbow
 from .qp import QPWeights
@@ -135,7 +135,7 @@ class FollowOptions:
         set_("keep_out", as_keep_out(self.keep_out))
         if self.link_radius is not None:
             set_("link_radius", arm_body(None, self.link_radius))
-        set_("clearance_margin", positive_number("clearance_margin", self.clearance_margin, allow_zero=True))
+        set_("clearance_margin", length("clearance_margin", self.clearance_margin, allow_zero=True))
         if not isinstance(self.weights, QPWeights):
             raise InvalidArgumentError(f"weights must be a QPWeights, got {self.weights!r}", argument="weights")
 

@@ -144,6 +144,13 @@ def _tool(d):
     return T
 
 
+#: The per-joint fields of ``[robot]``: the arm's argument, the file's field, and whether the
+#: file gives it in degrees.
+_JOINT_FIELDS = (("lower", "lower_deg", True), ("upper", "upper_deg", True), ("max_velocity", "max_velocity_deg", True),
+                 ("max_acceleration", "max_acceleration_deg", True), ("max_jerk", "max_jerk_deg", True),
+                 ("joint_sign", "joint_sign", False), ("joint_offset", "joint_offset_deg", True))
+
+
 def _robot(d, folder: Path = Path(".")):
     """The arm of the ``[robot]`` table (a URDF's path is relative to ``folder``)."""
     if not isinstance(d, dict):
@@ -152,9 +159,7 @@ def _robot(d, folder: Path = Path(".")):
     if "urdf" in d:
         return _urdf_robot(d, folder)
     kw = {}
-    for key, field, scale in (("lower", "lower_deg", True), ("upper", "upper_deg", True), ("max_velocity", "max_velocity_deg", True),
-                              ("max_acceleration", "max_acceleration_deg", True), ("max_jerk", "max_jerk_deg", True),
-                              ("joint_sign", "joint_sign", False), ("joint_offset", "joint_offset_deg", True)):
+    for key, field, scale in _JOINT_FIELDS:
         if field in d:
             v = vector(d[field], 7, f"robot.{field}")
             kw[key] = np.deg2rad(v) if scale else v
@@ -187,7 +192,10 @@ def _robot(d, folder: Path = Path(".")):
     except PathFileError:
         raise
     except ArmangleError as exc:
-        raise PathFileError(f"robot: {exc}") from exc
+        field = next((f for k, f, scale in _JOINT_FIELDS if scale and str(exc).startswith(f"{k} ")), None)
+        if field is None:
+            raise PathFileError(f"robot: {exc}") from exc
+        raise PathFileError(f"robot.{field} (degrees, checked in radians): {exc}", field=f"robot.{field}") from exc
 
 
 def _waypoints(items):

@@ -6,8 +6,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from kinematics.validation import MAX_LENGTH
+
 from ..errors import PathError, PathFileError
-from ..path.cartesian import MAX_COORDINATE
 from ..path.shape_inputs import MAX_BLEND_RADIUS, arcs_of
 from .fields import number, show, vector
 
@@ -70,6 +71,6 @@ def check_arcs(kw: dict, W: np.ndarray) -> None:
     for key in ("via", "center"):
         for k, point in kw.get(key, {}).items():
             try:
-                arcs_of(**{"via": None, "center": None, key: {k: point}}, points=W[:, :3, 3], max_coordinate=MAX_COORDINATE)
+                arcs_of(**{"via": None, "center": None, key: {k: point}}, points=W[:, :3, 3], max_coordinate=MAX_LENGTH)
             except PathError as exc:
                 raise PathFileError(f"waypoints[{k}].{key}: {exc}", field=f"waypoints[{k}].{key}") from exc

@@ -29,14 +29,14 @@ from scipy.spatial.transform import Rotation
 
 from kinematics.errors import ArmangleError
 from kinematics.rotations import rotation_angle_between
-from kinematics.validation import as_float_array, as_index, as_one_index, as_pose, is_integer, positive_number
+from kinematics.validation import MAX_LENGTH, as_float_array, as_index, as_one_index, as_pose, is_integer, positive_number
 
 from ..errors import PathError
 from .curve import PathCurve
 from .shape_inputs import arcs_of, blend_radii, checked, path_parameters, stop_flags
 from .spline import SplineCurve
 
-__all__ = ["CartesianPath", "DEFAULT_TRANSLATION_STEP", "DEFAULT_ROTATION_STEP", "DUPLICATE_TOLERANCE", "MAX_SAMPLES", "MAX_COORDINATE"]
+__all__ = ["CartesianPath", "DEFAULT_TRANSLATION_STEP", "DEFAULT_ROTATION_STEP", "DUPLICATE_TOLERANCE", "MAX_SAMPLES"]
 
 #: Default largest translation between consecutive samples, metres.
 DEFAULT_TRANSLATION_STEP = 0.005
@@ -48,8 +48,6 @@ DUPLICATE_TOLERANCE = 1e-9
 QUATERNION_TOLERANCE = 1e-3
 #: The most samples a path may have (a bound on the memory and time asked for).
 MAX_SAMPLES = 1_000_000
-#: Waypoint positions must lie within this distance of the world origin, metres.
-MAX_COORDINATE = 1e3
 
 
 def _segments(W):
@@ -152,11 +150,11 @@ class CartesianPath:
             raise PathError(f"a path needs at least two waypoints, got {len(W)}")
         for name, v in (("translation_step", translation_step), ("rotation_step", rotation_step)):
             checked(positive_number, name, v)
-        far = np.flatnonzero(np.abs(W[:, :3, 3]).max(axis=1) > MAX_COORDINATE)
+        far = np.flatnonzero(np.abs(W[:, :3, 3]).max(axis=1) > MAX_LENGTH)
         if len(far):
             i = int(far[0])
             raise PathError(f"waypoints[{i}] lies {np.abs(W[i, :3, 3]).max():.3g} m from the origin (more than "
-                            f"{MAX_COORDINATE:g} m: positions are metres)")
+                            f"{MAX_LENGTH:g} m: positions are metres)")
         W = _projected(W)
         _, dist, ang, rotvec = _segments(W)
         dup = np.flatnonzero((dist < DUPLICATE_TOLERANCE) & (ang < DUPLICATE_TOLERANCE))
@@ -172,7 +170,7 @@ class CartesianPath:
                 raise PathError("spline=True passes every waypoint on a C2 spline: give no blend_radius, via or center with it")
             curve = SplineCurve.build(W, dist, ang, stops)
         else:
-            arcs = arcs_of(via, center, W[:, :3, 3], MAX_COORDINATE)
+            arcs = arcs_of(via, center, W[:, :3, 3], MAX_LENGTH)
             curve = PathCurve.build(W, rotvec, ang, arcs, np.where(stops, 0.0, wanted_r))
         stops = stops | ~curve.passes
         wanted = _sample_counts(curve, translation_step, rotation_step)

@@ -23,8 +23,18 @@ class RateLimits:
 
     @classmethod
     def of(cls, arm, speed_scale: float = 1.0) -> RateLimits:
-        """The arm's limits times ``speed_scale``."""
-        return cls(arm.max_velocity * speed_scale, arm.max_acceleration * speed_scale, arm.max_jerk * speed_scale)
+        """The arm's limits times ``speed_scale``, each acceleration limit lowered to the most
+        that the joint's velocity and jerk limits let it reach, ``sqrt(2 v j)``.
+
+        That bound removes no motion: at a peak a_p of |q_ddot| the jerk bound keeps
+        |q_ddot| >= a_p - j |t - t_p| for a_p / j either side (inside the motion, which
+        starts and ends at rest with q_ddot = 0), so the velocity changes by at least
+        a_p^2 / j there, and by at most 2 v. Without it an acceleration limit far above the
+        others (1e8 rad/s^2 beside a jerk of 60 rad/s^3) let the speed profile ask the jerk
+        filter for widths of years (a MemoryError); for the presets it changes nothing.
+        """
+        v, a, j = (np.asarray(x, float) * speed_scale for x in (arm.max_velocity, arm.max_acceleration, arm.max_jerk))
+        return cls(v, np.minimum(a, np.sqrt(2.0 * v * j)), j)
 
 
 @dataclass(frozen=True)

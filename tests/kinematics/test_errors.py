@@ -124,6 +124,12 @@ def test_bad_reference_name(iiwa):
         iiwa.ik(_reachable(iiwa), 0.0, reference="y")
 
 
+def _translated(x: float) -> np.ndarray:
+    T = np.eye(4)
+    T[0, 3] = x
+    return T
+
+
 @pytest.mark.parametrize(
     "changes,match",
     [
@@ -137,6 +143,16 @@ def test_bad_reference_name(iiwa):
         (dict(lower=np.zeros(6)), "lower"),
         (dict(base=np.eye(4) * 2), "base"),
         (dict(tool=np.ones((4, 4))), "tool"),
+        # beyond any robot: a unit error, or numbers the geometry and the timing overflowed on
+        (dict(d3=5e-4), "d3 and d5 must be at least 1 mm"),
+        (dict(d1=1e300), "d1 must be at most 1000 m"),
+        (dict(d4=-2e3), "d4 must be at most 1000 m"),
+        (dict(d7=1e300), "d7 must be at most 1000 m"),
+        (dict(max_velocity=1e300), r"max_velocity of joint 1 must be within \[1e-06, 1000\] rad/s,"),
+        (dict(max_acceleration=np.r_[np.ones(6), 1e-300]), r"max_acceleration of joint 7 must be within .* rad/s\^2"),
+        (dict(max_jerk=1e-6), r"max_jerk of joint 1 must be within \[0.001, 1e\+09\] rad/s\^3"),
+        (dict(base=_translated(2e3)), "base's translation must be at most 1000 m"),
+        (dict(tool=_translated(1e300)), "tool's translation must be at most 1000 m"),
     ],
 )
 def test_invalid_model(changes, match):

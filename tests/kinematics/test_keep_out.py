@@ -186,10 +186,21 @@ def test_batch_and_reference_x_agree_with_single_poses():
     (lambda: iiwa14().feasible_arm_angles(np.eye(4), keep_out=[3]), r"keep_out\[0\] must be a Plane"),
     (lambda: iiwa14().feasible_arm_angles(np.eye(4), keep_out=[], link_radius=(0.1, 0.1, 0.1)), "link_radius must be a number or a pair"),
     (lambda: iiwa14().feasible_arm_angles(np.eye(4), keep_out=[], link_radius=-0.1), "link_radius must be finite"),
+    # beyond any cell: a unit error, and 1e300 overflowed the distances into NumPy warnings
+    (lambda: Sphere([1e300, 0, 0], 0.1), "center's entries must be at most 1000 m"),
+    (lambda: Sphere([1, 0, 0], 1e300), "radius must be at most 1000 m"),
+    (lambda: Box([0, 0, 0], [1e300, 1, 1]), "size's entries must be at most 1000 m"),
+    (lambda: Cylinder([0, 0, 0], 0.1, height=2e3), "height must be at most 1000 m"),
+    (lambda: Plane([0, 0, -1e300], [0, 0, 1]), "point's entries must be at most 1000 m"),
 ])
 def test_bad_shapes_and_bodies_are_typed_errors(make, match):
     with pytest.raises(InvalidArgumentError, match=match):
         make()
+
+
+def test_a_plane_normal_of_huge_entries_is_normalised():
+    """(its norm, 1e300 * sqrt 2, overflowed to inf, which made it the zero vector)"""
+    assert np.allclose(Plane([0, 0, 0], [1e300, 1e300, 0]).normal, [2**-0.5, 2**-0.5, 0], atol=1e-15)
 
 
 def test_a_shape_beside_the_forearm_only_blocks_it():

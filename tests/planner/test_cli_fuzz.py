@@ -112,6 +112,45 @@ def test_named_broken_json_files(tmp_path, text, match):
         load_path_file(f)
 
 
+_CUSTOM_ROBOT = """[robot]
+d1 = 0.36
+d3 = 0.42
+d4 = 0.0
+d5 = 0.4
+d7 = 0.126
+lower_deg = [-170, -120, -170, -120, -170, -120, -175]
+upper_deg = [170, 120, 170, 120, 170, 120, 175]
+max_velocity_deg = [85, 85, 100, 75, 130, 135, 135]
+{extra}
+[[waypoints]]
+position = [0.55, -0.30, 0.35]
+quaternion = [0.0, 1.0, 0.0, 0.0]
+[[waypoints]]
+position = [0.55, 0.25, 0.35]
+quaternion = [0.0, 1.0, 0.0, 0.0]
+"""
+
+
+@pytest.mark.parametrize("change, extra, match", [
+    (("d3 = 0.42", "d3 = 1e300"), "", r"robot: d3 must be at most 1000 m long, got 1e\+300 m"),
+    (("d5 = 0.4", "d5 = 0.0004"), "", "robot: d3 and d5 must be at least 1 mm"),
+    (("max_velocity_deg = [85", "max_velocity_deg = [1e300"), "",
+     r"robot.max_velocity_deg \(degrees, checked in radians\): max_velocity of joint 1 must be within"),
+    (None, "max_jerk_deg = [1, 1, 1, 1, 1, 1, 1e-6]", "robot.max_jerk_deg .*max_jerk of joint 7 must be within"),
+    (None, "max_acceleration_deg = [1e300, 1, 1, 1, 1, 1, 1]", "robot.max_acceleration_deg"),
+    (None, "tool_xyz = [2000, 0, 0]", "robot: tool's translation must be at most 1000 m"),
+])
+def test_robot_numbers_beyond_any_robot_give_one_line_naming_the_field(tmp_path, capsys, change, extra, match):
+    text = _CUSTOM_ROBOT.format(extra=extra)
+    if change is not None:
+        assert change[0] in text
+        text = text.replace(change[0], change[1])
+    rc, err = _run_cli(tmp_path, capsys, text, ".toml")
+    assert rc == 2 and len(err) == 1 and re.search(match, err[0]), err
+    ok, _ = _run_cli(tmp_path, capsys, _CUSTOM_ROBOT.format(extra=""), ".toml")
+    assert ok == 0
+
+
 def test_a_bom_and_non_utf8_bytes(tmp_path):
     f = tmp_path / "p.toml"
     f.write_bytes(b"\xef\xbb\xbf" + b'[robot]\npreset = "iiwa14"\n[[waypoints]]\nposition=[0.55,-0.3,0.35]\nquaternion=[0,1,0,0]\n'

@@ -283,3 +283,19 @@ def test_the_jerk_limit_costs_at_most_a_quarter_over_the_time_optimal_profile(wa
         steps = np.where(grid.h > 0, 2 * grid.h / (v[:-1] + v[1:]), 0.0)
     optimal = float(np.sum(steps))
     assert optimal < tr.duration <= 1.25 * optimal
+
+
+def test_an_acceleration_limit_beyond_what_velocity_and_jerk_reach_changes_nothing():
+    """A joint whose velocity and jerk are limited never accelerates beyond sqrt(2 v j)
+    (RateLimits.of), so a larger acceleration limit times the same trajectory. It used to be
+    taken as it stood: 1e6 rad/s^2 on the iiwa14 took 14 s to time, 1e8 asked for 100 GB."""
+    T0 = demo_waypoints()[0]
+    T1 = T0.copy()
+    T1[:3, 3] += [0.0, 0.2, 0.1]
+    reach = np.sqrt(2.0 * ARM.max_velocity * ARM.max_jerk)
+    at_reach = plan(replace(ARM, max_acceleration=reach), np.stack([T0, T1])).trajectory
+    fast = replace(ARM, max_acceleration=1e6)
+    beyond = plan(fast, np.stack([T0, T1]))
+    _check(fast, beyond)
+    assert np.array_equal(beyond.trajectory.t, at_reach.t) and np.array_equal(beyond.trajectory.q, at_reach.q)
+    assert np.all(np.abs(np.diff(at_reach.q, 2, axis=0)) / at_reach.dt**2 <= 1.01 * reach)

@@ -218,7 +218,7 @@ def test_a_bad_recorded_robot_is_named(tmp_path, custom):
     doc = json.loads((tmp_path / "t.json").read_text())
     doc["robot"]["d3"] = -0.4
     (tmp_path / "t.json").write_text(json.dumps(doc))
-    with pytest.raises(TrajectoryFileError, match="d3 and d5 must be positive") as info:
+    with pytest.raises(TrajectoryFileError, match="d3 and d5 must be at least 1 mm") as info:
         read_trajectory(tmp_path / "t.json")
     assert info.value.field == "robot"
     doc["robot"]["d3"], doc["robot"]["elbow"] = 0.7, 1
