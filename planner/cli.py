@@ -38,7 +38,7 @@ from .io import load_path_file, urdf_visuals_of
 from .io.trajectory_file import EXTENSIONS
 from .path import demo_waypoints
 from .plan import plan
-from .timing import read_trajectory
+from .timing import RateLimits, read_trajectory
 
 __all__ = ["main", "build_parser"]
 
@@ -249,6 +249,7 @@ def _cmd_plan(args) -> int:
     if args.plots:
         _check_dir_target("--plots", args.plots)
     arm, W, kw = load_path_file(args.path_file, urdf=args.urdf)
+    RateLimits.of(arm, kw.get("speed_scale", 1.0))  # (a speed_scale too small for this arm: refused before planning)
     visuals = urdf_visuals_of(args.path_file, args.urdf, args.package_root or ()) if args.html else None
     _visuals_note(visuals)
     p = _plan(arm, W, kw)

@@ -7,6 +7,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from kinematics.arm import RATE_RANGES
 from kinematics.errors import InvalidArgumentError
 from kinematics.validation import is_integer, is_real_number
 
@@ -23,7 +24,9 @@ class RateLimits:
 
     @classmethod
     def of(cls, arm, speed_scale: float = 1.0) -> RateLimits:
-        """The arm's limits times ``speed_scale``, each acceleration limit lowered to the most
+        """The arm's limits times ``speed_scale`` (each still within its
+        :data:`kinematics.arm.RATE_RANGES`, else an :class:`InvalidArgumentError` naming
+        ``speed_scale``), each acceleration limit lowered to the most
         that the joint's velocity and jerk limits let it reach, ``sqrt(2 v j)``.
 
         That bound removes no motion: at a peak a_p of |q_ddot| the jerk bound keeps
@@ -33,7 +36,14 @@ class RateLimits:
         others (1e8 rad/s^2 beside a jerk of 60 rad/s^3) let the speed profile ask the jerk
         filter for widths of years (a MemoryError); for the presets it changes nothing.
         """
-        v, a, j = (np.asarray(x, float) * speed_scale for x in (arm.max_velocity, arm.max_acceleration, arm.max_jerk))
+        scaled = [np.asarray(x, float) * speed_scale for x in (arm.max_velocity, arm.max_acceleration, arm.max_jerk)]
+        for (key, (lo, _hi, unit)), x in zip(RATE_RANGES.items(), scaled):
+            if np.any(x < lo):  # (the arm's own limits are within the ranges: only a small speed_scale gets here)
+                k = int(np.argmax(x < lo))
+                raise InvalidArgumentError(
+                    f"speed_scale {speed_scale:.3g} scales joint {k + 1}'s {key} to {x[k]:.3g} {unit}, below the {lo:g} "
+                    "that the timing accepts", argument="speed_scale")
+        v, a, j = scaled
         return cls(v, np.minimum(a, np.sqrt(2.0 * v * j)), j)
 
 

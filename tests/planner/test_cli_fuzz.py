@@ -151,6 +151,13 @@ def test_robot_numbers_beyond_any_robot_give_one_line_naming_the_field(tmp_path,
     assert ok == 0
 
 
+def test_a_speed_scale_too_small_for_the_robot_is_refused_before_planning(tmp_path, capsys):
+    text = _CUSTOM_ROBOT.format(extra="max_jerk_deg = [1, 1, 1, 1, 1, 1, 1]") + "[options]\nspeed_scale = 0.01\n"
+    rc, err = _run_cli(tmp_path, capsys, text, ".toml")
+    assert rc == 2 and len(err) == 1, err
+    assert err[0].startswith("armangle plan: speed_scale 0.01 scales joint 1's max_jerk to 0.000175 rad/s^3, below the 0.001"), err
+
+
 def test_a_bom_and_non_utf8_bytes(tmp_path):
     f = tmp_path / "p.toml"
     f.write_bytes(b"\xef\xbb\xbf" + b'[robot]\npreset = "iiwa14"\n[[waypoints]]\nposition=[0.55,-0.3,0.35]\nquaternion=[0,1,0,0]\n'
