@@ -26,6 +26,8 @@ import numpy as np
 from kinematics import InvalidArgumentError, SRSArm
 from kinematics.arm import as_arm
 from kinematics.chain import chain_frames
+from kinematics.urdf_visuals import UrdfVisuals
+from kinematics.validation import is_integer
 
 from ..io.atomic import as_file_path, atomic_path
 from ..plan import Plan
@@ -40,6 +42,9 @@ from .zones import add_capsules, capsule_objects, draw_keep_out
 __all__ = ["preview", "stop_preview", "save_preview", "build_scene"]
 
 _FPS = 30
+#: The most animation frames per second :func:`build_scene` draws (a 240 Hz screen's; more
+#: would only multiply the scene's size).
+MAX_FPS = 240
 #: meshcat's default camera: vertical field of view, degrees.
 _FOV = 75.0
 #: Camera distance over the distance at which the motion's bounding sphere just fills the view height.
@@ -110,6 +115,9 @@ def _motion_of(plan_or_traj, arm=None, title=None, visuals=None) -> _Motion:
     the built-in links (used only when :attr:`~kinematics.urdf_visuals.UrdfVisuals.complete`)."""
     if title is not None and not isinstance(title, str):
         raise InvalidArgumentError(f"title must be a string, got {type(title).__name__}", argument="title")
+    if visuals is not None and not isinstance(visuals, UrdfVisuals):
+        raise InvalidArgumentError(f"visuals must be a UrdfVisuals (kinematics.urdf_visuals) or None, got {type(visuals).__name__}",
+                                   argument="visuals")
     if arm is not None:
         as_arm(arm)
     if isinstance(plan_or_traj, Plan):
@@ -236,8 +244,14 @@ def build_scene(vis, plan, fps: int = _FPS, arm=None, visuals=None) -> None:
     ``arm``, by default the arm it records; the reference plane shown is the one it records,
     else the z plane). ``visuals``: a URDF's
     :class:`~kinematics.urdf_visuals.UrdfVisuals`, drawn instead of the built-in links when
-    every one of its meshes resolved."""
-    _build(vis, _motion_of(plan, arm, visuals=visuals), fps)
+    every one of its meshes resolved. ``fps``: animation frames per second, an integer in
+    [1, 240]."""
+    if not all(callable(getattr(vis, name, None)) for name in ("__getitem__", "set_animation")):
+        raise InvalidArgumentError(f"vis must be a meshcat.Visualizer (or have its [] and set_animation), got {type(vis).__name__}",
+                                   argument="vis")
+    if not (is_integer(fps) and 1 <= fps <= MAX_FPS):
+        raise InvalidArgumentError(f"fps must be an integer in [1, {MAX_FPS}], got {fps!r:.60}", argument="fps")
+    _build(vis, _motion_of(plan, arm, visuals=visuals), int(fps))
     return vis
 
 
@@ -301,18 +315,27 @@ def preview(plan: Plan | Trajectory, open_browser: bool = False, arm: SRSArm | N
     """
     import meshcat
 
+    if not isinstance(open_browser, bool):
+        raise InvalidArgumentError(f"open_browser must be True or False, got {open_browser!r:.60}", argument="open_browser")
+    m = _motion_of(plan, arm, visuals=visuals)  # (checked before a server is started)
     with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints its URL
         vis = meshcat.Visualizer()
-    build_scene(vis, plan, arm=arm, visuals=visuals)
-    if open_browser:
-        vis.open()
+    try:
+        _build(vis, m, _FPS)
+        if open_browser:
+            vis.open()
+    except BaseException:
+        _stop_server(vis)
+        raise
     url = vis.url()
     _LIVE[url] = vis
     return url
 
 
 def stop_preview(url: str | None = None) -> None:
-    """Stop the live preview server at ``url`` (all of them when None)."""
+    """Stop the live preview server at ``url`` (all of them when None; an unknown URL: none)."""
+    if url is not None and not isinstance(url, str):
+        raise InvalidArgumentError(f"url must be a preview's URL (a string) or None, got {type(url).__name__}", argument="url")
     for key in [url] if url is not None else list(_LIVE):
         vis = _LIVE.pop(key, None)
         if vis is not None:
@@ -320,15 +343,25 @@ def stop_preview(url: str | None = None) -> None:
 
 
 def _stop_server(vis) -> None:
-    """Stop the meshcat server process of ``vis`` (meshcat 0.3.2's own ``close()`` is broken)."""
-    proc = getattr(getattr(vis, "window", None), "server_proc", None)
-    if proc is not None and proc.poll() is None:
+    """Stop the meshcat server process of ``vis`` and close its socket and pipes (meshcat
+    0.3.2's own ``close()`` is broken)."""
+    window = getattr(vis, "window", None)
+    socket = getattr(window, "zmq_socket", None)
+    if socket is not None:
+        socket.close(linger=0)
+    proc = getattr(window, "server_proc", None)
+    if proc is None:
+        return
+    if proc.poll() is None:
         proc.terminate()
         try:
             proc.wait(timeout=10)
         except subprocess.TimeoutExpired:
             proc.kill()
             proc.wait()
+    for pipe in (proc.stdout, proc.stderr):
+        if pipe is not None:
+            pipe.close()
 
 
 def save_preview(plan: Plan | Trajectory, path: str | os.PathLike, arm: SRSArm | None = None,

@@ -6,6 +6,7 @@ answer or a typed error of the library, never a raw exception, a warning or a ha
 import contextlib
 from pathlib import Path
 
+import meshcat
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -30,6 +31,13 @@ JP = P.follow_path(ARM, PATH)
 TRAJ = P.time_parameterize(ARM, JP)
 PLAN = P.plan(ARM, W)
 ODD = odd_values(T, W)
+
+
+class _Window:
+    """A meshcat window that drops the commands (build_scene without a server)."""
+
+    def send(self, command):
+        pass
 
 
 def cases(tmp):
@@ -67,6 +75,7 @@ def cases(tmp):
         ("arc_around_base", PP.arc_around_base, (), {"span_deg": 161.0, "n_waypoints": 41, "radius": 0.55, "height": 0.45}),
         ("line_over_base", PP.line_over_base, (), {"height": 0.9, "half_length": 0.3}),
         ("save_preview", V.save_preview, (PLAN, tmp / "p.html"), {"arm": None, "title": None}),
+        ("build_scene", V.build_scene, (meshcat.Visualizer(window=_Window()), PLAN), {"fps": 30, "arm": None, "visuals": None}),
         ("plot_joints", V.plot_joints, (PLAN, tmp / "j.png"), {}),
         ("plot_feasibility", V.plot_feasibility, (PLAN, tmp / "f.png"), {"n_psi": 36}),
         ("save_plots", V.save_plots, (PLAN, tmp / "plots"), {}),

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from kinematics import iiwa14
+from kinematics import InvalidArgumentError, iiwa14
 from planner import plan
 from planner.path import demo_waypoints, line_over_base
 from planner.viz import save_plots, save_preview
@@ -251,6 +251,57 @@ def test_live_preview_serves_on_localhost(small_plan):
             assert resp.status == 200 and b"<" in resp.read(200)
     finally:
         stop_preview(url)
+
+
+def _meshcat_servers() -> int:
+    """This process's running meshcat server children (from Linux's /proc)."""
+    count = 0
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+            cmdline = (stat.parent / "cmdline").read_bytes()
+        except OSError:  # (ended meanwhile)
+            continue
+        count += fields[0] != "Z" and int(fields[1]) == os.getpid() and b"meshcat.servers" in cmdline
+    return count
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads the process table from Linux's /proc")
+def test_a_live_preview_of_bad_arguments_is_refused_before_a_server_starts(small_plan):
+    """(a bad plan or visuals was found only after the server had started, which was then left
+    running; visuals=3 raised a raw AttributeError, open_browser="no" opened a browser)"""
+    from planner.viz import preview, stop_preview
+
+    before = _meshcat_servers()
+    for kwargs, match in ((dict(plan=3), "plan must be a Plan"), (dict(plan=small_plan, visuals=3), "visuals must be a UrdfVisuals"),
+                          (dict(plan=small_plan, open_browser="no"), "open_browser must be True or False"),
+                          (dict(plan=small_plan.trajectory, arm="iiwa14"), "arm must be an SRSArm")):
+        with pytest.raises(InvalidArgumentError, match=match):
+            preview(**kwargs)
+    assert _meshcat_servers() == before
+    with pytest.raises(InvalidArgumentError, match="url must be a preview's URL"):
+        stop_preview(3)
+
+
+def test_build_scene_checks_its_viewer_and_frame_rate(small_plan):
+    import meshcat
+
+    from planner.viz import build_scene
+
+    class Recorder:  # a meshcat window that keeps the commands (no server)
+        def __init__(self):
+            self.sent = []
+
+        def send(self, command):
+            self.sent.append(command)
+
+    for vis, fps, match in ((None, 30, "vis must be a meshcat.Visualizer"), (Recorder(), 0, r"fps must be an integer in \[1, 240\]"),
+                            (Recorder(), 1.5, "fps must be an integer"), (Recorder(), 10**7, "fps must be an integer")):
+        with pytest.raises(InvalidArgumentError, match=match):
+            build_scene(vis if vis is None else meshcat.Visualizer(window=vis), small_plan, fps=fps)
+    window = Recorder()
+    build_scene(meshcat.Visualizer(window=window), small_plan, fps=240)
+    assert len(window.sent) > 20
 
 
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads the process table from Linux's /proc")
