@@ -32,18 +32,21 @@
    for a jump only where the joints jump at that resolution or cutting does not shrink it. The returned
    :class:`JointPath` then has the inserted samples too (its ``s`` and ``cartesian``).
 
-With a start configuration q0 and no ``preferred_psi`` (``prefer="auto"``), stages 1-5 run
-with the arm angle held near q0's (the QP's pull and the branch cost); if a jump refuses that,
-:func:`planner.follow.greedy.from_greedy` seeds the QP with the greedy numerical follower's
-arm angles; then stages 1-5 with the arm angle kept mid-range, and stage 6 with each of the
-two preferences. A singular q0's first step leaves it as the damped least squares step from
-q0 does (:func:`planner.follow.start.leaving_chi`). Last, from q0, where a jump refused the
-path, :func:`planner.follow.joint_grid.from_joint_grid` seeds the QP with the arm angles of the
+With a start configuration q0 and no ``preferred_psi`` (``prefer="auto"``), stages 1-5 run with
+the arm angle held near q0's (the QP's pull and the branch cost); if a jump refuses that,
+:func:`planner.follow.greedy.from_greedy` seeds the QP with the greedy numerical follower's arm
+angles; then stages 1-5 with the arm angle kept mid-range, and stage 6 with each of the two
+preferences (resumed from that preference's refusal as sampled, not planned again from it: the
+same answers, bit for bit, the near-singular lines in 70% of the time). A singular q0's first
+step leaves it as the damped least squares step from q0 does
+(:func:`planner.follow.start.leaving_chi`). Last, from q0, where a jump refused the path,
+:func:`planner.follow.joint_grid.from_joint_grid` seeds the QP with the arm angles of the
 least-joint-motion path on a grid of exact IK whose every step keeps every joint within
 ``max_joint_step`` (the corridor that sees what verification checks). (The greedy seed came
 last until 2026-12-25; tried right after the first refusal it follows the same lines of
-``benchmarks/planner.py``'s from-q0 suites in 60% of the time on the singular ones, and of
-the 8 lines whose joint path it changes 7 are timed shorter: 27.5 s -> 17.0 s in all.)
+``benchmarks/planner.py``'s from-q0 suites in 60% of the time on the singular ones, and of the
+8 lines whose joint path it changes 7 are timed shorter: 27.5 s -> 17.0 s in all.)
+
 7. If a jump still refuses the path (and it has at most ``UNIFORM_MAX_SAMPLES`` samples, none
    finer than ``UNIFORM_PARTS`` times the minimum step), the whole path is planned once more
    with every interval cut into ``UNIFORM_PARTS`` (from q0 the greedy seed first, then the
@@ -264,15 +267,21 @@ def _follow_from(arm, path: CartesianPath, opts: FollowOptions, grid: bool = Tru
     seeded, greedy_tried = None, False
     # each preference as sampled first, then each with the sampling refined where it jumped;
     # from q0, the greedy seed as soon as the first of them is refused for a jump
-    attempts = [(o, 0) for o in tries] + ([(o, MAX_REFINEMENTS) for o in tries] if len(tries) > 1 else [])
-    for n, (o, rounds) in enumerate(attempts):
+    attempts = [(i, 0) for i in range(len(tries))] + ([(i, MAX_REFINEMENTS) for i in range(len(tries))] if len(tries) > 1 else [])
+    as_sampled = {}  # a preference's refusal as sampled, where the refinement of it resumes
+    for n, (i, rounds) in enumerate(attempts):
         if n == 1 and errors[-1].reason == "verification":  # (opts.q0 is set: without it the first refusal is raised)
             greedy_tried = True
             seeded = from_greedy(arm, path, opts)
             if seeded is not None:
                 return seeded
         try:
-            return _follow_refining(arm, path, o, rounds if len(tries) > 1 else MAX_REFINEMENTS)
+            if len(tries) > 1 and rounds == 0:
+                result = as_sampled[i] = _attempt(arm, path, tries[i])
+                if isinstance(result, JointPath):
+                    return result
+                raise result[0]
+            return _follow_refining(arm, path, tries[i], rounds if len(tries) > 1 else MAX_REFINEMENTS, as_sampled.get(i))
         except InfeasiblePathError as exc:
             if opts.q0 is None or exc.reason in ("start configuration", "unreachable"):
                 raise
@@ -301,17 +310,24 @@ def _follow_from(arm, path: CartesianPath, opts: FollowOptions, grid: bool = Tru
     raise error
 
 
-def _follow_refining(arm, path: CartesianPath, opts: FollowOptions, rounds: int) -> JointPath:
+def _attempt(arm, path: CartesianPath, opts: FollowOptions):
+    """:func:`_follow`, with the corridor's refusal from q0 returned as a refusal that cut
+    nothing (the greedy may still try) instead of raised."""
+    try:
+        return _follow(arm, path, opts)
+    except InfeasiblePathError as exc:
+        if opts.q0 is None or exc.reason != "joint limits":
+            raise
+        return exc, np.zeros(0, dtype=np.int64), np.inf
+
+
+def _follow_refining(arm, path: CartesianPath, opts: FollowOptions, rounds: int, first=None) -> JointPath:
     """:func:`_follow`, with the intervals where the joints step too far cut finer and tried
-    again up to ``rounds`` times (stage 6 of the module docstring); raises the last refusal."""
+    again up to ``rounds`` times (stage 6 of the module docstring); raises the last refusal.
+    ``first``: the refusal of the path as sampled (:func:`_attempt`), when it was tried before."""
     last = np.inf
     for attempt in range(rounds + 1):
-        try:
-            result = _follow(arm, path, opts)
-        except InfeasiblePathError as exc:
-            if opts.q0 is None or exc.reason != "joint limits":
-                raise
-            result = (exc, np.zeros(0, dtype=np.int64), np.inf)  # the corridor's refusal: the greedy may still try
+        result = first if attempt == 0 and first is not None else _attempt(arm, path, opts)
         if isinstance(result, JointPath):
             return result
         error, fast, jump = result
