@@ -23,6 +23,7 @@ Run: python benchmarks/planner.py [--quick]
 from __future__ import annotations
 
 import argparse
+import collections
 import importlib.util
 import sys
 import time
@@ -124,6 +125,7 @@ def from_q0_suite(arm, n, label, singular=None):
     t = {"greedy": 0.0, "samples": 0.0, "auto": 0.0, "start": 0.0, "middle": 0.0}
     ok = {k: np.zeros(n, bool) for k in t}
     switch = np.zeros(n, bool)
+    found = collections.Counter()  # the stage that found each path of the default (JointPath.found_by)
     for i, (q0, path) in enumerate(lines):
         t0 = time.perf_counter()
         g = greedy_follow(arm, path.poses, q0, max_joint_step=JUMP, margin=0.01)
@@ -137,8 +139,10 @@ def from_q0_suite(arm, n, label, singular=None):
         for prefer in ("auto", "start", "middle"):
             t0 = time.perf_counter()
             try:
-                follow_path(arm, path, q0=q0, prefer=prefer)
+                jp = follow_path(arm, path, q0=q0, prefer=prefer)
                 ok[prefer][i] = True
+                if prefer == "auto":
+                    found[jp.found_by] += 1
             except InfeasiblePathError:
                 pass
             t[prefer] += time.perf_counter() - t0
@@ -149,6 +153,7 @@ def from_q0_suite(arm, n, label, singular=None):
                     ("greedy", "greedy DLS (previous-sample seed)"),
                     ("samples", "greedy DLS, its samples only checked")):
         print(f"  {name:<42}: {ok[k].sum():3d}/{n} ({100 * ok[k].mean():5.1f}%), {1e3 * t[k] / n:7.1f} ms per path")
+    print("  found by (default): " + ", ".join(f"{how} {k}" for how, k in found.most_common()))
     only_s = ok["samples"] & ~ok["auto"]
     print(f"  greedy only: {only_g.sum()}; armangle only: {(ok['auto'] & ~ok['greedy']).sum()}; greedy (samples only) "
           f"only: {only_s.sum()} ({(only_s & switch).sum()} of them change branch between two samples without a "

@@ -196,8 +196,9 @@ def _summary(p, t0, t_planned):
                   f"(first: waypoint {int(clipped[0])}, {cart.blend_radius[clipped[0]] * 1e3:.1f} mm); ")
         if len(clipped) >= DENSE_CLIPPED and len(clipped) >= 0.8 * (len(cart.waypoints) - 2):
             stops += "a dense polygon: spline = true in [options] follows it at a steadier speed; "
+    found = f" ({jp.found_by})" if jp.found_by not in ("", "as sampled") else ""  # (JointPath.found_by: the stage)
     print(
-        f"planned {jp.n_samples} samples on branch {branch_name(jp.branch)}; "
+        f"planned {jp.n_samples} samples on branch {branch_name(jp.branch)}{found}; "
         f"{int((jp.reference == 'x').sum())} samples on the x reference; {zones}{stops}"
         f"trajectory {tr.duration:.3f} s long at {1 / tr.dt:.0f} Hz ({len(tr.t)} samples); "
         f"planned in {t_planned - t0:.2f} s, outputs written in {time.perf_counter() - t_planned:.2f} s"

@@ -236,7 +236,8 @@ def _follow_doubly_singular(arm, path: CartesianPath, opts: FollowOptions) -> Jo
         return _follow_from(arm, path, opts)
     # each start's first try (its first preference, as sampled), then each one's greedy seed
     # (what followed most of them on the suites), then each one's whole cascade
-    attempts = (lambda o: _follow_refining(arm, path, _preferences(o)[0], 0), lambda o: from_greedy(arm, path, o),
+    attempts = (lambda o: _named(_follow_refining(arm, path, _preferences(o)[0], 0), _preferences(o)),
+                lambda o: from_greedy(arm, path, o),
                 lambda o: _follow_from(arm, path, o, grid=False))  # (the joint grid followed none of these on the suite)
     for attempt in attempts:
         for q_star in starts:
@@ -245,8 +246,18 @@ def _follow_doubly_singular(arm, path: CartesianPath, opts: FollowOptions) -> Jo
             except InfeasiblePathError:
                 continue
             if jp is not None:  # (the greedy seed's None: it did not follow)
-                return replace(jp, start_motion=np.stack([opts.q0, q_star]))
+                return replace(jp, start_motion=np.stack([opts.q0, q_star]), found_by=jp.found_by or "greedy seed")
     return _follow_from(arm, path, opts, grid=False)  # refused: q0's own reason (the grid added none on the suite)
+
+
+#: How ``JointPath.found_by`` names the preferences tried from q0 with ``prefer="auto"``.
+_PREFERENCE = {"start": "q0's arm angle held, ", "middle": "arm angle mid-range, "}
+
+
+def _named(jp: JointPath, tries: list, i: int = 0, before: str = "") -> JointPath:
+    """``jp`` (found by :func:`_follow_refining` with preference ``tries[i]``) with its
+    ``found_by`` naming the preference where there was a choice, after ``before``."""
+    return replace(jp, found_by=before + (_PREFERENCE[tries[i].prefer] if len(tries) > 1 else "") + jp.found_by)
 
 
 def _preferences(opts: FollowOptions) -> list:
@@ -274,14 +285,15 @@ def _follow_from(arm, path: CartesianPath, opts: FollowOptions, grid: bool = Tru
             greedy_tried = True
             seeded = from_greedy(arm, path, opts)
             if seeded is not None:
-                return seeded
+                return replace(seeded, found_by="greedy seed")
         try:
             if len(tries) > 1 and rounds == 0:
                 result = as_sampled[i] = _attempt(arm, path, tries[i])
                 if isinstance(result, JointPath):
-                    return result
+                    return replace(result, found_by=_PREFERENCE[tries[i].prefer] + "as sampled")
                 raise result[0]
-            return _follow_refining(arm, path, tries[i], rounds if len(tries) > 1 else MAX_REFINEMENTS, as_sampled.get(i))
+            return _named(_follow_refining(arm, path, tries[i], rounds if len(tries) > 1 else MAX_REFINEMENTS, as_sampled.get(i)),
+                          tries, i)
         except InfeasiblePathError as exc:
             if opts.q0 is None or exc.reason in ("start configuration", "unreachable"):
                 raise
@@ -291,10 +303,11 @@ def _follow_from(arm, path: CartesianPath, opts: FollowOptions, grid: bool = Tru
     if not greedy_tried:
         seeded = from_greedy(arm, path, opts) if opts.q0 is not None else None
     jumped = any(e.reason == "verification" for e in errors)  # (else the exact sets refused: no grid path exists)
+    how = "greedy seed"
     if seeded is None and opts.q0 is not None and jumped and grid:
-        seeded = from_joint_grid(arm, path, opts)
+        seeded, how = from_joint_grid(arm, path, opts), "joint grid"
     if seeded is not None:
-        return seeded
+        return replace(seeded, found_by=how)
     error = errors[len(tries)] if len(errors) > len(tries) else errors[0]  # the first preference, refined
     coarse = MIN_STEP_RATIO * UNIFORM_PARTS * (1 - 1e-9)
     if jumped and path.n_samples <= UNIFORM_MAX_SAMPLES and np.all(
@@ -302,9 +315,9 @@ def _follow_from(arm, path: CartesianPath, opts: FollowOptions, grid: bool = Tru
         finer = path.refined(np.arange(path.n_samples - 1), UNIFORM_PARTS)
         seeded = from_greedy(arm, finer, opts) if opts.q0 is not None else None
         if seeded is not None:
-            return seeded
+            return replace(seeded, found_by="every interval cut, greedy seed")
         try:  # (the other preference never followed what these two did not, on the suites)
-            return _follow_refining(arm, finer, tries[0], MAX_REFINEMENTS)
+            return _named(_follow_refining(arm, finer, tries[0], MAX_REFINEMENTS), tries, 0, "every interval cut, ")
         except InfeasiblePathError:
             pass
     raise error
@@ -329,7 +342,7 @@ def _follow_refining(arm, path: CartesianPath, opts: FollowOptions, rounds: int,
     for attempt in range(rounds + 1):
         result = first if attempt == 0 and first is not None else _attempt(arm, path, opts)
         if isinstance(result, JointPath):
-            return result
+            return replace(result, found_by="refined" if attempt else "as sampled")
         error, fast, jump = result
         coarse = MIN_STEP_RATIO * REFINE_PARTS * (1 - 1e-9)
         fast = fast[path.step_ratio[fast] > coarse]

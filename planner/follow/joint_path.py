@@ -103,6 +103,13 @@ class JointPath:
         spline through ``SWITCH_PAD`` samples of its neighbours converted to its reference, and
         blended from one run's to the next over the two sample intervals around a switch (a
         single spline of chi would bend the joints at every switch by d phi / ds there).
+    found_by : str, which stage of :func:`~planner.follow.follow_path` found it (see its module
+        docstring): ``"as sampled"`` (stages 1-5), ``"refined"`` (stage 6: intervals cut
+        where the joints stepped too far), ``"greedy seed"`` or ``"joint grid"`` (the QP seeded
+        by the greedy numerical follower or by the grid of exact IK, from q0), each prefixed
+        ``"every interval cut, "`` after stage 7; from q0 with ``prefer="auto"`` the first two
+        name the preference too (``"q0's arm angle held, as sampled"``, ``"arm angle
+        mid-range, refined"``). Empty where the path was not made by ``follow_path``.
     """
 
     s: np.ndarray
@@ -120,6 +127,7 @@ class JointPath:
     crossings: np.ndarray | None = None
     start_motion: np.ndarray | None = None
     phi: np.ndarray | None = None
+    found_by: str = ""
 
     def branch_of(self, k) -> np.ndarray:
         """(..., 3) the branch of samples k (the one of the interval that starts there): ``branch``

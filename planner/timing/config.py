@@ -34,7 +34,7 @@ class RateLimits:
         starts and ends at rest with q_ddot = 0), so the velocity changes by at least
         a_p^2 / j there, and by at most 2 v. Without it an acceleration limit far above the
         others (1e8 rad/s^2 beside a jerk of 60 rad/s^3) let the speed profile ask the jerk
-        filter for widths of years (a MemoryError); for the presets it changes nothing.
+        filter for widths of weeks (a MemoryError); for the presets it changes nothing.
         """
         scaled = [np.asarray(x, float) * speed_scale for x in (arm.max_velocity, arm.max_acceleration, arm.max_jerk)]
         for (key, (lo, _hi, unit)), x in zip(RATE_RANGES.items(), scaled):

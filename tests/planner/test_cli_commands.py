@@ -121,6 +121,9 @@ def test_a_path_file_sets_the_jump_threshold(tmp_path):
     jp = plan(arm, W, **kw).path
     assert abs(jp.q[1:] - jp.q[:-1]).max() <= kw["max_joint_step"]  # (samples are inserted where a joint steps further)
     assert jp.n_samples > plan(arm, W, **{**kw, "max_joint_step": 0.2}).path.n_samples
+    assert jp.found_by == "refined"
+    out = cli("plan", str(f), "-o", str(tmp_path / "t.csv"))
+    assert out.returncode == 0 and f"planned {jp.n_samples} samples on branch " in out.stdout and " (refined); " in out.stdout
     for bad in (0, 200):
         two_waypoint_file(tmp_path, f"max_joint_step_deg = {bad}")
         out = _run("plan", str(f), "-o", str(tmp_path / "t.csv"))

@@ -4,6 +4,8 @@ determinism, and a property against a greedy numerical follower: a refusal must 
 evidence that a greedy damped least squares follower (previous-sample seed) cannot follow the
 line either."""
 
+import re
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -188,11 +190,25 @@ WHOLE_PATH_FINER = (
 )
 
 
+#: Every JointPath.found_by that follow_path gives.
+FOUND_BY = re.compile(r"(every interval cut, )?(((q0's arm angle held|arm angle mid-range), )?(as sampled|refined)|greedy seed|joint grid)")
+
+
+def test_found_by_names_the_stage_that_found_the_path():
+    assert follow_path(ARM, _line(LINE3_Q0, LINE3_T1)).found_by == "as sampled"
+    assert follow_path(ARM, _line(LINE3_Q0, LINE3_T1), q0=LINE3_Q0).found_by == "q0's arm angle held, as sampled"
+    # (mid-range, line 3 jumps as the issue reported; the greedy follower's arm angles follow it)
+    assert follow_path(ARM, _line(LINE3_Q0, LINE3_T1), q0=LINE3_Q0, prefer="middle").found_by == "greedy seed"
+    coarse = _line(LINE3_Q0, LINE3_T1, translation_step=0.05, rotation_step=np.deg2rad(5))
+    assert follow_path(ARM, coarse, q0=LINE3_Q0, max_joint_step=0.05).found_by == "q0's arm angle held, refined"
+
+
 def test_a_path_refused_for_a_jump_as_sampled_is_followed_with_samples_inserted():
     q0, T1 = (np.array(v, dtype=float) for v in WHOLE_PATH_FINER)
     path = _line(q0, T1)
     jp = follow_path(ARM, path, q0=q0)
     _check(jp, q0)
+    assert jp.found_by == "joint grid"
     assert jp.n_samples > path.n_samples  # samples inserted where the joints move fast
     assert np.all(np.isin(path.s, jp.s))  # the path's own samples kept
 
@@ -213,6 +229,7 @@ def test_a_path_refused_for_a_jump_is_planned_again_with_every_interval_cut():
     path = _line(q0, T1)
     jp = follow_path(ARM, path, q0=q0)
     _check(jp, q0)
+    assert jp.found_by == "every interval cut, greedy seed"
     assert jp.n_samples >= 5 * (path.n_samples - 1) + 1  # every interval cut into five (at least)
     assert np.all(np.isin(path.s, jp.s))  # the path's own samples kept
 
@@ -323,6 +340,7 @@ def test_a_refused_line_is_one_the_greedy_follower_cannot_follow(seed, q2, q6):
         assert np.array_equal(jp.start_motion[0], q0) and np.abs(ARM.fk(jp.q[0]) - ARM.fk(q0)).max() < 1e-12
         q0 = jp.start_motion[1]
     _check(jp, q0)
+    assert FOUND_BY.fullmatch(jp.found_by), jp.found_by
 
 
 def test_refined_and_with_samples_refuse_bad_arguments():

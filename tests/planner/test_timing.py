@@ -197,6 +197,7 @@ def test_a_first_refusal_for_a_jump_takes_the_greedy_seed_before_the_detours():
     mid-range preference and the refinements came first (before 2026-12-25), the path they
     found took 8.5 s."""
     q0, jp = _singular_line(17)
+    assert jp.found_by == "greedy seed"
     assert time_parameterize(ARM, jp).duration < 1.5
 
 
