@@ -131,7 +131,9 @@ class SRSArm:
         ``d4`` (any sign), forearm ``d5``, flange distance from the wrist ``d7``; each at most
         ``MAX_LENGTH`` (1000 m) long, ``d3`` and ``d5`` at least ``MIN_LINK`` (1 mm).
     lower, upper : (7,) array
-        Joint position limits in the robot's joint values, radians, ``lower < upper``.
+        Joint position limits in the robot's joint values, radians, ``lower < upper``, and
+        meeting (-pi, pi], where joint values are wrapped (a part of a range beyond it is not
+        used).
     max_velocity, max_acceleration, max_jerk : (7,) array or scalar
         Rate limits per joint (rad/s, rad/s^2, rad/s^3), each within its ``RATE_RANGES``
         (1e-6 to 1e3 rad/s, 1e-6 to 1e6 rad/s^2, 1e-3 to 1e9 rad/s^3).
@@ -200,6 +202,12 @@ class SRSArm:
             raise InvalidModelError(
                 f"joint {j + 1}: lower limit {self.lower[j]:.6g} rad is not below upper limit {self.upper[j]:.6g} rad"
             )
+        outside = (self.lower > np.pi) | (self.upper <= -np.pi)
+        if np.any(outside):
+            j = int(np.argmax(outside))
+            hint = "subtract 2 pi from both" if self.lower[j] > np.pi else "add 2 pi to both"
+            raise InvalidModelError(f"joint {j + 1}: limits [{self.lower[j]:.6g}, {self.upper[j]:.6g}] rad lie outside (-pi, pi], "
+                                    f"where joint values are wrapped ({hint})")
         for key, (lo, hi, unit) in RATE_RANGES.items():
             arr = getattr(self, key)
             if np.any(arr <= 0):

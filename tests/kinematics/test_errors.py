@@ -145,6 +145,9 @@ def _translated(x: float) -> np.ndarray:
         (dict(tool=np.ones((4, 4))), "tool"),
         # beyond any robot: a unit error, or numbers the geometry and the timing overflowed on
         (dict(d3=5e-4), "d3 and d5 must be at least 1 mm"),
+        # (no wrapped joint value meets such limits: every path was refused as blocked by the joint)
+        (dict(lower=np.r_[3.2, -np.ones(6)], upper=np.r_[4.0, np.ones(6)]), r"joint 1: limits \[3.2, 4\] rad lie outside .*subtract 2 pi"),
+        (dict(lower=np.r_[-np.ones(6), -5.0], upper=np.r_[np.ones(6), -np.pi]), r"joint 7: .* lie outside .*add 2 pi"),
         (dict(d1=1e300), "d1 must be at most 1000 m"),
         (dict(d4=-2e3), "d4 must be at most 1000 m"),
         (dict(d7=1e300), "d7 must be at most 1000 m"),
