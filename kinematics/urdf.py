@@ -55,11 +55,10 @@ def load_urdf(source):
         raise InvalidModelError(f"source must be a URDF file path or URDF XML text, got {type(source).__name__}")
     opts = dict(load_meshes=False, build_scene_graph=False, build_collision_scene_graph=False, load_collision_meshes=False)
     try:
-        if text.lstrip().startswith("<"):
-            return yourdfpy.URDF.load(io.StringIO(text), **opts)
-        if not Path(text).is_file():
+        if not text.lstrip().startswith("<") and not Path(text).is_file():
             raise InvalidModelError(f"no URDF file {text!r} (pass a path or the XML text)")
-        return yourdfpy.URDF.load(text, **opts)
+        with np.errstate(all="ignore"):  # (an rpy of 1e308 makes a NaN origin: refused by name when the chain is read)
+            return yourdfpy.URDF.load(io.StringIO(text) if text.lstrip().startswith("<") else text, **opts)
     except InvalidModelError:
         raise
     except Exception as exc:  # yourdfpy and lxml raise many kinds: one typed error, with theirs
@@ -127,10 +126,10 @@ def _origin(j) -> np.ndarray:
 def _axis(j) -> np.ndarray:
     """The joint's unit axis (3,) in its own frame (URDF's default: x), checked."""
     a = np.array([1.0, 0.0, 0.0]) if j.axis is None else np.asarray(j.axis, float).ravel()
-    n = np.linalg.norm(a)
-    if a.shape != (3,) or not np.isfinite(n) or n < 1e-9:
+    if a.shape != (3,) or not np.all(np.isfinite(a)) or not np.abs(a).max() >= 1e-9:
         raise InvalidModelError(f"joint {j.name}: its axis {a.tolist()} has no direction")
-    return a / n
+    a = a / np.abs(a).max()  # (then its norm cannot overflow: an axis of 1e200 is a direction too)
+    return a / np.linalg.norm(a)
 
 
 def _chain_fk(chain, q) -> np.ndarray:

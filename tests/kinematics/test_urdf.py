@@ -1,6 +1,8 @@
 """URDF import: round trips of random S-R-S geometries in random frame conventions, the
 iiwa14 of the common ROS description, a nearly S-R-S arm, and arms that are not S-R-S."""
 
+import warnings
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -143,7 +145,9 @@ def test_a_joint_origin_beyond_reach_of_any_arm_is_refused_by_name():
 @given(data=st.data())
 def test_a_damaged_urdf_gives_a_typed_error_never_a_raw_one(data):
     """Attribute values replaced by junk, elements dropped: from_urdf either builds an arm or
-    raises InvalidModelError (NotSRSError among them), nothing else."""
+    raises InvalidModelError (NotSRSError among them), nothing else, and no NumPy warning (an
+    rpy of 1e308 overflowed inside the parser, an axis of 1e200 in its norm, which then called
+    it "no direction")."""
     import re
 
     text = IIWA14_URDF
@@ -157,7 +161,9 @@ def test_a_damaged_urdf_gives_a_typed_error_never_a_raw_one(data):
         m = data.draw(st.sampled_from(joints))
         text = text[: m.start()] + text[m.end():]
     try:
-        arm = from_urdf(text)
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", RuntimeWarning)
+            arm = from_urdf(text)
     except InvalidModelError:
         return
     assert np.all(np.isfinite(arm.fk(np.zeros(7))))
