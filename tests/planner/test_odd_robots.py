@@ -42,6 +42,17 @@ def _arms(draw):
     for key in ("d3", "d5", "d7"):
         if draw(st.integers(0, 3)) == 0:
             changes[key] = draw(_spanning(1e-3, 1e3))
+    for key in ("d1", "d4"):
+        if draw(st.integers(0, 3)) == 0:
+            changes[key] = draw(st.sampled_from([-1.0, 1.0])) * draw(_spanning(1e-3, 1e3))
+    if draw(st.integers(0, 3)) == 0:  # limits of any width around Q, or shifted by turns
+        half = np.array(draw(st.lists(st.floats(1e-3, 4.0), min_size=7, max_size=7)))
+        shift = 2 * np.pi * draw(st.integers(-1, 1))
+        changes["lower"], changes["upper"] = Q - half + shift, Q + half + shift
+    if draw(st.integers(0, 3)) == 0:  # a base or tool offset of any size
+        T = np.eye(4)
+        T[:3, 3] = np.array(draw(st.lists(st.floats(-2e3, 2e3), min_size=3, max_size=3)))
+        changes[draw(st.sampled_from(["base", "tool"]))] = T
     return changes
 
 
