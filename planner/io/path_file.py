@@ -193,6 +193,8 @@ def _robot(d, folder: Path = Path(".")):
         raise
     except ArmangleError as exc:
         field = next((f for k, f, scale in _JOINT_FIELDS if scale and str(exc).startswith(f"{k} ")), None)
+        if field is None and str(exc).startswith("joint ") and " limit" in str(exc):  # (a joint's lower and upper limits)
+            field = "lower_deg"
         if field is None:
             raise PathFileError(f"robot: {exc}") from exc
         raise PathFileError(f"robot.{field} (degrees, checked in radians): {exc}", field=f"robot.{field}") from exc

@@ -139,12 +139,15 @@ quaternion = [0.0, 1.0, 0.0, 0.0]
     (None, "max_jerk_deg = [1, 1, 1, 1, 1, 1, 1e-6]", "robot.max_jerk_deg .*max_jerk of joint 7 must be within"),
     (None, "max_acceleration_deg = [1e300, 1, 1, 1, 1, 1, 1]", "robot.max_acceleration_deg"),
     (None, "tool_xyz = [2000, 0, 0]", "robot: tool's translation must be at most 1000 m"),
+    (("lower_deg = [-170", "lower_deg = [190"), "", r"robot.lower_deg \(degrees, checked in radians\): joint 1: lower limit"),
+    ((("lower_deg = [-170", "lower_deg = [-200"), ("upper_deg = [170", "upper_deg = [-190")), "",
+     r"robot.lower_deg .*joint 1: limits \[-3.49066, -3.31613\] rad lie outside \(-pi, pi\].*add 2 pi"),
 ])
 def test_robot_numbers_beyond_any_robot_give_one_line_naming_the_field(tmp_path, capsys, change, extra, match):
     text = _CUSTOM_ROBOT.format(extra=extra)
-    if change is not None:
-        assert change[0] in text
-        text = text.replace(change[0], change[1])
+    for old, new in () if change is None else (change,) if isinstance(change[0], str) else change:
+        assert old in text
+        text = text.replace(old, new)
     rc, err = _run_cli(tmp_path, capsys, text, ".toml")
     assert rc == 2 and len(err) == 1 and re.search(match, err[0]), err
     ok, _ = _run_cli(tmp_path, capsys, _CUSTOM_ROBOT.format(extra=""), ".toml")
