@@ -61,25 +61,27 @@ def require_finite(arr: np.ndarray, name: str) -> None:
 
 
 def _orthonormality(R: np.ndarray):
-    """(max|R^T R - I|, det R), each (...), for (..., 3, 3) blocks, written element-wise."""
+    """(max|R^T R - I|, det R), each (...), for (..., 3, 3) blocks, written element-wise.
+    Entries beyond 1e154 overflow (inf, or NaN where two infinities cancel: compare NaN-safe)."""
     (a0, b0, c0), (a1, b1, c1), (a2, b2, c2) = np.moveaxis(R, (-2, -1), (0, 1))
-    err = np.abs(a0 * a0 + a1 * a1 + a2 * a2 - 1.0)
-    for v in (
-        b0 * b0 + b1 * b1 + b2 * b2 - 1.0,
-        c0 * c0 + c1 * c1 + c2 * c2 - 1.0,
-        a0 * b0 + a1 * b1 + a2 * b2,
-        a0 * c0 + a1 * c1 + a2 * c2,
-        b0 * c0 + b1 * c1 + b2 * c2,
-    ):
-        err = np.maximum(err, np.abs(v))
-    det = (a1 * b2 - a2 * b1) * c0 + (a2 * b0 - a0 * b2) * c1 + (a0 * b1 - a1 * b0) * c2
+    with np.errstate(over="ignore", invalid="ignore"):
+        err = np.abs(a0 * a0 + a1 * a1 + a2 * a2 - 1.0)
+        for v in (
+            b0 * b0 + b1 * b1 + b2 * b2 - 1.0,
+            c0 * c0 + c1 * c1 + c2 * c2 - 1.0,
+            a0 * b0 + a1 * b1 + a2 * b2,
+            a0 * c0 + a1 * c1 + a2 * c2,
+            b0 * c0 + b1 * c1 + b2 * c2,
+        ):
+            err = np.maximum(err, np.abs(v))
+        det = (a1 * b2 - a2 * b1) * c0 + (a2 * b0 - a0 * b2) * c1 + (a0 * b1 - a1 * b0) * c2
     return err, det
 
 
 def check_rotation(R: np.ndarray, name: str, tol: float = ROTATION_TOLERANCE) -> None:
     """Raise NotARotationError unless every (..., 3, 3) block is in SO(3) within ``tol``."""
     err, det = _orthonormality(R)
-    bad = (err > tol) | (det <= 0)
+    bad = ~((err <= tol) & (det > 0))  # (NaN is bad: entries of 1e200 had passed as a rotation)
     if np.any(bad):
         idx = tuple(int(i) for i in np.argwhere(bad)[0]) if bad.ndim else ()
         raise NotARotationError(

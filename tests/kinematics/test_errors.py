@@ -1,5 +1,7 @@
 """Bad input raises typed errors that name the problem."""
 
+import warnings
+
 import numpy as np
 import pytest
 
@@ -177,3 +179,16 @@ def test_base_and_tool_are_applied():
     res = arm.ik(arm.fk(q), arm.arm_angle(q))
     row = kinematics.branch_index(arm.branch(q))
     np.testing.assert_allclose(res.q[row], q, atol=1e-10)
+
+
+@pytest.mark.parametrize("third", [1.0, -1.0])
+def test_a_block_of_huge_entries_is_no_rotation(iiwa, third):
+    """(Its products overflow: inf - inf is NaN, and NaN compared as "not bad", so a batch of
+    poses with [[1e200, 1e200, 0], [1e200, -1e200, 0], [0, 0, -1]] was taken for a rotation,
+    with NumPy's overflow warnings; deep profile, seed 20261276)"""
+    T = np.tile(np.eye(4), (2, 1, 1))
+    T[0, :3, :3] = [[1e200, 1e200, 0], [1e200 * third, -1e200 * third, 0], [0, 0, -third]]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(NotARotationError, match=r"pose\[0\] is not a rotation"):
+            iiwa.ik(T, 0.0)
