@@ -51,7 +51,7 @@ from kinematics.arm import DEFAULT_JOINT_NAMES
 from kinematics.errors import ArmangleError, InvalidArgumentError
 from kinematics.kuka import is_lbr_iiwa
 from kinematics.obstacles import keep_out_description, keep_out_from_description
-from kinematics.validation import as_float_array
+from kinematics.validation import as_float_array, is_integer, is_real_number
 
 from ..errors import TrajectoryFileError
 from .atomic import as_file_path, atomic_path
@@ -207,17 +207,28 @@ def _npz(path: Path) -> dict:
             out.update({k: d[k] for k in ("psi", "reference", "branch")})
             out["robot"] = json.loads(str(d["robot"]))
             out["keep_out"] = json.loads(str(d["keep_out"])) if "keep_out" in d else None
-        out["rows"] = int(d["rows"]) if "rows" in d else None
+        out["rows"] = d["rows"] if "rows" in d else None
     return out
+
+
+def _said_rows(path: Path, rows) -> int | None:
+    """The number of rows a file says it holds (None if it does not say), checked: a whole
+    number >= 0 (a row count of infinity, as YAML's .inf, raised a raw OverflowError)."""
+    if rows is None:
+        return None
+    value = rows.item() if isinstance(rows, np.ndarray) and rows.shape == () else rows
+    if not (is_integer(value) or (is_real_number(value) and float(value).is_integer())) or value < 0:
+        raise TrajectoryFileError(f"{path}: rows must be a whole number >= 0, got {value!r:.40}", path=str(path), field="rows")
+    return int(value)
 
 
 def _checked(path: Path, d: dict) -> dict:
     """``d`` with its row count checked, the arm built from its description and the
     per-sample psi, reference and branch checked (None where the file has none)."""
-    rows = d.pop("rows", None)
+    rows = _said_rows(path, d.pop("rows", None))
     n = {len(d[k]) for k in ("t", "q", "qd", "qdd")}
-    if rows is not None and n != {int(rows)}:
-        raise TrajectoryFileError(f"{path}: holds {sorted(n)} rows but says {int(rows)} (cut short?)", path=str(path))
+    if rows is not None and n != {rows}:
+        raise TrajectoryFileError(f"{path}: holds {sorted(n)} rows but says {rows} (cut short?)", path=str(path))
     robot = d.pop("robot", None)
     try:
         d["arm"] = None if robot is None else arm_from_description(robot)
@@ -263,5 +274,5 @@ def read_arrays(path: str | os.PathLike) -> dict:
     except OSError as exc:
         raise TrajectoryFileError(f"cannot read {path}: {exc.strerror or exc}", path=str(path)) from exc
     except (KeyError, ValueError, IndexError, TypeError, AttributeError, EOFError, UnicodeDecodeError, RecursionError,
-            zipfile.BadZipFile, yaml.YAMLError) as exc:  # the shapes of parsed data; AttributeError: a list where a table is
+            OverflowError, zipfile.BadZipFile, yaml.YAMLError) as exc:  # the shapes of parsed data; AttributeError: a list where a table is
         raise TrajectoryFileError(f"{path}: malformed trajectory file: {type(exc).__name__}: {exc}"[:300], path=str(path)) from exc

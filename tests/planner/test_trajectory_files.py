@@ -212,6 +212,32 @@ def test_bad_recorded_values_are_named(tmp_path, custom, column, value, field):
     assert info.value.field == field
 
 
+def test_a_row_count_that_is_no_whole_number_is_named(tmp_path, custom):
+    """(a row count of infinity, as YAML's .inf or JSON's Infinity, raised a raw OverflowError;
+    deep profile, seed 20261277)"""
+    _, tr = custom
+    tr.save(tmp_path / "t.json")
+    doc = json.loads((tmp_path / "t.json").read_text())
+    for rows in (float("inf"), 2.5, -1, "12", True):
+        doc["rows"] = rows
+        (tmp_path / "t.json").write_text(json.dumps(doc))
+        with pytest.raises(TrajectoryFileError, match="rows must be a whole number >= 0") as info:
+            read_trajectory(tmp_path / "t.json")
+        assert info.value.field == "rows"
+    (tmp_path / "t.yaml").write_text((tmp_path / "t.json").read_text().replace('"rows": true', '"rows": .inf'))
+    with pytest.raises(TrajectoryFileError, match="rows must be a whole number"):
+        read_trajectory(tmp_path / "t.yaml")
+    doc["rows"] = float(len(tr.t))  # a whole number written as a float is one
+    (tmp_path / "t.json").write_text(json.dumps(doc))
+    assert len(read_trajectory(tmp_path / "t.json").t) == len(tr.t)
+    tr.save(tmp_path / "t.npz")
+    with np.load(tmp_path / "t.npz") as z:
+        arrays = {k: z[k] for k in z.files}
+    np.savez(tmp_path / "t.npz", **{**arrays, "rows": np.array(np.inf)})
+    with pytest.raises(TrajectoryFileError, match="rows must be a whole number"):
+        read_trajectory(tmp_path / "t.npz")
+
+
 def test_a_bad_recorded_robot_is_named(tmp_path, custom):
     _, tr = custom
     tr.save(tmp_path / "t.json")
