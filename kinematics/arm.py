@@ -96,12 +96,12 @@ def _rigid(value, name: str) -> np.ndarray | None:
     try:
         T = as_pose(value, name)
     except ArmangleError as exc:
-        raise InvalidModelError(f"{name} must be a 4x4 rigid transform: {exc}") from exc
+        raise InvalidModelError(f"{name} must be a 4x4 rigid transform: {exc}", field=name) from exc
     if T.shape != (4, 4):
-        raise InvalidModelError(f"{name} must be a single 4x4 transform, got shape {T.shape}")
+        raise InvalidModelError(f"{name} must be a single 4x4 transform, got shape {T.shape}", field=name)
     if np.abs(T[:3, 3]).max() > MAX_LENGTH:
         raise InvalidModelError(f"{name}'s translation must be at most {MAX_LENGTH:g} m, got {np.abs(T[:3, 3]).max():.3g} m "
-                                "(lengths are metres)")
+                                "(lengths are metres)", field=name)
     return _frozen(T)
 
 
@@ -112,11 +112,11 @@ def _joint_names(value) -> tuple:
     except TypeError:  # a 0-d array
         names = None
     if names is None or len(names) != 7:
-        raise InvalidModelError(f"joint_names must be 7 strings, got {value!r}"[:200])
+        raise InvalidModelError(f"joint_names must be 7 strings, got {value!r}"[:200], field="joint_names")
     if not all(isinstance(n, str) and n.strip() for n in names):
-        raise InvalidModelError(f"joint_names must be non-empty strings, got {list(names)!r}"[:200])
+        raise InvalidModelError(f"joint_names must be non-empty strings, got {list(names)!r}"[:200], field="joint_names")
     if len(set(names)) != 7:
-        raise InvalidModelError(f"joint_names must be distinct, got {list(names)!r}"[:200])
+        raise InvalidModelError(f"joint_names must be distinct, got {list(names)!r}"[:200], field="joint_names")
     return names
 
 
@@ -184,49 +184,52 @@ class SRSArm:
             try:
                 set_(key, finite_number(key, getattr(self, key)))
             except ArmangleError as exc:
-                raise InvalidModelError(f"{exc} (metres)") from exc
+                raise InvalidModelError(f"{exc} (metres)", field=key) from exc
             if abs(getattr(self, key)) > MAX_LENGTH:
                 raise InvalidModelError(f"{key} must be at most {MAX_LENGTH:g} m long, got {getattr(self, key):.3g} m "
-                                        "(lengths are metres)")
+                                        "(lengths are metres)", field=key)
         if self.d3 < MIN_LINK or self.d5 < MIN_LINK:
             raise InvalidModelError(f"d3 and d5 must be at least {MIN_LINK * 1e3:g} mm, got d3={self.d3:.6g}, "
-                                    f"d5={self.d5:.6g} m")
+                                    f"d5={self.d5:.6g} m", field="d3" if self.d3 < MIN_LINK else "d5")
         for key in ("lower", "upper", "max_velocity", "max_acceleration", "max_jerk", "joint_sign", "joint_offset"):
             try:
                 arr = per_joint(getattr(self, key), key)
             except ArmangleError as exc:
-                raise InvalidModelError(str(exc)) from exc
+                raise InvalidModelError(str(exc), field=key) from exc
             set_(key, _frozen(arr))
         if np.any(self.lower >= self.upper):
             j = int(np.argmax(self.lower >= self.upper))
             raise InvalidModelError(
-                f"joint {j + 1}: lower limit {self.lower[j]:.6g} rad is not below upper limit {self.upper[j]:.6g} rad"
+                f"joint {j + 1}: lower limit {self.lower[j]:.6g} rad is not below upper limit {self.upper[j]:.6g} rad", field="lower"
             )
         outside = (self.lower > np.pi) | (self.upper <= -np.pi)
         if np.any(outside):
             j = int(np.argmax(outside))
             hint = "subtract 2 pi from both" if self.lower[j] > np.pi else "add 2 pi to both"
             raise InvalidModelError(f"joint {j + 1}: limits [{self.lower[j]:.6g}, {self.upper[j]:.6g}] rad lie outside (-pi, pi], "
-                                    f"where joint values are wrapped ({hint})")
+                                    f"where joint values are wrapped ({hint})", field="lower")
         for key, (lo, hi, unit) in RATE_RANGES.items():
             arr = getattr(self, key)
             if np.any(arr <= 0):
                 j = int(np.argmax(arr <= 0))
-                raise InvalidModelError(f"{key} of joint {j + 1} must be positive, got {arr[j]}")
+                raise InvalidModelError(f"{key} of joint {j + 1} must be positive, got {arr[j]}", field=key)
             if np.any((arr < lo) | (arr > hi)):
                 j = int(np.argmax((arr < lo) | (arr > hi)))
-                raise InvalidModelError(f"{key} of joint {j + 1} must be within [{lo:g}, {hi:g}] {unit}, got {arr[j]:.3g}")
+                raise InvalidModelError(f"{key} of joint {j + 1} must be within [{lo:g}, {hi:g}] {unit}, got {arr[j]:.3g}",
+                                        field=key)
         if np.any(np.abs(self.joint_offset) > 2.0 * np.pi):
             j = int(np.argmax(np.abs(self.joint_offset) > 2.0 * np.pi))
-            raise InvalidModelError(f"joint_offset of joint {j + 1} must be within [-2 pi, 2 pi] radians, got {self.joint_offset[j]:g}")
+            raise InvalidModelError(f"joint_offset of joint {j + 1} must be within [-2 pi, 2 pi] radians, got {self.joint_offset[j]:g}",
+                                    field="joint_offset")
         if not np.all(np.abs(self.joint_sign) == 1.0):
-            raise InvalidModelError(f"joint_sign entries must be +1 or -1, got {self.joint_sign}")
+            raise InvalidModelError(f"joint_sign entries must be +1 or -1, got {self.joint_sign}", field="joint_sign")
         set_("joint_names", _joint_names(self.joint_names))
         if not (is_real_number(self.approximation) and self.approximation >= 0):
-            raise InvalidModelError(f"approximation must be a finite number of metres >= 0, got {self.approximation!r:.60}")
+            raise InvalidModelError(f"approximation must be a finite number of metres >= 0, got {self.approximation!r:.60}",
+                                    field="approximation")
         set_("approximation", float(self.approximation))
         if not isinstance(self.name, str):
-            raise InvalidModelError(f"name must be a string, got {type(self.name).__name__}")
+            raise InvalidModelError(f"name must be a string, got {type(self.name).__name__}", field="name")
         set_("base", _rigid(self.base, "base"))
         set_("tool", _rigid(self.tool, "tool"))
         set_("_base_inv", None if self.base is None else _frozen(np.linalg.inv(self.base)))

@@ -51,7 +51,13 @@ class NotARotationError(ArmangleError):
 
 
 class InvalidModelError(ArmangleError):
-    """An arm description is inconsistent (lengths, joint maps or limits)."""
+    """An arm description is inconsistent (lengths, joint maps or limits); ``field``: the
+    :class:`~kinematics.SRSArm` field at fault (``"d3"``, ``"lower"``, ``"max_jerk"``, ...),
+    where there is one."""
+
+    def __init__(self, message: str, *, field: str | None = None):
+        super().__init__(message)
+        self.field = field
 
 
 class NotSRSError(InvalidModelError):

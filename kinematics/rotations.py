@@ -13,7 +13,7 @@ from scipy.spatial.transform import Rotation
 from .errors import InvalidArgumentError, NonFiniteError, ShapeError
 from .validation import ROTATION_TOLERANCE, as_finite_array, as_float_array
 
-__all__ = ["rotation_about", "nearest_pose", "rotation_angle_between"]
+__all__ = ["rotation_about", "nearest_pose", "rotation_angle_between", "unit_vector"]
 
 
 def rotation_about(axis, angle) -> np.ndarray:
@@ -66,3 +66,11 @@ def rotation_angle_between(R1, R2) -> np.ndarray:
     M = np.swapaxes(R1, -1, -2) @ R2
     v = np.stack([M[..., 2, 1] - M[..., 1, 2], M[..., 0, 2] - M[..., 2, 0], M[..., 1, 0] - M[..., 0, 1]], -1)
     return np.arctan2(0.5 * np.linalg.norm(v, axis=-1), 0.5 * (np.trace(M, axis1=-2, axis2=-1) - 1.0))
+
+
+def unit_vector(v) -> np.ndarray:
+    """``v`` (..., 3), finite and nonzero, scaled to unit length: by its largest entry first, so
+    that the norm of huge entries (1e200) cannot overflow to inf."""
+    v = np.asarray(v, float)
+    v = v / np.abs(v).max(axis=-1, keepdims=True)
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)

@@ -37,7 +37,7 @@ import numpy as np
 from .arm import SRSArm
 from .errors import ArmangleError, InvalidModelError, NotSRSError
 from .presets import ACCELERATION_PER_VELOCITY, JERK_PER_ACCELERATION
-from .rotations import rotation_about
+from .rotations import rotation_about, unit_vector
 from .validation import MAX_LENGTH, is_integer, positive_number
 
 __all__ = ["from_urdf"]
@@ -55,10 +55,11 @@ def load_urdf(source):
         raise InvalidModelError(f"source must be a URDF file path or URDF XML text, got {type(source).__name__}")
     opts = dict(load_meshes=False, build_scene_graph=False, build_collision_scene_graph=False, load_collision_meshes=False)
     try:
-        if not text.lstrip().startswith("<") and not Path(text).is_file():
+        xml = text.lstrip().startswith("<")
+        if not xml and not Path(text).is_file():
             raise InvalidModelError(f"no URDF file {text!r} (pass a path or the XML text)")
         with np.errstate(all="ignore"):  # (an rpy of 1e308 makes a NaN origin: refused by name when the chain is read)
-            return yourdfpy.URDF.load(io.StringIO(text) if text.lstrip().startswith("<") else text, **opts)
+            return yourdfpy.URDF.load(io.StringIO(text) if xml else text, **opts)
     except InvalidModelError:
         raise
     except Exception as exc:  # yourdfpy and lxml raise many kinds: one typed error, with theirs
@@ -128,8 +129,7 @@ def _axis(j) -> np.ndarray:
     a = np.array([1.0, 0.0, 0.0]) if j.axis is None else np.asarray(j.axis, float).ravel()
     if a.shape != (3,) or not np.all(np.isfinite(a)) or not np.abs(a).max() >= 1e-9:
         raise InvalidModelError(f"joint {j.name}: its axis {a.tolist()} has no direction")
-    a = a / np.abs(a).max()  # (then its norm cannot overflow: an axis of 1e200 is a direction too)
-    return a / np.linalg.norm(a)
+    return unit_vector(a)  # (an axis of 1e200 is a direction too)
 
 
 def _chain_fk(chain, q) -> np.ndarray:

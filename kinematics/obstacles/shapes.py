@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import ArmangleError, InvalidArgumentError
+from ..rotations import unit_vector
 from ..validation import MAX_LENGTH, as_float_array, check_rotation, length, require_finite
 
 __all__ = ["Plane", "Sphere", "Box", "Cylinder", "SHAPES", "SHAPE_TYPES", "as_keep_out", "segment_distance"]
@@ -76,8 +77,7 @@ class Plane:
         n = _vector(self.normal, "normal", metres=False)
         if not np.abs(n).max() > 1e-12:
             raise InvalidArgumentError("normal must not be the zero vector", argument="normal")
-        n = n / np.abs(n).max()  # (its norm cannot overflow)
-        n = n / np.linalg.norm(n)
+        n = unit_vector(n)
         n.setflags(write=False)
         object.__setattr__(self, "normal", n)
         object.__setattr__(self, "name", _label(self.name))

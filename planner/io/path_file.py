@@ -192,12 +192,11 @@ def _robot(d, folder: Path = Path(".")):
     except PathFileError:
         raise
     except ArmangleError as exc:
-        field = next((f for k, f, scale in _JOINT_FIELDS if scale and str(exc).startswith(f"{k} ")), None)
-        if field is None and str(exc).startswith("joint ") and " limit" in str(exc):  # (a joint's lower and upper limits)
-            field = "lower_deg"
-        if field is None:
-            raise PathFileError(f"robot: {exc}") from exc
-        raise PathFileError(f"robot.{field} (degrees, checked in radians): {exc}", field=f"robot.{field}") from exc
+        arm_field = getattr(exc, "field", None)  # (InvalidModelError's: the SRSArm field at fault)
+        in_degrees = next((f for k, f, scale in _JOINT_FIELDS if scale and k == arm_field), None)
+        if in_degrees is None:
+            raise PathFileError(f"robot: {exc}", field=f"robot.{arm_field}" if arm_field in d else None) from exc
+        raise PathFileError(f"robot.{in_degrees} (degrees, checked in radians): {exc}", field=f"robot.{in_degrees}") from exc
 
 
 def _waypoints(items):

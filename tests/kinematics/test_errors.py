@@ -192,3 +192,12 @@ def test_a_block_of_huge_entries_is_no_rotation(iiwa, third):
         warnings.simplefilter("error")
         with pytest.raises(NotARotationError, match=r"pose\[0\] is not a rotation"):
             iiwa.ik(T, 0.0)
+
+
+@pytest.mark.parametrize("changes, field", [(dict(d3=5e-4), "d3"), (dict(d5=0.0), "d5"), (dict(max_jerk=1e-6), "max_jerk"),
+                                            (dict(lower=np.full(7, 4.0), upper=np.full(7, 5.0)), "lower"),
+                                            (dict(tool=np.ones((4, 4))), "tool"), (dict(joint_names=("a",) * 7), "joint_names")])
+def test_a_bad_model_names_its_field(changes, field):
+    with pytest.raises(InvalidModelError) as info:
+        iiwa14(**changes)
+    assert info.value.field == field
