@@ -22,7 +22,7 @@ PACKAGES = ("kinematics", "planner")
 #: a module imports only from its own stage and those before it (the README's Layout draws them
 #: as arrows). A package's own ``__init__`` re-exports, so it may import any of them.
 LAYERS = {
-    "kinematics": (("errors", "validation", "angles", "branches", "rotations"), ("chain",), ("geometry",), ("ik",),
+    "kinematics": (("errors", "validation", "angles", "branches", "rotations", "joint_windows"), ("chain",), ("geometry",), ("ik",),
                    ("feasibility",), ("obstacles",), ("singular_neighbourhoods", "self_motion", "arm_angle"), ("arm",),
                    ("presets", "kuka", "numerical", "paper"), ("description", "urdf"), ("urdf_visuals",)),
     "planner": (("errors", "argument_ranges"), ("path", "demo_paths"), ("follow",), ("io",), ("timing",), ("plan",), ("viz",),

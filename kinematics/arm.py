@@ -20,9 +20,10 @@ link  alpha      a       d
 ====  =========  ======  ===
 
 The chain's joint variables ``theta`` enter with no offset. A real robot keeps its own
-joint values ``q``: ``theta = wrap(sign * q + offset)`` and ``q = wrap(sign * (theta - offset))``,
-both wrapped to (-pi, pi]. Limits, rates and everything returned to users are in the robot's
-joint values. Frames: the chain's frame 0 is the robot *base* frame; ``base`` (world <- base)
+joint values ``q``: ``theta = wrap(sign * q + offset)``, wrapped to (-pi, pi], and ``q =
+sign * (theta - offset)`` in the joint's window (:mod:`kinematics.joint_windows`: (-pi, pi]
+where its limits lie within [-pi, pi]). Limits, rates and everything returned to users are in
+the robot's joint values. Frames: the chain's frame 0 is the robot *base* frame; ``base`` (world <- base)
 and ``tool`` (flange <- TCP) are optional rigid transforms; poses passed to and returned by
 the arm are world <- TCP. Units: metres, radians, seconds.
 """
@@ -36,17 +37,19 @@ from numpy.typing import ArrayLike
 
 from . import arm_angle as _arm_angle
 from . import chain, self_motion
-from .angles import wrap_angle
+from .angles import wrap_about, wrap_angle
 from .errors import ArmangleError, InvalidArgumentError, InvalidModelError, ShapeError
 from .feasibility import FeasibleArmAngles, feasible_arm_angles
 from .geometry import reference_attitude
 from .ik import IKResult, inverse_kinematics, inverse_kinematics_branch
+from .joint_windows import centred_at, windows
 from .obstacles.clear_sets import keep_out_of
 from .singular_neighbourhoods import away_from_singular
 from .validation import (
     MAX_LENGTH,
     as_float_array,
     as_joint_array,
+    as_joints,
     as_one_index,
     as_pose,
     finite_number,
@@ -131,9 +134,9 @@ class SRSArm:
         ``d4`` (any sign), forearm ``d5``, flange distance from the wrist ``d7``; each at most
         ``MAX_LENGTH`` (1000 m) long, ``d3`` and ``d5`` at least ``MIN_LINK`` (1 mm).
     lower, upper : (7,) array
-        Joint position limits in the robot's joint values, radians, ``lower < upper``, and
-        meeting (-pi, pi], where joint values are wrapped (a part of a range beyond it is not
-        used).
+        Joint position limits in the robot's joint values, radians, ``lower < upper``, each
+        within ``JOINT_VALUE_BOUND`` (4 pi) of 0; a range may lie beyond +-pi and be wider
+        than a turn (see :mod:`kinematics.joint_windows`).
     max_velocity, max_acceleration, max_jerk : (7,) array or scalar
         Rate limits per joint (rad/s, rad/s^2, rad/s^3), each within its ``RATE_RANGES``
         (1e-6 to 1e3 rad/s, 1e-6 to 1e6 rad/s^2, 1e-3 to 1e9 rad/s^3).
@@ -152,6 +155,11 @@ class SRSArm:
         How far this model may be from the robot it was built from, metres: the largest TCP
         position difference from the source (e.g. a nearly S-R-S URDF, see
         :func:`kinematics.from_urdf`) over the joint ranges; 0 for an exact model.
+    joint_center : (7,) array or None
+        The centre of each joint's window ``(center - pi, center + pi]``, radians, the turn in
+        which the arm reports the joint's values (IK, :meth:`from_chain`); None: 0 where the
+        limits lie within [-pi, pi], else their middle (:mod:`kinematics.joint_windows`;
+        :meth:`centred_at` moves the windows of ranges wider than a turn to a configuration).
     """
 
     d1: float
@@ -171,11 +179,15 @@ class SRSArm:
     name: str = "srs-arm"
     joint_names: tuple = DEFAULT_JOINT_NAMES
     approximation: float = 0.0
-    # derived once in __post_init__ (not arguments): inverses of base and tool, and plain-float
-    # copies (sign, offset, lower, upper, -2 sign offset) of the joint maps for the fast paths
+    joint_center: np.ndarray | None = None
+    # derived once in __post_init__ (not arguments): inverses of base and tool, the windows'
+    # centres and planning ranges, and plain-float copies (sign, offset, lower, upper,
+    # -2 sign offset, center) of the joint maps for the fast paths
     _base_inv: np.ndarray | None = field(init=False, repr=False, compare=False, default=None)
     _tool_inv: np.ndarray | None = field(init=False, repr=False, compare=False, default=None)
     _scalar_maps: tuple = field(init=False, repr=False, compare=False, default=())
+    _center: np.ndarray | None = field(init=False, repr=False, compare=False, default=None)
+    _window: np.ndarray | None = field(init=False, repr=False, compare=False, default=None)
 
     def __post_init__(self):
         """Validate and freeze every field (raises :class:`InvalidModelError`)."""
@@ -202,12 +214,7 @@ class SRSArm:
             raise InvalidModelError(
                 f"joint {j + 1}: lower limit {self.lower[j]:.6g} rad is not below upper limit {self.upper[j]:.6g} rad", field="lower"
             )
-        outside = (self.lower > np.pi) | (self.upper <= -np.pi)
-        if np.any(outside):
-            j = int(np.argmax(outside))
-            hint = "subtract 2 pi from both" if self.lower[j] > np.pi else "add 2 pi to both"
-            raise InvalidModelError(f"joint {j + 1}: limits [{self.lower[j]:.6g}, {self.upper[j]:.6g}] rad lie outside (-pi, pi], "
-                                    f"where joint values are wrapped ({hint})", field="lower")
+        self._set_windows()
         for key, (lo, hi, unit) in RATE_RANGES.items():
             arr = getattr(self, key)
             if np.any(arr <= 0):
@@ -236,7 +243,16 @@ class SRSArm:
         set_("_tool_inv", None if self.tool is None else _frozen(np.linalg.inv(self.tool)))
         # k = -2 sign offset: the robot-value shift of a negated chain angle (-theta -> k - q)
         set_("_scalar_maps", tuple(a.tolist() for a in (
-            self.joint_sign, self.joint_offset, self.lower, self.upper, -2.0 * self.joint_sign * self.joint_offset)))
+            self.joint_sign, self.joint_offset, self.lower, self.upper, -2.0 * self.joint_sign * self.joint_offset,
+            self._center)))
+
+    def _set_windows(self):
+        """The windows' centres and planning ranges, checked (:func:`kinematics.joint_windows.windows`)."""
+        center, lo, hi = windows(self.lower, self.upper, self.joint_center)
+        object.__setattr__(self, "_center", _frozen(center))
+        object.__setattr__(self, "_window", _frozen(np.stack([lo, hi])))
+        if self.joint_center is not None:
+            object.__setattr__(self, "joint_center", self._center)
 
     def joint_label(self, j: int) -> str:
         """The name of joint ``j`` (0-based) in messages and plots: ``"q4"``, followed by the
@@ -257,8 +273,27 @@ class SRSArm:
         return wrap_angle(self.joint_sign * as_joint_array(q, "q") + self.joint_offset)
 
     def from_chain(self, theta: ArrayLike) -> np.ndarray:
-        """Chain angles (..., 7) -> robot joint values (..., 7), wrapped to (-pi, pi] (NaN where not finite)."""
-        return wrap_angle(self.joint_sign * (as_joint_array(theta, "theta") - self.joint_offset))
+        """Chain angles (..., 7) -> robot joint values (..., 7), each in its joint's window (to
+        (-pi, pi] where the limits lie within [-pi, pi]; NaN where not finite)."""
+        return self.wrap_joints(self.joint_sign * (as_joint_array(theta, "theta") - self.joint_offset))
+
+    def wrap_joints(self, q: ArrayLike) -> np.ndarray:
+        """Joint values (..., 7) moved by whole turns into each joint's window
+        ``(center - pi, center + pi]`` (:mod:`kinematics.joint_windows`), radians."""
+        return wrap_about(as_joint_array(q, "q"), self._center)
+
+    @property
+    def joint_window(self) -> np.ndarray:
+        """(2, 7): the planning range of each joint, its limits inside its window (lower; upper), radians."""
+        return self._window
+
+    def centred_at(self, q: ArrayLike) -> SRSArm:
+        """A copy with the window of each range wider than a turn moved to hold joint values ``q``
+        (7,) (:func:`kinematics.joint_windows.centred_at`); this arm itself where none moves."""
+        if (q := as_joints(q, "q")).shape != (7,):
+            raise InvalidArgumentError(f"q must be 7 finite joint values, got shape {q.shape}", argument="q")
+        center = centred_at(self.lower, self.upper, self._center, q)
+        return self if np.array_equal(center, self._center) else replace(self, joint_center=center)
 
     def within_limits(self, q: ArrayLike, margin: ArrayLike = 0.0) -> np.ndarray:
         """(...) bool: every joint of ``q`` (..., 7) inside [lower + margin, upper - margin] (NaN: False)."""

@@ -17,6 +17,9 @@ key                 value
 ``joint_sign``      7 signs; ``joint_offset`` 7 radians: ``theta = sign * q + offset``
 ``base, tool``      4x4 nested lists (world <- base, flange <- TCP), or None for identity
 ``approximation``   metres the model may be off its source (optional, default 0)
+``joint_center``    7 window centres, radians, or None (optional, default None: see
+                    :mod:`kinematics.joint_windows`; not one of :func:`arm_differences`,
+                    since it changes only the turn a joint value is reported in)
 ==================  =====================================================================
 
 Floats are kept as Python floats, which JSON writes to full precision: a description read
@@ -39,8 +42,8 @@ __all__ = ["arm_description", "arm_from_description", "arm_differences", "preset
 _LENGTHS = ("d1", "d3", "d4", "d5", "d7")
 _PER_JOINT = ("lower", "upper", "max_velocity", "max_acceleration", "max_jerk", "joint_sign", "joint_offset")
 _TRANSFORMS = ("base", "tool")
-_KEYS = ("name", "preset", "joint_names") + _LENGTHS + _PER_JOINT + _TRANSFORMS + ("approximation",)
-_OPTIONAL = ("preset", "approximation")
+_KEYS = ("name", "preset", "joint_names") + _LENGTHS + _PER_JOINT + _TRANSFORMS + ("approximation", "joint_center")
+_OPTIONAL = ("preset", "approximation", "joint_center")
 
 
 def arm_differences(a: SRSArm, b: SRSArm, tolerance: float = 1e-12) -> list[str]:
@@ -86,6 +89,7 @@ def arm_description(arm: SRSArm) -> dict:
     d.update({k: [float(v) for v in getattr(arm, k)] for k in _PER_JOINT})
     d.update({k: None if getattr(arm, k) is None else getattr(arm, k).tolist() for k in _TRANSFORMS})
     d["approximation"] = arm.approximation
+    d["joint_center"] = None if arm.joint_center is None else [float(v) for v in arm.joint_center]
     return d
 
 
@@ -104,9 +108,9 @@ def arm_from_description(d: Mapping, where: str = "robot") -> SRSArm:
     if missing:
         raise InvalidModelError(f"{where}: missing field(s) {', '.join(missing)}")
     kw = {k: d[k] for k in _KEYS if k in d and k != "preset"}
-    for key in _LENGTHS + _PER_JOINT + _TRANSFORMS:
+    for key in _LENGTHS + _PER_JOINT + _TRANSFORMS + (("joint_center",) if "joint_center" in kw else ()):
         value = kw[key]
-        if value is None and key in _TRANSFORMS:
+        if value is None and key in _TRANSFORMS + ("joint_center",):
             continue
         try:
             arr = np.array(value, dtype=float)

@@ -36,6 +36,7 @@ import numpy as np
 
 from .arm import SRSArm
 from .errors import ArmangleError, InvalidModelError, NotSRSError
+from .joint_windows import JOINT_VALUE_BOUND
 from .presets import ACCELERATION_PER_VELOCITY, JERK_PER_ACCELERATION
 from .rotations import rotation_about, unit_vector
 from .validation import MAX_LENGTH, is_integer, positive_number
@@ -249,16 +250,22 @@ def _frames(g, tip) -> tuple:
 
 
 def _limits(moving, max_velocity) -> tuple:
-    """(lower, upper, velocity) (7,) each of the URDF's joints (continuous: -pi..pi)."""
+    """(lower, upper, velocity) (7,) each of the URDF's joints: a continuous joint's range, and
+    a range beyond them, cut to +-``JOINT_VALUE_BOUND`` (two turns either way: planning within
+    a turn of the start, that is no loss; URDFs write +-1e4 for "unlimited")."""
     lower, upper, vel = [], [], []
+    bound = JOINT_VALUE_BOUND
     for j in moving:
         lim = j.limit
         if j.type == "continuous" or lim is None or lim.lower is None or lim.upper is None:
-            lo, hi = -np.pi, np.pi
+            lo, hi = -bound, bound
         else:
             lo, hi = float(lim.lower), float(lim.upper)
         if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
             raise InvalidModelError(f"joint {j.name}: its limits [{lo:g}, {hi:g}] rad are not a finite range")
+        if lo >= bound or hi <= -bound:
+            raise InvalidModelError(f"joint {j.name}: its limits [{lo:g}, {hi:g}] rad lie beyond +-{bound:.6g} rad (two turns)")
+        lo, hi = max(lo, -bound), min(hi, bound)
         lower.append(lo)
         upper.append(hi)
         v = None if lim is None or lim.velocity is None else float(lim.velocity)

@@ -18,8 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..angles import TWO_PI as _TWO_PI
-from ..angles import wrap_angle as _wrap
-from ..angles import wrap_lower
+from ..angles import wrap_about, wrap_lower
 from .limits import DEDUP as _DEDUP
 from .limits import DEGENERATE_TOLERANCE as _DEGENERATE
 from .limits import DOUBLE_ROOT as _DOUBLE_ROOT
@@ -47,7 +46,7 @@ def _roots(a, b, c):
 
 def _inside(joint, theta):
     """Chain angles theta (any shape) inside the joint's range (a :class:`JointArc`)."""
-    q = _wrap(joint.sign * (theta - joint.offset))
+    q = wrap_about(joint.sign * (theta - joint.offset), joint.center)
     return (q >= joint.lo) & (q <= joint.hi)
 
 

@@ -1,8 +1,9 @@
 """What every feasibility method shares: the tolerances, and each joint's allowed arc.
 
-A joint's range ``[lower + margin, upper - margin]`` (robot values, radians) is, in the
-chain's angle ``theta = sign q + offset``, an arc of the circle starting at ``start`` with
-``length``; its ends are where a limit crossing happens. :func:`joint_arcs` returns the
+A joint's range ``[lower + margin, upper - margin]`` (robot values, radians), within its
+window (its planning range, :mod:`kinematics.joint_windows`), is, in the chain's angle
+``theta = sign q + offset``, an arc of the circle starting at ``start`` with ``length``; its
+ends are where a limit crossing happens. :func:`joint_arcs` returns the
 table of the 7 joints for an arm and a margin (cached: the fast single-pose path calls it
 once per pose).
 """
@@ -36,8 +37,8 @@ FLAT_SINUSOID = 1e-12
 
 @dataclass(frozen=True)
 class JointArc:
-    """One joint's allowed range: robot limits ``lo``, ``hi`` (margin applied), the map
-    ``theta = sign q + offset``, and in chain angles the arc's ``start`` and ``length``, its
+    """One joint's allowed range: robot limits ``lo``, ``hi`` (margin applied, inside the
+    window about ``center``), the map ``theta = sign q + offset``, and in chain angles the arc's ``start`` and ``length``, its
     two ``ends`` as (b, cos b, sin b, is_start) with b wrapped to (-pi, pi], whether the arc
     is the ``full`` circle or ``empty``."""
 
@@ -50,24 +51,25 @@ class JointArc:
     ends: tuple
     full: bool
     empty: bool
+    center: float = 0.0
 
 
 @lru_cache(maxsize=64)
-def _table(sign, offset, lower, upper, margin):
+def _table(sign, offset, lower, upper, margin, center):
     out = []
     for j in range(7):
-        lo = min(max(lower[j] + margin[j], -math.pi), math.pi)  # (in [-pi, pi] for any margin: an arc
-        hi = max(min(upper[j] - margin[j], math.pi), -math.pi)  # wider than half the range is empty)
+        c = center[j]  # the window's edges c -+ pi are limits too (its planning range)
+        lo = min(max(lower[j], c - math.pi) + margin[j], c + math.pi)  # (in the window for any margin:
+        hi = max(min(upper[j], c + math.pi) - margin[j], c - math.pi)  # a margin over half the range empties it)
         length = hi - lo
         start = (lo if sign[j] > 0 else -hi) + offset[j]
         ends = tuple((b, math.cos(b), math.sin(b), is_start)
                      for b, is_start in ((wrap_float(start), True), (wrap_float(start + length), False)))
-        out.append(JointArc(lower[j] + margin[j], upper[j] - margin[j], sign[j], offset[j], start, length, ends,
-                            length >= TWO_PI, length < 0))
+        out.append(JointArc(lo, hi, sign[j], offset[j], start, length, ends, length >= TWO_PI, length < 0, c))
     return tuple(out)
 
 
 def joint_arcs(arm, margin) -> tuple:
     """The 7 :class:`JointArc` of ``arm`` with the limits shrunk by ``margin`` (7 floats, radians)."""
-    sign, off, lower, upper, _ = arm._scalar_maps
-    return _table(tuple(sign), tuple(off), tuple(lower), tuple(upper), tuple(float(m) for m in margin))
+    sign, off, lower, upper, _, center = arm._scalar_maps
+    return _table(tuple(sign), tuple(off), tuple(lower), tuple(upper), tuple(float(m) for m in margin), tuple(center))

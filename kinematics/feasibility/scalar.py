@@ -25,7 +25,7 @@ from __future__ import annotations
 import math
 
 from ..angles import TWO_PI as _TWO_PI
-from ..angles import wrap_float as _wrap
+from ..angles import wrap_about_float as _wrap_about
 from ..angles import wrap_lower_float as _wrap_lower
 from ..errors import Status
 from ..ik.scalar import elbow_gamma, pose_frame
@@ -63,9 +63,7 @@ def _roots(a, b, c):
 
 def _inside(theta, joint):
     """Robot value of chain angle theta inside the (shrunk) limits of ``joint`` (a :class:`JointArc`)."""
-    q = joint.sign * (theta - joint.offset)
-    if not -_PI < q <= _PI:
-        q = _wrap(q)
+    q = _wrap_about(joint.sign * (theta - joint.offset), joint.center)
     return joint.lo <= q <= joint.hi
 
 

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..angles import wrap_angle
+from ..angles import wrap_about
 from .singular import SINGULAR_JOINT, split_coupled
 
 __all__ = ["chain_parts", "assemble", "robot_solutions", "robot_branch"]
@@ -171,8 +171,8 @@ def robot_solutions(arm, geo, psi) -> tuple:
     shoulder and wrist triples and the elbow) before they are combined into 8 rows of 7.
     """
     parts = chain_parts(geo, np.asarray(psi, dtype=float), arm.joint_offset)
-    sign, off, lo, hi = arm.joint_sign.tolist(), arm.joint_offset.tolist(), arm.lower.tolist(), arm.upper.tolist()
-    q = [wrap_angle(sign[j] * (parts[j] - off[j])) for j in range(7)]
+    sign, off, lo, hi, _, center = arm._scalar_maps
+    q = [wrap_about(sign[j] * (parts[j] - off[j]), center[j]) for j in range(7)]
     ok = [(q[j] >= lo[j]) & (q[j] <= hi[j]) for j in range(7)]
     ok_s, ok_w = ok[0] & ok[1] & ok[2], ok[4] & ok[5] & ok[6]  # (2, 2, ...)
     within = ok_s[:, :, None] & ok[3][:, None, None] & ok_w[:, None, :]
@@ -192,5 +192,5 @@ def robot_branch(arm, geo, psi, signs) -> np.ndarray:
     parts = chain_parts(geo, np.asarray(psi, dtype=float), arm.joint_offset, elbow=0 if elbow < 0 else 1,
                         negative=(shoulder < 0, wrist < 0))
     chain = [p[0, 0] for p in parts[:3]] + [parts[3][0]] + [p[0, 0] for p in parts[4:]]
-    sign, off = arm.joint_sign.tolist(), arm.joint_offset.tolist()
-    return np.stack([wrap_angle(sign[j] * (chain[j] - off[j])) for j in range(7)], axis=-1)
+    sign, off, _, _, _, center = arm._scalar_maps
+    return np.stack([wrap_about(sign[j] * (chain[j] - off[j]), center[j]) for j in range(7)], axis=-1)

@@ -19,7 +19,8 @@ class IKResult:
     Attributes
     ----------
     q : (..., 8, 7) array
-        Robot joint values, radians, wrapped to (-pi, pi]; NaN where ``valid`` is False.
+        Robot joint values, radians, each in its joint's window ((-pi, pi] where the limits
+        lie within [-pi, pi]: :mod:`kinematics.joint_windows`); NaN where ``valid`` is False.
     valid : (..., 8) bool
         The pose was solvable (reachable, W != S, reference not singular).
     within_limits : (..., 8) bool

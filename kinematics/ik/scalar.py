@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 
+from ..angles import wrap_about_float as _wrap_about
 from ..angles import wrap_float as _wrap
 from ..errors import Status
 from ..geometry import AUTO_SWITCH_THRESHOLD, REACH_TOLERANCE, SINGULAR_THRESHOLD, WRIST_AT_SHOULDER
@@ -31,32 +32,34 @@ def _robot_pair(t, j0, singular, maps):
 
     ``t = (theta_j0, theta_j0+1, theta_j0+2)`` with j0 = 0 (shoulder) or 4 (wrist). The other
     sign, (theta_a + pi, -theta_b, theta_c + pi) in the chain, is (q_a +- pi, k_b - q_b,
-    q_c +- pi) in robot values, with ``k_b = -2 sign_b offset_b`` (see ``SRSArm``). Returns two
-    tuples (q_a, q_b, q_c, within_limits); the same one twice where ``singular``.
+    q_c +- pi) in robot values, with ``k_b = -2 sign_b offset_b`` (see ``SRSArm``), each in its
+    joint's window about ``w`` (:mod:`kinematics.joint_windows`). Returns two tuples (q_a, q_b,
+    q_c, within_limits); the same one twice where ``singular``.
     """
-    sign, off, lo, hi, k = maps
+    sign, off, lo, hi, k, w = maps
     j1, j2 = j0 + 1, j0 + 2
+    wa, wb, wc = w[j0], w[j1], w[j2]  # (inline wrapping: a call per value costs 4% of one IK call)
     a = sign[j0] * (t[0] - off[j0])
-    if not -math.pi < a <= math.pi:
-        a = _wrap(a)
+    if not wa - math.pi < a <= wa + math.pi:
+        a = wa + _wrap(a - wa)
     b = sign[j1] * (t[1] - off[j1])
-    if not -math.pi < b <= math.pi:
-        b = _wrap(b)
+    if not wb - math.pi < b <= wb + math.pi:
+        b = wb + _wrap(b - wb)
     c = sign[j2] * (t[2] - off[j2])
-    if not -math.pi < c <= math.pi:
-        c = _wrap(c)
+    if not wc - math.pi < c <= wc + math.pi:
+        c = wc + _wrap(c - wc)
     first = (a, b, c, lo[j0] <= a <= hi[j0] and lo[j1] <= b <= hi[j1] and lo[j2] <= c <= hi[j2])
     if singular:
         return first, first
-    a = a - math.pi if a > 0 else a + math.pi
-    if a <= -math.pi:  # a tiny positive a
-        a = math.pi
+    a = a - math.pi if a > wa else a + math.pi
+    if a <= wa - math.pi:  # a tiny positive a - wa
+        a = wa + math.pi
     b = k[j1] - b
-    if not -math.pi < b <= math.pi:
-        b = _wrap(b)
-    c = c - math.pi if c > 0 else c + math.pi
-    if c <= -math.pi:
-        c = math.pi
+    if not wb - math.pi < b <= wb + math.pi:
+        b = wb + _wrap(b - wb)
+    c = c - math.pi if c > wc else c + math.pi
+    if c <= wc - math.pi:
+        c = wc + math.pi
     return first, (a, b, c, lo[j0] <= a <= hi[j0] and lo[j1] <= b <= hi[j1] and lo[j2] <= c <= hi[j2])
 
 
@@ -159,7 +162,7 @@ def solve_single(arm, T, psi, reference) -> tuple:
     """Robot joint values of the 8 solutions for a validated base <- flange pose T (4x4 list of lists).
 
     Returns (flat, within, status, use_x): ``flat`` holds the 8 rows of 7 robot joint values
-    (wrapped to (-pi, pi]) one after the other, ``within`` says per row whether every joint is
+    (each in its joint's window) one after the other, ``within`` says per row whether every joint is
     inside the limits; both are None unless ``status`` is OK.
     """
     r00, r01, r02, _ = T[0]
@@ -178,7 +181,7 @@ def solve_single(arm, T, psi, reference) -> tuple:
     ox, oy, oz = -(ca * ux + sa * npx), -(ca * uy + sa * npy), -(ca * uz + sa * npz)
     tx, ty, tz = sa * ux - ca * npx, sa * uy - ca * npy, sa * uz - ca * npz
     maps = arm._scalar_maps
-    sign, off, lo, hi, _ = maps
+    sign, off, lo, hi, _, center = maps
     flat, within = [], []
     # elbow-independent parts: |sin theta2| and the o3 row of X = 0R3^T 0R7
     s2abs = math.hypot(ox, oy)
@@ -211,9 +214,7 @@ def solve_single(arm, T, psi, reference) -> tuple:
         first = _wrist(1.0, s6abs, m00, m01, m02, m10, m11, m12, m20, m21, m22, sing6, off)
         qw = _robot_pair(first, 4, sing6, maps)
         t4w = math.pi if t4 <= -math.pi else t4
-        v4 = sign[3] * (t4w - off[3])
-        if not -math.pi < v4 <= math.pi:
-            v4 = _wrap(v4)
+        v4 = _wrap_about(sign[3] * (t4w - off[3]), center[3])
         ok4 = lo[3] <= v4 <= hi[3]
         (a0, a1, a2, a_ok), (b0, b1, b2, b_ok) = qs
         (c0, c1, c2, c_ok), (e0, e1, e2, e_ok) = qw

@@ -95,5 +95,5 @@ def continue_through_singular(arm, q, force=None) -> np.ndarray:
         for k in np.flatnonzero(sing):
             ref = q[k - 1] if k > 0 else q[k + 1]
             q[k] = turn_pair(arm, q[k], pair, pair_turn(arm, q[k], ref, pair))
-            q[k, [a, b]] = wrap_angle(q[k, [a, b]])
+            q[k, [a, b]] = arm.wrap_joints(q[k])[[a, b]]
     return q

@@ -4,7 +4,7 @@ Rows of an 8-solution result are the branches in the paper's table order
 (:data:`kinematics.BRANCHES`). A single pose (shape (4, 4) with a scalar psi) goes through
 the plain-float fast path :mod:`kinematics.ik.scalar`; batches through the component-wise
 kernel :mod:`kinematics.ik.batch`. Angles are wrapped to (-pi, pi] in the chain, then mapped
-to robot joint values. Units: metres, radians; poses are world <- TCP.
+to robot joint values, each in its joint's window (:mod:`kinematics.joint_windows`). Units: metres, radians; poses are world <- TCP.
 """
 
 from __future__ import annotations
@@ -59,7 +59,8 @@ def inverse_kinematics(arm: SRSArm, pose: ArrayLike, psi: ArrayLike, reference: 
 
 
 def inverse_kinematics_branch(arm: SRSArm, pose: ArrayLike, psi: ArrayLike, branch: ArrayLike, reference: str = "auto") -> np.ndarray:
-    """The IK solution of one branch: robot joint values (..., 7), radians, wrapped to (-pi, pi].
+    """The IK solution of one branch: robot joint values (..., 7), radians, in the joints' windows
+    ((-pi, pi] where the limits lie within [-pi, pi]; :mod:`kinematics.joint_windows`).
 
     For world <- TCP pose(s) (..., 4, 4) and arm angle(s) psi (...) (broadcast); ``branch`` a
     (shoulder, elbow, wrist) sign triple or a row index of :data:`BRANCHES`. Bit-identical to

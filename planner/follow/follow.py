@@ -102,7 +102,7 @@ def _blockers(arm, smp: Samples, k, window, row, margin) -> tuple:
     chi = np.linspace(lo, hi, BLOCKING_SAMPLES)
     poses = np.broadcast_to(smp.poses[k], (len(chi), 4, 4))
     q = arm.ik_branch(poses, chi - c, row, "x" if smp.use_x[k] else "z")
-    bad = (q < arm.lower + margin) | (q > arm.upper - margin)  # (n, 7)
+    bad = (q < arm.joint_window[0] + margin) | (q > arm.joint_window[1] - margin)  # (n, 7)
     if smp.keep_out:
         bad = np.concatenate([bad, body_clearance(arm, q, smp.keep_out, smp.body) < smp.margin], axis=1)
     always = np.flatnonzero(bad.all(axis=0))
@@ -218,9 +218,11 @@ def follow_path(arm: SRSArm, path: CartesianPath, options: FollowOptions | None 
             raise InfeasiblePathError(f"the start configuration q0 puts the arm {-clear[o] * 1e3:.1f} mm inside keep-out zone "
                                       f"'{opts.keep_out[o].name}'", sample=0, s=0.0, waypoint=0, zones={(): [opts.keep_out[o].name]},
                                       reason="start configuration")
-    if opts.q0 is not None and doubly_singular(arm, opts.q0):
-        return _follow_doubly_singular(arm, path, opts)
-    return _follow_from(arm, path, opts)
+    if opts.q0 is None:
+        return _follow_from(arm, path, opts)
+    planning = arm.centred_at(opts.q0)  # a joint range wider than a turn: planned in its window about q0
+    jp = _follow_doubly_singular(planning, path, opts) if doubly_singular(arm, opts.q0) else _follow_from(planning, path, opts)
+    return jp if planning is arm else replace(jp, joint_center=planning.joint_center.copy())
 
 
 def _follow_doubly_singular(arm, path: CartesianPath, opts: FollowOptions) -> JointPath:

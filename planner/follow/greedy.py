@@ -161,7 +161,7 @@ def _limits_at_crossings(arm, jp: JointPath, max_joint_step: float) -> JointPath
         rate = np.abs(wrap_angle(a2 - a1)) + np.abs(wrap_angle(b1 - b2))  # what the joints move over d
         if np.any(np.abs(gap) > 10.0 * rate + 1e-6):
             return None  # a jump at the point, not a pass through it
-        q[k] = wrap_angle(b1 + 0.5 * gap)
+        q[k] = arm.wrap_joints(b1 + 0.5 * gap)
     fk = arm.fk(q[jp.crossings])
     pose = jp.poses[jp.crossings]
     if max(np.abs(fk[:, :3, 3] - pose[:, :3, 3]).max(), np.abs(fk[:, :3, :3] - pose[:, :3, :3]).max()) > FK_TOLERANCE:

@@ -148,7 +148,8 @@ class _GridJoints:
             for i, row in enumerate(self.rows):
                 self.q[i, kk, cc] = sol[:, row]
         q = self.q[:, k0:k1]
-        self.ok[:, k0:k1] = np.all((q >= arm.lower + self.margin) & (q <= arm.upper - self.margin), axis=-1)  # NaN: False
+        lo, hi = arm.joint_window
+        self.ok[:, k0:k1] = np.all((q >= lo + self.margin) & (q <= hi - self.margin), axis=-1)  # NaN: False
         self.done = k1
 
 

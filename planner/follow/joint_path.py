@@ -110,6 +110,11 @@ class JointPath:
         ``"every interval cut, "`` after stage 7; from q0 with ``prefer="auto"`` the first two
         name the preference too (``"q0's arm angle held, as sampled"``, ``"arm angle
         mid-range, refined"``). Empty where the path was not made by ``follow_path``.
+    joint_center : (7,) or None, the centres of the joints' windows (``SRSArm.joint_center``,
+        :mod:`kinematics.joint_windows`) the path was planned in, where they are not the arm's
+        own: from a start q0, an arm with a joint range wider than a turn is planned with that
+        joint's window centred at q0 (``SRSArm.centred_at``); :meth:`configuration_at` solves
+        IK in the same windows. None: the arm's own.
     """
 
     s: np.ndarray
@@ -128,6 +133,7 @@ class JointPath:
     start_motion: np.ndarray | None = None
     phi: np.ndarray | None = None
     found_by: str = ""
+    joint_center: np.ndarray | None = None
 
     def branch_of(self, k) -> np.ndarray:
         """(..., 3) the branch of samples k (the one of the interval that starts there): ``branch``
@@ -197,8 +203,11 @@ class JointPath:
         with the arm angle interpolated smoothly (a cubic spline of chi over s per run of equal
         references, blended at a switch: :meth:`arm_angle_at`) on this path's branch, so the TCP
         is exactly on the path between samples too. At a sample's own s the
-        planned joints ``q`` are returned (the same split of a singular shoulder or wrist)."""
+        planned joints ``q`` are returned (the same split of a singular shoulder or wrist);
+        every joint in the window the path was planned in (``joint_center``)."""
         as_arm(arm)
+        if self.joint_center is not None and not np.array_equal(arm.joint_center, self.joint_center):
+            arm = arm.with_(joint_center=self.joint_center)
         return self._configuration(arm, np.clip(as_finite_array(s, "s"), self.s[0], self.s[-1]), True)
 
     def arm_angle_at(self, s: ArrayLike, arm: SRSArm | None = None) -> tuple[np.ndarray, np.ndarray]:

@@ -147,9 +147,14 @@ def _translated(x: float) -> np.ndarray:
         (dict(tool=np.ones((4, 4))), "tool"),
         # beyond any robot: a unit error, or numbers the geometry and the timing overflowed on
         (dict(d3=5e-4), "d3 and d5 must be at least 1 mm"),
-        # (no wrapped joint value meets such limits: every path was refused as blocked by the joint)
-        (dict(lower=np.r_[3.2, -np.ones(6)], upper=np.r_[4.0, np.ones(6)]), r"joint 1: limits \[3.2, 4\] rad lie outside .*subtract 2 pi"),
-        (dict(lower=np.r_[-np.ones(6), -5.0], upper=np.r_[np.ones(6), -np.pi]), r"joint 7: .* lie outside .*add 2 pi"),
+        # limits beyond two turns (degrees given for radians, most likely)
+        (dict(lower=np.r_[-170.0, -np.ones(6)], upper=np.r_[170.0, np.ones(6)]), r"joint 1: limits \[-170, 170\] rad must lie within"),
+        (dict(lower=np.r_[-np.ones(6), -1e300], upper=np.r_[np.ones(6), -3.0]), r"joint 7: .* must lie within \+-12.5664 rad"),
+        # a window that misses the limits, or one beyond two turns
+        (dict(joint_center=np.r_[np.zeros(6), 5.0]), r"joint_center of joint 7 must put its window \(5 \+- pi rad\) over"),
+        (dict(lower=np.full(7, -10.0), upper=np.full(7, 10.0), joint_center=np.full(7, 13.0)), "joint_center of joint 1"),
+        (dict(joint_center=np.zeros(3)), "joint_center"),
+        (dict(joint_center=np.full(7, np.nan)), "joint_center"),
         (dict(d1=1e300), "d1 must be at most 1000 m"),
         (dict(d4=-2e3), "d4 must be at most 1000 m"),
         (dict(d7=1e300), "d7 must be at most 1000 m"),
@@ -195,7 +200,8 @@ def test_a_block_of_huge_entries_is_no_rotation(iiwa, third):
 
 
 @pytest.mark.parametrize("changes, field", [(dict(d3=5e-4), "d3"), (dict(d5=0.0), "d5"), (dict(max_jerk=1e-6), "max_jerk"),
-                                            (dict(lower=np.full(7, 4.0), upper=np.full(7, 5.0)), "lower"),
+                                            (dict(lower=np.full(7, 20.0), upper=np.full(7, 21.0)), "lower"),
+                                            (dict(joint_center=np.full(7, 4.0)), "joint_center"),
                                             (dict(tool=np.ones((4, 4))), "tool"), (dict(joint_names=("a",) * 7), "joint_names")])
 def test_a_bad_model_names_its_field(changes, field):
     with pytest.raises(InvalidModelError) as info:

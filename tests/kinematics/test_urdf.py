@@ -167,3 +167,27 @@ def test_a_damaged_urdf_gives_a_typed_error_never_a_raw_one(data):
     except InvalidModelError:
         return
     assert np.all(np.isfinite(arm.fk(np.zeros(7))))
+
+
+def test_a_continuous_joint_and_an_unlimited_range_span_two_turns_and_plan_from_beyond_pi():
+    """A continuous last joint, and a first joint of +-1e4 rad (as URDFs write "unlimited"): each
+    range is cut to two turns either way; a path from q0 beyond pi on both plans the robot's
+    own values, continuous (:mod:`kinematics.joint_windows`). Before, both joints were
+    planned in (-pi, pi], and the start's 3.6 rad was refused as outside the limits."""
+    from planner import plan
+
+    text = IIWA14_URDF.replace('<joint name="iiwa_joint_7" type="revolute">', '<joint name="iiwa_joint_7" type="continuous">')
+    text = text.replace('lower="-2.96706" upper="2.96706" effort="320"', 'lower="-1e4" upper="1e4" effort="320"', 1)
+    arm = from_urdf(text)
+    bound = 4 * np.pi
+    assert (arm.lower[0], arm.upper[0], arm.lower[6], arm.upper[6]) == (-bound, bound, -bound, bound)
+    q0 = np.array([3.6, 0.5, 0.0, -1.2, 0.0, 1.0, -9.0])
+    T0 = arm.fk(q0)
+    T1 = T0.copy()
+    T1[:3, 3] += [0.0, 0.05, 0.05]
+    result = plan(arm, np.stack([T0, T1]), q0=q0)
+    q = result.trajectory.q
+    np.testing.assert_allclose(q[0], q0, atol=1e-9)
+    assert np.abs(np.diff(q, axis=0)).max() < 0.01 and np.all(arm.within_limits(q))
+    with pytest.raises(InvalidModelError, match="iiwa_joint_1: its limits .* beyond"):
+        from_urdf(text.replace('lower="-1e4" upper="1e4"', 'lower="20" upper="30"'))

@@ -140,8 +140,8 @@ quaternion = [0.0, 1.0, 0.0, 0.0]
     (None, "max_acceleration_deg = [1e300, 1, 1, 1, 1, 1, 1]", "robot.max_acceleration_deg"),
     (None, "tool_xyz = [2000, 0, 0]", "robot: tool's translation must be at most 1000 m"),
     (("lower_deg = [-170", "lower_deg = [190"), "", r"robot.lower_deg \(degrees, checked in radians\): joint 1: lower limit"),
-    ((("lower_deg = [-170", "lower_deg = [-200"), ("upper_deg = [170", "upper_deg = [-190")), "",
-     r"robot.lower_deg .*joint 1: limits \[-3.49066, -3.31613\] rad lie outside \(-pi, pi\].*add 2 pi"),
+    ((("lower_deg = [-170", "lower_deg = [-900"), ("upper_deg = [170", "upper_deg = [-190")), "",
+     r"robot.lower_deg .*joint 1: limits \[-15.708, -3.31613\] rad must lie within \+-12.5664 rad"),
 ])
 def test_robot_numbers_beyond_any_robot_give_one_line_naming_the_field(tmp_path, capsys, change, extra, match):
     text = _CUSTOM_ROBOT.format(extra=extra)
