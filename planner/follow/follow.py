@@ -42,10 +42,10 @@ step leaves it as the damped least squares step from q0 does
 (:func:`planner.follow.start.leaving_chi`). Last, from q0, where a jump refused the path,
 :func:`planner.follow.joint_grid.from_joint_grid` seeds the QP with the arm angles of the
 least-joint-motion path on a grid of exact IK whose every step keeps every joint within
-``max_joint_step`` (the corridor that sees what verification checks). (The greedy seed came
-last until 2026-12-25; tried right after the first refusal it follows the same lines of
-``benchmarks/planner.py``'s from-q0 suites in 60% of the time on the singular ones, and of the
-8 lines whose joint path it changes 7 are timed shorter: 27.5 s -> 17.0 s in all.)
+``max_joint_step`` (the corridor that sees what verification checks). (Why the greedy seed
+comes right after the first refusal: benchmarks/HISTORY.md, 2026-12-25.) From q0, an arm
+with a joint range wider than a turn is planned in that joint's window about q0, and once
+more a quarter turn along where it blocks (:mod:`planner.follow.windows`).
 
 7. If a jump still refuses the path (and it has at most ``UNIFORM_MAX_SAMPLES`` samples, none
    finer than ``UNIFORM_PARTS`` times the minimum step), the whole path is planned once more
@@ -85,6 +85,7 @@ from .references import references_of
 from .samples import MAX_REFINEMENTS, MIN_STEP_RATIO, REFINE_PARTS, REFINE_PROGRESS, UNIFORM_MAX_SAMPLES, UNIFORM_PARTS, Samples, sample_path
 from .start import leaves, leaving_chi, start_of, start_rows
 from .verify import Candidate, largest_joint_step, optimise, verify
+from .windows import in_windows_about
 
 __all__ = ["follow_path"]
 
@@ -220,8 +221,8 @@ def follow_path(arm: SRSArm, path: CartesianPath, options: FollowOptions | None 
                                       reason="start configuration")
     if opts.q0 is None:
         return _follow_from(arm, path, opts)
-    planning = arm.centred_at(opts.q0)  # a joint range wider than a turn: planned in its window about q0
-    jp = _follow_doubly_singular(planning, path, opts) if doubly_singular(arm, opts.q0) else _follow_from(planning, path, opts)
+    follow = _follow_doubly_singular if doubly_singular(arm, opts.q0) else _follow_from
+    jp, planning = in_windows_about(arm, opts.q0, lambda a: follow(a, path, opts))  # (ranges wider than a turn)
     return jp if planning is arm else replace(jp, joint_center=planning.joint_center.copy())
 
 

@@ -17,7 +17,6 @@ from dataclasses import replace
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from kinematics.angles import wrap_angle
 from kinematics.branches import branch_index
 from kinematics.ik.singular import SINGULAR_SINE
 from kinematics.numerical import greedy_follow
@@ -157,8 +156,8 @@ def _limits_at_crossings(arm, jp: JointPath, max_joint_step: float) -> JointPath
     for k in jp.crossings:
         d = START_BLEND * min(jp.s[k] - jp.s[k - 1], jp.s[k + 1] - jp.s[k])
         b2, b1, a1, a2 = jp._configuration(arm, jp.s[k] + d * np.array([-2.0, -1.0, 1.0, 2.0]), False)
-        gap = wrap_angle(a1 - b1)
-        rate = np.abs(wrap_angle(a2 - a1)) + np.abs(wrap_angle(b1 - b2))  # what the joints move over d
+        gap = a1 - b1
+        rate = np.abs(a2 - a1) + np.abs(b1 - b2)  # what the joints move over d
         if np.any(np.abs(gap) > 10.0 * rate + 1e-6):
             return None  # a jump at the point, not a pass through it
         q[k] = arm.wrap_joints(b1 + 0.5 * gap)

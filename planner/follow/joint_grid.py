@@ -158,7 +158,7 @@ def grid_path(joints: _GridJoints, i: int, q0: np.ndarray, opts: FollowOptions) 
     the least-joint-motion grid path of branch ``joints.rows[i]`` (see the module docstring)."""
     N, M = joints.q.shape[1:3]
     q1, ok1 = joints.at(i, 1)
-    first = np.abs(wrap_angle(q1 - q0))
+    first = np.abs(q1 - q0)
     cost = np.where(ok1 & (first.max(axis=1) <= opts.max_joint_step), np.sum(first**2, axis=1), np.inf)
     if not np.isfinite(cost).any():
         return None, 1
@@ -174,7 +174,7 @@ def grid_path(joints: _GridJoints, i: int, q0: np.ndarray, opts: FollowOptions) 
             if not np.any(use):
                 continue
             src, to = src[use], to[use]
-            step = np.abs(wrap_angle(qn[to] - qk[src]))
+            step = np.abs(qn[to] - qk[src])  # (plain: a value wrapped at its window's edge jumps)
             c = np.where(step.max(axis=1) <= opts.max_joint_step, cost[src] + np.sum(step**2, axis=1), np.inf)
             better = c < best[to]
             best[to[better]], arg[to[better]] = c[better], src[better]

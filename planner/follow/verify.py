@@ -77,8 +77,9 @@ def _true_cost(samples, chi, q, target, weights, rho, bends) -> float:
 
 
 def largest_joint_step(q) -> float:
-    """The largest joint step (radians) between consecutive rows of q (N, 7)."""
-    return float(np.abs(wrap_angle(np.diff(q, axis=0))).max()) if len(q) > 1 else 0.0
+    """The largest joint step (radians) between consecutive rows of q (N, 7): plain differences
+    (the robot's own values: a value that wraps a turn jumps by 2 pi)."""
+    return float(np.abs(np.diff(q, axis=0)).max()) if len(q) > 1 else 0.0
 
 
 def optimise(arm, samples, cand: Candidate, start, options) -> tuple:
@@ -171,7 +172,7 @@ def verify(arm, samples, row, chi, q0, max_joint_step, branch=None, force=None, 
     inside = arm.within_limits(q)
     if not inside.all():
         return Outcome(q, psi, chi, f"joint limits violated at sample {int(np.flatnonzero(~inside)[0])}")
-    steps = np.abs(wrap_angle(np.diff(q, axis=0)))
+    steps = np.abs(np.diff(q, axis=0))  # (plain: a joint value that wraps a turn, at its window's edge, jumps)
     if steps.size and steps.max() > max_joint_step:
         k, j = np.unravel_index(np.argmax(steps), steps.shape)
         fast = np.flatnonzero(steps.max(axis=1) > max_joint_step)

@@ -82,6 +82,26 @@ def test_a_range_beyond_pi_within_a_turn_is_used_whole():
         assert result.path.joint_center is None  # (the arm's own window holds the range)
 
 
+@pytest.mark.parametrize("degrees", [250, 300])
+def test_a_continuous_last_joint_turns_the_tool_beyond_half_a_turn(degrees):
+    """Beyond half a turn from q0 the window about q0 blocks q7; the window a quarter turn
+    along follows (planner.follow.windows). The greedy seed had followed it through the
+    window's edge, a 2 pi jump of q7 that verification's wrapped steps did not see (now plain
+    differences: the timing refused it, jerk 1.3e8 x its limit)."""
+    arm = _with_joint(6, -4 * np.pi, 4 * np.pi)
+    q0 = np.r_[0.0, 0.5, 0.0, -1.2, 0.0, 1.0, 0.0]
+    T0 = arm.fk(q0)
+    waypoints = []
+    for a in np.linspace(0.0, np.deg2rad(degrees), 4):  # (each step under half a turn: the slerp's way)
+        T = T0.copy()
+        T[:3, :3] = T0[:3, :3] @ Rotation.from_rotvec([0.0, 0.0, a]).as_matrix()
+        waypoints.append(T)
+    result = plan(arm, np.stack(waypoints), q0=q0)
+    _check(arm, result, q0)
+    assert result.path.q[:, 6].max() > 4.0  # beyond the window about q0
+    assert result.path.joint_center[6] == pytest.approx(np.pi / 2)
+
+
 def test_a_free_start_on_a_wide_range_plans_in_the_arm_s_own_window():
     arm = _with_joint(0, -4.0, 5.0)
     q0 = np.r_[0.3, 0.5, 0.0, -1.2, 0.0, 1.0, 0.2]
