@@ -270,3 +270,31 @@ def test_written_files_get_the_usual_permissions(tmp_path, trajectory):
     os.chmod(f, 0o640)
     trajectory.save(f)  # replacing keeps the file's own mode
     assert stat.S_IMODE(f.stat().st_mode) == 0o640
+
+
+def test_a_path_file_robot_with_a_joint_beyond_half_a_turn_plans_from_its_own_start(tmp_path, capsys):
+    """[robot] limits of +-270 degrees on q7 and a start q0_deg at 200 degrees there: the
+    trajectory file starts at 200 degrees and stays continuous inside the limits (joint
+    values were wrapped to (-180, 180] before, and such a start's path jumped by a turn)."""
+    from scipy.spatial.transform import Rotation
+
+    q0_deg = [0, 30, 0, -60, 0, 60, 200]
+    text = _CUSTOM_ROBOT.format(extra="").replace("-175]", "-270]").replace("175]", "270]")
+    arm = load_path_file(_written(tmp_path, text))[0]
+    T0 = arm.fk(np.deg2rad(q0_deg))
+    w, x, y, z = (float(v) for v in np.roll(Rotation.from_matrix(T0[:3, :3]).as_quat(), 1))
+    start = f"position = {T0[:3, 3].tolist()}\nquaternion = {[w, x, y, z]}"
+    text = text.replace("position = [0.55, -0.30, 0.35]\nquaternion = [0.0, 1.0, 0.0, 0.0]", start, 1)
+    text = text.replace("position = [0.55, 0.25, 0.35]", f"position = {(T0[:3, 3] + [0.0, 0.08, 0.0]).tolist()}")
+    text = text.replace("quaternion = [0.0, 1.0, 0.0, 0.0]", f"quaternion = {[w, x, y, z]}") + f"[options]\nq0_deg = {q0_deg}\n"
+    rc, err = _run_cli(tmp_path, capsys, text, ".toml")
+    assert rc == 0, err
+    q = read_trajectory(tmp_path / "t.csv").q
+    np.testing.assert_allclose(np.rad2deg(q[0]), q0_deg, atol=1e-6)
+    assert np.all(np.abs(np.diff(q, axis=0)) < 0.01) and np.all(arm.within_limits(q))
+
+
+def _written(tmp_path, text):
+    f = tmp_path / "robot.toml"
+    f.write_text(text)
+    return f
