@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import io
 import os
+import re
 from pathlib import Path
 
 import numpy as np
@@ -333,10 +334,14 @@ def from_urdf(source: str | os.PathLike, base_link: str | None = None, tip_link:
         jerk = JERK_PER_ACCELERATION * np.asarray(acc, float) if max_jerk is None else max_jerk
     except (TypeError, ValueError) as exc:
         raise InvalidModelError(f"max_acceleration must be one positive number or 7 (rad/s^2), got {acc!r}"[:200]) from exc
-    arm = SRSArm(d1=d1, d3=g["d3"], d4=g["d4"], d5=g["d5"], d7=d7, lower=lower, upper=upper, max_velocity=vel,
-                 max_acceleration=acc, max_jerk=jerk, joint_sign=sign, joint_offset=np.array(theta0),
-                 base=None if np.allclose(base, np.eye(4), rtol=0, atol=1e-15) else base,
-                 tool=np.linalg.inv(flange) @ tip, name=name or urdf.robot.name or "urdf-arm", joint_names=names)
+    try:
+        arm = SRSArm(d1=d1, d3=g["d3"], d4=g["d4"], d5=g["d5"], d7=d7, lower=lower, upper=upper, max_velocity=vel,
+                     max_acceleration=acc, max_jerk=jerk, joint_sign=sign, joint_offset=np.array(theta0),
+                     base=None if np.allclose(base, np.eye(4), rtol=0, atol=1e-15) else base,
+                     tool=np.linalg.inv(flange) @ tip, name=name or urdf.robot.name or "urdf-arm", joint_names=names)
+    except InvalidModelError as exc:  # "joint 6" is the URDF's own joint there
+        named = re.sub(r"\bjoint ([1-7])\b", lambda m: f"joint {names[int(m.group(1)) - 1]}", str(exc))
+        raise InvalidModelError(named, field=exc.field) from exc
     return arm.with_(approximation=_approximation(arm, chain, seed))
 
 

@@ -191,3 +191,10 @@ def test_a_continuous_joint_and_an_unlimited_range_span_two_turns_and_plan_from_
     assert np.abs(np.diff(q, axis=0)).max() < 0.01 and np.all(arm.within_limits(q))
     with pytest.raises(InvalidModelError, match="iiwa_joint_1: its limits .* beyond"):
         from_urdf(text.replace('lower="-1e4" upper="1e4"', 'lower="20" upper="30"'))
+
+
+def test_a_joint_s_number_out_of_range_is_named_by_the_urdf_s_joint_name():
+    """(it said "joint 6", the arm's numbering, not the URDF's name)"""
+    with pytest.raises(InvalidModelError, match=r"max_velocity of joint iiwa_joint_6 must be within") as info:
+        from_urdf(IIWA14_URDF.replace('velocity="2.35619449"', 'velocity="1e-9"', 1))
+    assert info.value.field == "max_velocity"
