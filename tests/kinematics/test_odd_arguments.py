@@ -22,6 +22,8 @@ INTERVALS = FA.intervals(0, 0)
 IK = ARM.ik(T, 0.1)
 MODEL = {k: getattr(ARM, k) for k in ("d1", "d3", "d4", "d5", "d7", "lower", "upper", "max_velocity", "max_acceleration", "max_jerk",
                                      "joint_sign", "joint_offset", "base", "tool", "name", "joint_names", "approximation")}
+MODEL["joint_center"] = np.zeros(7)
+WIDE = ARM.with_(lower=np.r_[ARM.lower[:6], -2 * np.pi], upper=np.r_[ARM.upper[:6], 2 * np.pi])
 
 #: (name, callable, args, kwargs, elementwise: NaN with NumPy's warning for non-finite entries)
 CASES = [
@@ -43,6 +45,8 @@ CASES = [
     ("tcp_pose", ARM.tcp_pose, (T,), {}, False),
     ("to_chain", ARM.to_chain, (Q,), {}, True),
     ("from_chain", ARM.from_chain, (Q,), {}, True),
+    ("wrap_joints", WIDE.wrap_joints, (Q,), {}, True),
+    ("centred_at", WIDE.centred_at, (Q + np.r_[np.zeros(6), 3.0],), {}, False),
     ("joint_label", ARM.joint_label, (0,), {}, False),
     ("with_", ARM.with_, (), {"tool": np.eye(4), "base": np.eye(4)}, False),
     ("SRSArm", K.SRSArm, (), MODEL, False),
