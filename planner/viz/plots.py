@@ -82,9 +82,18 @@ def plot_joints(plan: Plan, path: str | os.PathLike) -> str:
     fig, axes = plt.subplots(7, 1, figsize=(8, 11), sharex=True)
     marks = _waypoint_times(plan)
     for j, ax in enumerate(axes):
-        ax.plot(tr.t, np.rad2deg(tr.q[:, j]), color="C0", lw=1.5, label="joint")
-        for k, lim in enumerate((arm.lower[j], arm.upper[j])):
-            ax.axhline(np.rad2deg(lim), color="C3", lw=1, ls="--", label="position limit" if k == 0 else None)
+        qj = np.rad2deg(tr.q[:, j])
+        ax.plot(tr.t, qj, color="C0", lw=1.5, label="joint")
+        off, drawn = [], False  # a limit of a range wider than a turn over half a turn from the motion: said, not drawn
+        for lim in np.rad2deg((arm.lower[j], arm.upper[j])):
+            if arm.upper[j] - arm.lower[j] > 2 * np.pi and min(abs(lim - qj.min()), abs(lim - qj.max())) > 180.0:
+                off.append(f"{lim:.0f}")
+                continue
+            ax.axhline(lim, color="C3", lw=1, ls="--", label=None if drawn else "position limit")
+            drawn = True
+        if off:
+            ax.text(0.99, 0.05, f"limit {' and '.join(off)} deg off the plot", transform=ax.transAxes, ha="right",
+                    fontsize=7, color="C3")
         for i, (t, _, rests) in enumerate(marks):
             _mark(ax, t, rests, "waypoint" if i == 0 else None)
         ax.set_ylabel(f"{arm.joint_label(j)} [deg]", fontsize=8 if arm.joint_names[j] != f"q{j + 1}" else None)

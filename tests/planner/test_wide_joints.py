@@ -138,3 +138,19 @@ def test_any_range_within_two_turns_plans_the_robot_s_own_values_or_refuses(j, w
     except InfeasiblePathError:
         return
     _check(arm, result, None if free else q0)
+
+
+def test_the_joint_plot_says_limits_far_off_the_motion_instead_of_squashing_it(tmp_path, monkeypatch):
+    """(limit lines at +-720 degrees flattened q7's motion of 11 degrees to a line)"""
+    import matplotlib.axes
+
+    from planner.viz import plot_joints
+
+    arm = _with_joint(6, -4 * np.pi, 4 * np.pi)
+    q0 = np.r_[0.0, 0.5, 0.0, -1.2, 0.0, 1.0, 0.3]
+    result = plan(arm, _turn_tool(arm, q0, 0.0, (0.0, 0.1, 0.0)), q0=q0)
+    seen, original = [], matplotlib.axes.Axes.text
+    monkeypatch.setattr(matplotlib.axes.Axes, "text", lambda self, *a, **k: seen.append(a[2]) or original(self, *a, **k))
+    out = plot_joints(result, tmp_path / "j.png")
+    assert (tmp_path / "j.png").stat().st_size > 1000 and str(out).endswith("j.png")
+    assert seen == ["limit -720 and 720 deg off the plot"]
