@@ -252,8 +252,9 @@ def _frames(g, tip) -> tuple:
 
 def _limits(moving, max_velocity) -> tuple:
     """(lower, upper, velocity) (7,) each of the URDF's joints: a continuous joint's range, and
-    a range beyond them, cut to +-``JOINT_VALUE_BOUND`` (two turns either way: planning within
-    a turn of the start, that is no loss; URDFs write +-1e4 for "unlimited")."""
+    a range beyond them, cut to +-``JOINT_VALUE_BOUND`` (two turns either way: a path moves a
+    joint by at most a turn, :mod:`kinematics.joint_windows`, so that is no loss; URDFs write
+    +-1e4 for "unlimited")."""
     lower, upper, vel = [], [], []
     bound = JOINT_VALUE_BOUND
     for j in moving:
