@@ -18,8 +18,10 @@ and chi - target over the path, which do not change as the sampling gets finer.
 Constraints: ``lo_k <= chi_k <= hi_k`` (the feasible run around the guess, shrunk by a margin
 where it can be) and ``|chi_{k+1} - chi_k| <= max_step``. The Hessian is pentadiagonal, so the
 minimiser without constraints costs one banded Cholesky solve: it is the answer where no
-constraint is active; where only bounds bind, a primal active set on the same banded solve
-finds the exact optimum in a few rounds; otherwise OSQP (through qpsolvers, the problem built
+constraint is active; where only bounds bind, an active set on the same banded solve finds
+the exact optimum in a few rounds (fixing, each round, the furthest excursion of each run of
+variables out of their box: its rounds do not grow with the path; the block and primal
+active sets behind it, and the previous round's answer starts it); otherwise OSQP (through qpsolvers, the problem built
 sparse) solves it, warm-started from the clipped minimiser. ADMM alone needs thousands of
 iterations on the integral weights of a finely sampled path, where the smoothness term
 outweighs the pull by (1 / rho)^4.
@@ -107,6 +109,11 @@ def _max_iterations(n: int) -> int:
 
 #: The active set's rounds times variables at most (each round is one banded solve).
 ACTIVE_SET_WORK = 5e6
+#: The peak active set's rounds times variables at most (:func:`_peak_active_set`), before
+#: the block one takes over.
+PEAK_WORK = 1e7
+#: ... which fixes every variable out of its box once none is out by more than this (radians).
+PEAK_SMALL = 1e-8
 
 
 def _sub_bands(d0, d1, d2, free):
@@ -146,7 +153,47 @@ def _wrong_sign(g, fixed):
     return (fixed != 0) & (np.where(fixed < 0, -g, g) > tol)
 
 
-def _box_active_set(P, bands, qv, lb, ub, max_rounds=None):
+def _peak_active_set(P, bands, qv, lb, ub, fixed=None):
+    """The box QP of :func:`_box_active_set` by an active set that fixes, each round, only the
+    variable that leaves its box furthest in every run of neighbours that do (under the
+    smoothness term a fixed variable pulls its neighbours in with it), and frees every fixed
+    one whose multiplier has the wrong sign; None after ``max(60, PEAK_WORK / n)`` rounds or a
+    cycle.
+
+    Where the block active set's rounds grew with the path (349 on 12 624 samples of the demo
+    path, 1.05 s, where the answer has one variable at a bound) it takes 2 rounds (5 ms), and
+    27 where the block and the primal sets failed from q0 (benchmarks/HISTORY.md, 2026-12-25)."""
+    n = len(qv)
+    x = np.zeros(n)
+    fixed = np.zeros(n, dtype=np.int8) if fixed is None else fixed.astype(np.int8)
+    seen = set()
+    for _ in range(max(60, int(PEAK_WORK // max(n, 1)))):
+        x = _free_solve(P, bands, qv, np.where(fixed < 0, lb, np.where(fixed > 0, ub, x)), fixed)
+        if x is None:
+            return None
+        out = np.where(fixed == 0, np.maximum(lb - x, x - ub), 0.0)
+        bad = out > 1e-12
+        if np.any(bad):
+            if out.max() < PEAK_SMALL:  # only rounding-sized excursions left: fix them all at once
+                fixed[bad] = np.where(x[bad] < lb[bad], -1, 1)
+                continue
+            ends = np.flatnonzero(np.diff(np.r_[0, bad.astype(np.int8), 0]))
+            for a, b in zip(ends[::2], ends[1::2]):
+                k = a + int(np.argmax(out[a:b]))
+                fixed[k] = -1 if x[k] < lb[k] else 1
+            continue
+        release = _wrong_sign(P @ x + qv, fixed) & (lb < ub)  # (a variable with lb = ub stays: the start)
+        if not np.any(release):
+            return np.clip(x, lb, ub)
+        state = fixed.tobytes()
+        if state in seen:
+            return None  # a cycle
+        seen.add(state)
+        fixed[release] = 0
+    return None
+
+
+def _box_active_set(P, bands, qv, lb, ub, max_rounds=None, fixed=None):
     """argmin 1/2 x'Px + qv'x with lb <= x <= ub for the pentadiagonal SPD P (diagonals
     ``bands`` = (d0, d1, d2)), or None, on the banded Cholesky.
 
@@ -156,11 +203,13 @@ def _box_active_set(P, bands, qv, lb, ub, max_rounds=None):
     rounds where ADMM needs thousands of iterations, but under a strong smoothness weight it
     can return to a set of fixed variables it had before: then (or after ``max(60,
     ACTIVE_SET_WORK / n)`` rounds) a primal active set finishes from its point
-    (:func:`_primal_active_set`), which does not cycle; beyond its rounds, OSQP takes over."""
+    (:func:`_primal_active_set`), which does not cycle; beyond its rounds, OSQP takes over.
+    ``fixed`` (n,) int8: the variables fixed at the start (-1 at lb, +1 at ub), a guess (the
+    previous QP round's answer); None: none."""
     n = len(qv)
     max_rounds = max(60, int(ACTIVE_SET_WORK // max(n, 1))) if max_rounds is None else max_rounds
     x = np.zeros(n)
-    fixed = np.zeros(n, dtype=np.int8)  # 0 free, -1 at lb, +1 at ub
+    fixed = np.zeros(n, dtype=np.int8) if fixed is None else fixed.astype(np.int8)  # 0 free, -1 at lb, +1 at ub
     seen = set()
     for _ in range(max_rounds):
         x = _free_solve(P, bands, qv, np.where(fixed < 0, lb, np.where(fixed > 0, ub, x)), fixed)
@@ -170,7 +219,7 @@ def _box_active_set(P, bands, qv, lb, ub, max_rounds=None):
         if np.any(low | high):
             fixed[low], fixed[high] = -1, 1
             continue
-        release = _wrong_sign(P @ x + qv, fixed)
+        release = _wrong_sign(P @ x + qv, fixed) & (lb < ub)  # (a variable with lb = ub stays: the start)
         if not np.any(release):
             return np.clip(x, lb, ub)
         state = fixed.tobytes()
@@ -205,7 +254,7 @@ def _primal_active_set(P, bands, qv, lb, ub, x, fixed, max_rounds):
             x[hit] = np.where(d[hit] < 0, lb[hit], ub[hit])
             continue
         g = P @ x + qv
-        wrong = _wrong_sign(g, fixed)
+        wrong = _wrong_sign(g, fixed) & (lb < ub)
         if not np.any(wrong):
             return x
         k = int(np.argmax(np.where(wrong, np.abs(g), -1.0)))
@@ -234,7 +283,16 @@ def _unconstrained_minimiser(P, qv):
     return x if np.all(np.isfinite(x)) else None
 
 
-def solve_arm_angle_qp(chi_bar, q_bar, J, lo, hi, target, max_step, weights: QPWeights, rho=None, bends=None) -> np.ndarray:
+def _bound_solution(P, bands, qv, lb, ub, guess):
+    """The box QP's exact minimiser by the peak active set, else the block one (each started
+    from the bound states ``guess`` (n,) int8 where it fits), or None."""
+    guess = guess if guess is not None and len(guess) == len(qv) else None
+    xa = _peak_active_set(P, bands, qv, lb, ub, guess)
+    return xa if xa is not None else _box_active_set(P, bands, qv, lb, ub, fixed=guess)
+
+
+def solve_arm_angle_qp(chi_bar, q_bar, J, lo, hi, target, max_step, weights: QPWeights, rho=None, bends=None,
+                       warm: dict | None = None) -> np.ndarray:
     """Return the optimised chi (N,), radians.
 
     ``chi_bar`` (N,) the feasible guess; ``q_bar`` (N, 7) joints at chi_bar; ``J`` (N, 7)
@@ -243,7 +301,9 @@ def solve_arm_angle_qp(chi_bar, q_bar, J, lo, hi, target, max_step, weights: QPW
     the default sampling (ones if None; see the module docstring); ``bends`` (N-2,) the second
     differences the smoothness term measures chi's from (zeros if None; at a reference switch,
     :func:`planner.follow.references.switch_bends`). Falls back to ``chi_bar`` if OSQP does not
-    solve it to the step bound (the box is enforced by clipping).
+    solve it to the step bound (the box is enforced by clipping). ``warm``: a dict that carries
+    the answer's bound states (``"active"``, (N,) int8: -1 at lo, +1 at hi) from one call to the
+    next of a sequential QP, where they start the active set.
     """
     N = len(chi_bar)
     if N < 3:
@@ -286,8 +346,10 @@ def solve_arm_angle_qp(chi_bar, q_bar, J, lo, hi, target, max_step, weights: QPW
     x0 = _unconstrained_minimiser(P, qv)
     if x0 is not None and np.all((x0 >= lb) & (x0 <= ub)) and np.all(np.abs(np.diff(chi_bar + x0)) <= max_step):
         return chi_bar + x0  # no constraint is active: the banded solve is the exact minimiser
-    xa = _box_active_set(P, bands, qv, lb, ub)
+    xa = _bound_solution(P, bands, qv, lb, ub, None if warm is None else warm.get("active"))
     if xa is not None and np.all(np.abs(np.diff(chi_bar + xa)) <= max_step + 1e-12):
+        if warm is not None:
+            warm["active"] = np.where(xa <= lb, -1, np.where(xa >= ub, 1, 0)).astype(np.int8)
         return np.clip(chi_bar + xa, lo, hi)  # only bounds are active: the active set's exact minimiser
     x0 = None if x0 is None else np.clip(x0, lb, ub)
     sol = _osqp(P, qv, G, h, lb, ub, x0, _max_iterations(N))

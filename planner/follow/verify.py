@@ -114,10 +114,12 @@ def optimise(arm, samples, cand: Candidate, start, options) -> tuple:
     bends = switch_bends(samples.use_x, samples.phi, samples.c)  # (zeros without a reference switch)
     q_bar = joints(chi)
     f = _true_cost(samples, chi, q_bar, cand.target, options.weights, rho, bends)
+    warm = {}  # the active set of one round starts the next's
     for _ in range(options.relinearize):
         J = self_motion_rates(arm, q_bar)  # dq/dpsi at the current guess
         J = np.where(np.isfinite(J), J, 0.0)
-        step = solve_arm_angle_qp(chi, q_bar, J, qlo, qhi, cand.target, options.max_psi_step, options.weights, rho, bends) - chi
+        step = solve_arm_angle_qp(chi, q_bar, J, qlo, qhi, cand.target, options.max_psi_step, options.weights, rho, bends,
+                                  warm) - chi
         for _ in range(LINE_SEARCH):
             trial = chi + step
             q_t = joints(trial)

@@ -355,3 +355,18 @@ def test_refined_and_with_samples_refuse_bad_arguments():
     for bad in ([float("nan")], [0.0], [path.s[1]], [5.0]):
         with pytest.raises(PathError, match="new samples must lie strictly inside|new_s"):
             path.with_samples(bad)
+
+
+def test_a_long_finely_sampled_path_from_q0_gets_the_optimised_arm_angle():
+    """The demo path at 0.2 mm (12 624 samples) from its own start: the QP's active set used to
+    give up there from q0 (its pinned first sample cycled), OSQP left the QP unsolved, and the
+    corridor's guess was returned unoptimised: kinks in chi of up to 7.9e-4 rad per sample^2,
+    timed in 7.87 s (5.96 s now; from a free start 1.8e-6, as now)."""
+    from planner.path import demo_waypoints
+
+    arm = iiwa14()
+    path = CartesianPath.from_poses(demo_waypoints(), translation_step=0.0002, rotation_step=np.deg2rad(0.02))
+    free = follow_path(arm, path)
+    jp = follow_path(arm, path, q0=free.q[0])
+    assert path.n_samples > 12_000
+    assert np.abs(np.diff(jp.chi, 2)).max() < 2e-5 and np.abs(np.diff(free.chi, 2)).max() < 2e-5

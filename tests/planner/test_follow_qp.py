@@ -109,3 +109,61 @@ def test_strongly_smoothed_qps_with_many_binding_bounds_reach_the_optimum(seed):
     assert np.all(chi >= lo - 1e-12) and np.all(chi <= hi + 1e-12)
     assert np.max(np.abs(np.diff(chi)) - 0.05 * rho) <= 1e-9
     assert obj(chi) <= obj(ref) + 1e-7 * max(1.0, abs(obj(ref)))
+
+
+def _sparse_objective(chi_bar, q_bar, J, target, w, rho):
+    """(P, q) of the QP of the module docstring in delta = chi - chi_bar, built sparse (for
+    paths too long for the dense construction)."""
+    N = len(chi_bar)
+    rows = np.repeat(np.arange(7 * (N - 1)), 2)
+    cols = np.stack([np.repeat(np.arange(N - 1), 7), np.repeat(np.arange(1, N), 7)], axis=1).reshape(-1)
+    s = 1 / np.sqrt(np.repeat(rho, 7))
+    vals = np.stack([-J[:-1].reshape(-1) * s, J[1:].reshape(-1) * s], axis=1).reshape(-1)
+    A = sp.csr_matrix((vals, (rows, cols)), shape=(7 * (N - 1), N))
+    dq = (np.diff(q_bar, axis=0) / np.sqrt(rho)[:, None]).reshape(-1)
+    D2 = sp.diags(1 / np.sqrt((0.5 * (rho[:-1] + rho[1:])) ** 3)) @ sp.diags([1.0, -2.0, 1.0], [0, 1, 2], shape=(N - 2, N))
+    wp = np.concatenate(([rho[0]], 0.5 * (rho[:-1] + rho[1:]), [rho[-1]]))
+    P = 2 * (A.T @ A + w.smooth * D2.T @ D2 + w.pull * sp.diags(wp))
+    q = 2 * (A.T @ dq + w.smooth * D2.T @ (D2 @ chi_bar) + w.pull * wp * (chi_bar - target))
+    return P.tocsr(), q
+
+
+@pytest.mark.parametrize("seed", range(3))
+@pytest.mark.parametrize("pinned", [False, True])
+def test_a_long_finely_sampled_qp_whose_bounds_bind_is_solved_exactly(seed, pinned):
+    """12 000 samples at a 25th of the default step, joints that vary smoothly along the path
+    (as a robot's do), a target outside a narrow dip of the bounds and (from q0) the first
+    sample pinned (lo = hi): the answer meets the optimality conditions of the bound QP to
+    rounding, and is the block active set's (to 1e-8 rad). That one took 29 to 461 banded solves on these
+    (on the 12 624-sample demo path 349, 1.05 s, and from q0 it gave up and OSQP left the QP
+    unsolved, the corridor's guess kept); the peak active set takes 2 to 6."""
+    from planner.follow.qp import _box_active_set
+
+    rng = np.random.default_rng(seed)
+    N = 12_000
+    rho = np.full(N - 1, 0.04)
+    s = np.linspace(0.0, 1.0, N)
+    k = np.arange(1, 8)
+    J = np.sin(np.outer(s, k) * rng.uniform(1, 4, 7) + rng.uniform(0, 6, 7)) * rng.uniform(0.2, 1.5, 7)
+    q_bar = np.cumsum(0.0004 * np.cos(np.outer(s, k) + rng.uniform(0, 6, 7)), axis=0)
+    chi_bar = 0.5 * np.sin(2 * s + rng.uniform(0, 6))
+    half = 0.4 - 0.39 * np.exp(-((s - rng.uniform(0.2, 0.8)) / 0.02) ** 2)
+    lo, hi = chi_bar - half, chi_bar + half
+    if pinned:
+        lo[0] = hi[0] = chi_bar[0]
+    target = np.full(N, chi_bar[0] if pinned else 0.0)
+    w = QPWeights()
+    chi = solve_arm_angle_qp(chi_bar, q_bar, J, lo, hi, target, 0.05 * rho, w, rho)
+    P, q = _sparse_objective(chi_bar, q_bar, J, target, w, rho)
+    g = P @ (chi - chi_bar) + q
+    at_lo, at_hi = chi <= lo, chi >= hi
+    assert 1 <= at_lo.sum() + at_hi.sum() <= 10  # the bounds bind, in the dip
+    scale = max(np.abs(q).max(), abs(P).max() * np.abs(chi - chi_bar).max())  # (the gradient's terms, to rounding)
+    free = ~(at_lo | at_hi)
+    assert np.abs(g[free]).max() <= 1e-9 * scale  # stationary where free
+    assert np.all(g[at_lo & (lo < hi)] >= -1e-9 * scale) and np.all(g[at_hi & (lo < hi)] <= 1e-9 * scale)
+    assert np.max(np.abs(np.diff(chi)) - 0.05 * rho) <= 1e-12
+    assert not pinned or chi[0] == chi_bar[0]
+    bands = [P.diagonal(0), P.diagonal(1), P.diagonal(2)]
+    block = _box_active_set(P, bands, q, lo - chi_bar, hi - chi_bar)
+    np.testing.assert_allclose(chi, chi_bar + block, atol=1e-8)  # (a variable at a bound with a multiplier of ~0 may differ)
