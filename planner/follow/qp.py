@@ -19,9 +19,10 @@ Constraints: ``lo_k <= chi_k <= hi_k`` (the feasible run around the guess, shrun
 where it can be) and ``|chi_{k+1} - chi_k| <= max_step``. The Hessian is pentadiagonal, so the
 minimiser without constraints costs one banded Cholesky solve: it is the answer where no
 constraint is active; where only bounds bind, an active set on the same banded solve finds
-the exact optimum in a few rounds (fixing, each round, the furthest excursion of each run of
-variables out of their box: its rounds do not grow with the path; the block and primal
-active sets behind it, and the previous round's answer starts it); otherwise OSQP (through qpsolvers, the problem built
+the exact optimum in a few rounds (each round fixes the furthest excursion of each run of
+variables out of their box, so its rounds did not grow with the demo path's sampling; it
+starts from the previous QP round's answer, and the block and primal active sets stand
+behind it); otherwise OSQP (through qpsolvers, the problem built
 sparse) solves it, warm-started from the clipped minimiser. ADMM alone needs thousands of
 iterations on the integral weights of a finely sampled path, where the smoothness term
 outweighs the pull by (1 / rho)^4.
@@ -162,7 +163,7 @@ def _peak_active_set(P, bands, qv, lb, ub, fixed=None):
 
     Where the block active set's rounds grew with the path (349 on 12 624 samples of the demo
     path, 1.05 s, where the answer has one variable at a bound) it takes 2 rounds (5 ms), and
-    27 where the block and the primal sets failed from q0 (benchmarks/HISTORY.md, 2026-12-25)."""
+    26 where the block and the primal sets failed from q0 (benchmarks/HISTORY.md, 2026-12-25)."""
     n = len(qv)
     x = np.zeros(n)
     fixed = np.zeros(n, dtype=np.int8) if fixed is None else fixed.astype(np.int8)
