@@ -183,14 +183,25 @@ def _peak_active_set(P, bands, qv, lb, ub, fixed=None):
                 k = a + int(np.argmax(out[a:b]))
                 fixed[k] = -1 if x[k] < lb[k] else 1
             continue
-        release = _wrong_sign(P @ x + qv, fixed) & (lb < ub)  # (a variable with lb = ub stays: the start)
-        if not np.any(release):
-            return np.clip(x, lb, ub)
-        state = fixed.tobytes()
-        if state in seen:
-            return None  # a cycle
-        seen.add(state)
-        fixed[release] = 0
+        done = _release(P, qv, x, lb, ub, fixed, seen)
+        if done is not None:
+            return np.clip(x, lb, ub) if done else None  # (False: a cycle)
+    return None
+
+
+def _release(P, qv, x, lb, ub, fixed, seen) -> bool | None:
+    """At a minimiser x over the free variables that keeps the box: True if no fixed variable's
+    multiplier has the wrong sign (x is the answer), False if freeing them would return to a
+    set of fixed variables seen before (a cycle; ``seen`` holds them), else None, those freed
+    in ``fixed``. A variable with lb = ub (a pinned start) stays fixed."""
+    release = _wrong_sign(P @ x + qv, fixed) & (lb < ub)
+    if not np.any(release):
+        return True
+    state = fixed.tobytes()
+    if state in seen:
+        return False
+    seen.add(state)
+    fixed[release] = 0
     return None
 
 
@@ -220,14 +231,11 @@ def _box_active_set(P, bands, qv, lb, ub, max_rounds=None, fixed=None):
         if np.any(low | high):
             fixed[low], fixed[high] = -1, 1
             continue
-        release = _wrong_sign(P @ x + qv, fixed) & (lb < ub)  # (a variable with lb = ub stays: the start)
-        if not np.any(release):
+        done = _release(P, qv, x, lb, ub, fixed, seen)
+        if done:
             return np.clip(x, lb, ub)
-        state = fixed.tobytes()
-        if state in seen:
-            break  # a cycle
-        seen.add(state)
-        fixed[release] = 0
+        if done is not None:
+            break  # a cycle: the primal active set finishes
     start = np.clip(x, lb, ub)
     return _primal_active_set(P, bands, qv, lb, ub, start, np.where(start <= lb, -1, np.where(start >= ub, 1, 0)).astype(np.int8),
                               max_rounds)
