@@ -102,6 +102,23 @@ def test_a_continuous_last_joint_turns_the_tool_beyond_half_a_turn(degrees):
     assert result.path.joint_center[6] == pytest.approx(np.pi / 2)
 
 
+def test_beyond_three_quarters_of_a_turn_from_q0_the_refusal_names_the_joint():
+    """The windows about q0 and a quarter turn along each way hold q7 within three quarters of
+    a turn of q0: a tool turned by 330 degrees (the other joints cannot take it up) is refused
+    as blocked by q7, the refusal of the window about q0."""
+    arm = _with_joint(6, -4 * np.pi, 4 * np.pi)
+    q0 = np.r_[0.0, 0.5, 0.0, -1.2, 0.0, 1.0, 0.0]
+    T0 = arm.fk(q0)
+    waypoints = []
+    for a in np.linspace(0.0, np.deg2rad(330), 5):
+        T = T0.copy()
+        T[:3, :3] = T0[:3, :3] @ Rotation.from_rotvec([0.0, 0.0, a]).as_matrix()
+        waypoints.append(T)
+    with pytest.raises(InfeasiblePathError, match="blocked there by q7") as info:
+        plan(arm, np.stack(waypoints), q0=q0)
+    assert info.value.reason == "joint limits"
+
+
 def test_a_free_start_on_a_wide_range_plans_in_the_arm_s_own_window():
     arm = _with_joint(0, -4.0, 5.0)
     q0 = np.r_[0.3, 0.5, 0.0, -1.2, 0.0, 1.0, 0.2]
