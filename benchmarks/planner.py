@@ -142,7 +142,7 @@ def from_q0_suite(arm, n, label, singular=None):
                 jp = follow_path(arm, path, q0=q0, prefer=prefer)
                 ok[prefer][i] = True
                 if prefer == "auto":
-                    found[jp.found_by] += 1
+                    found[jp.found_by + ("" if jp.arm_angle_optimised else " (arm angle not optimised)")] += 1
             except InfeasiblePathError:
                 pass
             t[prefer] += time.perf_counter() - t0

@@ -197,6 +197,8 @@ def _summary(p, t0, t_planned):
         if len(clipped) >= DENSE_CLIPPED and len(clipped) >= 0.8 * (len(cart.waypoints) - 2):
             stops += "a dense polygon: spline = true in [options] follows it at a steadier speed; "
     found = f" ({jp.found_by})" if jp.found_by not in ("", "as sampled") else ""  # (JointPath.found_by: the stage)
+    if not jp.arm_angle_optimised:
+        found += " (its arm angle as the seed had it: the QP found no smoother one)"
     print(
         f"planned {jp.n_samples} samples on branch {branch_name(jp.branch)}{found}; "
         f"{int((jp.reference == 'x').sum())} samples on the x reference; {zones}{stops}"

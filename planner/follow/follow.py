@@ -387,11 +387,11 @@ def _follow(arm, path: CartesianPath, opts: FollowOptions):
     failures, fast, jump = [], [], np.inf
     for tier, ranked in tiers:
         for cand in ranked:
-            chi, q = optimise(arm, tier, cand, start, opts)
+            chi, q, optimised = optimise(arm, tier, cand, start, opts)
             out = verify(arm, tier, cand.row, chi, opts.q0 if start is not None else None, opts.max_joint_step, q=q)
             slope, why = leaves(arm, path, tier, out, cand.row, opts.q0) if out.ok else (None, out.failure)
             if not why:
-                return joint_path_of(path, tier, out, cand.row, feasible_branches, slope)
+                return replace(joint_path_of(path, tier, out, cand.row, feasible_branches, slope), arm_angle_optimised=optimised)
             failures.append(f"branch {branch_name(cand.row)}: {why}")
             fast.append(out.fast)
             if len(out.fast):

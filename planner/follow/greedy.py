@@ -73,16 +73,16 @@ def on_one_branch(arm, path, opts, q, row) -> JointPath | None:
     chi = _chi_of(arm, smp, q)
     lo, hi = bounds_around(smp.run_lo, smp.run_hi, smp.c, chi, row)
     cand = Candidate(0.0, row, chi, np.minimum(lo, chi), np.maximum(hi, chi), chi, 1)
-    chi_qp, q_qp = optimise(arm, smp, cand, ([row], chi[0]), opts)
+    chi_qp, q_qp, optimised = optimise(arm, smp, cand, ([row], chi[0]), opts)
     out = verify(arm, smp, row, chi_qp, opts.q0, opts.max_joint_step, q=q_qp)
     if not out.ok:
-        out = verify(arm, smp, row, chi, opts.q0, opts.max_joint_step)
+        out, optimised = verify(arm, smp, row, chi, opts.q0, opts.max_joint_step), False
     slope, why = leaves(arm, path, smp, out, row, opts.q0) if out.ok else (None, out.failure)
     if why:
         return None
     feasible = propagate(smp.run_lo, smp.run_hi, smp.c, opts.max_psi_step).dead == -1
     feasible[row] = True
-    return joint_path_of(path, smp, out, row, feasible, slope)
+    return replace(joint_path_of(path, smp, out, row, feasible, slope), arm_angle_optimised=optimised)
 
 
 def _through(arm, path, opts, q, signs, switch) -> JointPath | None:
@@ -133,7 +133,8 @@ def _through(arm, path, opts, q, signs, switch) -> JointPath | None:
         return None
     feasible = np.zeros(8, bool)
     feasible[row] = True
-    jp = joint_path_of(fine, smp, out, row, feasible, slope, branches=new_signs, crossings=np.sort(kc))
+    jp = replace(joint_path_of(fine, smp, out, row, feasible, slope, branches=new_signs, crossings=np.sort(kc)),
+                 arm_angle_optimised=False)  # (the greedy follower's arm angle through the points, no QP)
     return _limits_at_crossings(arm, jp, opts.max_joint_step)
 
 

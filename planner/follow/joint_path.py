@@ -115,6 +115,11 @@ class JointPath:
         own: from a start q0, an arm with a joint range wider than a turn is planned with that
         joint's window centred at q0 (``SRSArm.centred_at``); :meth:`configuration_at` solves
         IK in the same windows. None: the arm's own.
+    arm_angle_optimised : bool, whether the arm angle is the QP's answer; False where it is a
+        seed's as it was (the corridor's, the greedy follower's or the joint grid's), verified
+        like any other but not smoothed: the QP found no answer (neither its active sets nor
+        OSQP), or was not run (the greedy follower's pass through a singular point). ``armangle
+        plan`` says so.
     """
 
     s: np.ndarray
@@ -134,6 +139,7 @@ class JointPath:
     phi: np.ndarray | None = None
     found_by: str = ""
     joint_center: np.ndarray | None = None
+    arm_angle_optimised: bool = True
 
     def branch_of(self, k) -> np.ndarray:
         """(..., 3) the branch of samples k (the one of the interval that starts there): ``branch``

@@ -292,6 +292,30 @@ def _unconstrained_minimiser(P, qv):
     return x if np.all(np.isfinite(x)) else None
 
 
+def _feasible_fraction(step, dx, max_step) -> float:
+    """The largest t in [0, 1] with ``|step + t dx| <= max_step`` on every interval (``step``
+    (N-1,) keeps it at t = 0): how far the guess may move towards the answer of the bounds
+    alone, ``dx`` its steps, where OSQP left the QP unsolved; the objective falls all the way
+    (it is convex, and lowest at t = 1 on that segment)."""
+    m = np.broadcast_to(np.asarray(max_step, dtype=float), step.shape)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        reach = np.where(dx > 0, (m - step) / dx, np.where(dx < 0, (-m - step) / dx, np.inf))
+    return float(np.clip(np.min(reach, initial=1.0), 0.0, 1.0))
+
+
+def _pinned_steps(max_step, step, lo, hi):
+    """``max_step`` (a number or (N-1,)), with the intervals between two pinned samples (lo =
+    hi: a singular start and the step that leaves it) given their own step ``step`` (N-1,):
+    no decision of the QP, and where it exceeds ``max_step`` the QP had no feasible point
+    (OSQP stopped unsolved, and the candidate's chi was kept unoptimised; benchmarks/HISTORY.md,
+    2026-12-25)."""
+    pinned = lo == hi
+    both = pinned[:-1] & pinned[1:]
+    if not np.any(both):
+        return max_step
+    return np.where(both, np.maximum(max_step, np.abs(step)), max_step)
+
+
 def _bound_solution(P, bands, qv, lb, ub, guess):
     """The box QP's exact minimiser by the peak active set, else the block one (each started
     from the bound states ``guess`` (n,) int8 where it fits), or None."""
@@ -312,7 +336,8 @@ def solve_arm_angle_qp(chi_bar, q_bar, J, lo, hi, target, max_step, weights: QPW
     :func:`planner.follow.references.switch_bends`). Falls back to ``chi_bar`` if OSQP does not
     solve it to the step bound (the box is enforced by clipping). ``warm``: a dict that carries
     the answer's bound states (``"active"``, (N,) int8: -1 at lo, +1 at hi) from one call to the
-    next of a sequential QP, where they start the active set.
+    next of a sequential QP, where they start the active set, and ``"unsolved"`` (True) where
+    it fell back to ``chi_bar``.
     """
     N = len(chi_bar)
     if N < 3:
@@ -321,8 +346,7 @@ def solve_arm_angle_qp(chi_bar, q_bar, J, lo, hi, target, max_step, weights: QPW
     wj = 1.0 / rho  # per interval: the joint-motion term
     ws = 1.0 / (0.5 * (rho[:-1] + rho[1:])) ** 3  # per second difference
     wp = np.concatenate(([rho[0]], 0.5 * (rho[:-1] + rho[1:]), [rho[-1]]))  # per sample
-    dq = np.diff(q_bar, axis=0)  # (N-1, 7)
-    dq = wrap_angle(dq)
+    dq = wrap_angle(np.diff(q_bar, axis=0))  # (N-1, 7)
     # the joint-motion term ||dq_k + J_{k+1} d_{k+1} - J_k d_k||^2 / rho_k is tridiagonal in
     # delta: A^T A has diagonal |J_k|^2 (twice inside the path) and off-diagonal -J_k . J_{k+1}
     JJ = np.einsum("ij,ij->i", J, J)
@@ -348,6 +372,7 @@ def solve_arm_angle_qp(chi_bar, q_bar, J, lo, hi, target, max_step, weights: QPW
     D2tD2x[2:] += D2x
     qv = 2.0 * (At_dq + s * D2tD2x + p * wp * (chi_bar - target))
     step = np.diff(chi_bar)
+    max_step = _pinned_steps(max_step, step, lo, hi)
     D1 = _difference(N, 1)
     G = sp.vstack([D1, -D1]).tocsc()
     h = np.concatenate([max_step - step, max_step + step])
@@ -364,10 +389,11 @@ def solve_arm_angle_qp(chi_bar, q_bar, J, lo, hi, target, max_step, weights: QPW
     sol = _osqp(P, qv, G, h, lb, ub, x0, _max_iterations(N))
     if sol is None and bends is not None and np.any(bends):
         sol = _osqp(P, qv, G, h, lb, ub, x0, SWITCH_ITERATIONS)
-    if sol is None or not np.all(np.isfinite(sol)):
-        return chi_bar.copy()
-    # keep the solution only if it satisfies the step bound (the box is enforced by clipping)
-    if np.max(np.abs(np.diff(chi_bar + sol)) - max_step) > 1e-6:  # max_step: scalar or per interval
-        return chi_bar.copy()
+    if sol is None or not np.all(np.isfinite(sol)) or np.max(np.abs(np.diff(chi_bar + sol)) - max_step) > 1e-6:
+        # unsolved (or beyond the step bound): towards the bounds' answer as far as the steps allow
+        t = 0.0 if xa is None else _feasible_fraction(step, np.diff(xa), max_step)
+        if warm is not None and t <= 0.0:
+            warm["unsolved"] = True
+        return np.clip(chi_bar + t * xa, lo, hi) if t > 0.0 else chi_bar.copy()
     chi = chi_bar + sol
     return np.clip(chi, lo, hi)

@@ -83,7 +83,9 @@ def largest_joint_step(q) -> float:
 
 
 def optimise(arm, samples, cand: Candidate, start, options) -> tuple:
-    """(chi (N,), its joints q (N, 7)): chi chosen by the QP on the candidate's branch, re-linearised at most
+    """(chi (N,), its joints q (N, 7), optimised): chi chosen by the QP on the candidate's branch
+    (``optimised`` False where its first round found no answer: the candidate's chi as it
+    was), re-linearised at most
     ``options.relinearize`` times (sequential QP: each step is kept only as far as it lowers the
     true objective, halving it up to ``LINE_SEARCH`` times), the start (row, chi0) fixed where
     given; the QP's sums weighed by the path's :attr:`~planner.CartesianPath.step_ratio`.
@@ -115,11 +117,13 @@ def optimise(arm, samples, cand: Candidate, start, options) -> tuple:
     q_bar = joints(chi)
     f = _true_cost(samples, chi, q_bar, cand.target, options.weights, rho, bends)
     warm = {}  # the active set of one round starts the next's
+    optimised = None
     for _ in range(options.relinearize):
         J = self_motion_rates(arm, q_bar)  # dq/dpsi at the current guess
         J = np.where(np.isfinite(J), J, 0.0)
         step = solve_arm_angle_qp(chi, q_bar, J, qlo, qhi, cand.target, options.max_psi_step, options.weights, rho, bends,
                                   warm) - chi
+        optimised = not warm.get("unsolved") if optimised is None else optimised
         for _ in range(LINE_SEARCH):
             trial = chi + step
             q_t = joints(trial)
@@ -132,7 +136,7 @@ def optimise(arm, samples, cand: Candidate, start, options) -> tuple:
         chi, q_bar, f = trial, q_t, f_t
         if np.max(np.abs(step)) < 1e-10:
             break
-    return chi, q_bar
+    return chi, q_bar, optimised is not False
 
 
 def _ends_from_inside(arm, samples, q, chi, row) -> np.ndarray:

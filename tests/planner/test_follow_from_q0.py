@@ -4,12 +4,14 @@ determinism, and a property against a greedy numerical follower: a refusal must 
 evidence that a greedy damped least squares follower (previous-sample seed) cannot follow the
 line either."""
 
+import json
 import re
 
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation
 
 from kinematics import iiwa14, wrap_angle
 from kinematics.numerical import dls_ik, greedy_follow
@@ -370,3 +372,40 @@ def test_a_long_finely_sampled_path_from_q0_gets_the_optimised_arm_angle():
     jp = follow_path(arm, path, q0=free.q[0])
     assert path.n_samples > 12_000
     assert np.abs(np.diff(jp.chi, 2)).max() < 2e-5 and np.abs(np.diff(free.chi, 2)).max() < 2e-5
+
+
+# benchmarks/planner.py's q6 = 0 suite, line 3: from its singular start the QP's steps between
+# the two pinned samples exceeded the step bound (no feasible point), OSQP stopped unsolved,
+# and the corridor's arm angle was kept, unoptimised (timed 2.74 s; 1.64 s now).
+Q6_LINE3 = (
+    [-1.0405236282111374, 0.5174753322143173, 0.8830996100386921, 0.6329510693768297, 2.3545013367081, 0.0,
+     -0.3421555668931888],
+    [[-0.055195977451954814, -0.6978083864850129, -0.7141546469948269, -0.01224246122657316],
+     [0.9564423444745521, 0.1683909239229725, -0.23845867238662088, -0.11910464220631561],
+     [0.2866556222528094, -0.6962097043934035, 0.6581189875237641, 1.0691864408272675], [0, 0, 0, 1]],
+)
+
+
+def test_joint_path_says_whether_its_arm_angle_is_the_qp_s(monkeypatch, tmp_path, capsys):
+    q0 = np.array(Q6_LINE3[0])
+    jp = follow_path(ARM, _line(q0, np.array(Q6_LINE3[1])), q0=q0)
+    assert jp.arm_angle_optimised and jp.found_by == "q0's arm angle held, as sampled"
+    assert time_parameterize(ARM, jp).duration < 2.0
+    # a QP that nothing solves: the corridor's arm angle, verified, and said so
+    import planner.follow.qp as qp
+
+    monkeypatch.setattr(qp, "_unconstrained_minimiser", lambda P, qv: None)
+    monkeypatch.setattr(qp, "_bound_solution", lambda *a: None)
+    monkeypatch.setattr(qp, "_osqp", lambda *a: None)
+    jp = follow_path(ARM, _line(LINE3_Q0, LINE3_T1), q0=LINE3_Q0)
+    assert not jp.arm_angle_optimised
+    _check(jp, LINE3_Q0)
+    from planner.cli import main
+    from planner.path import demo_waypoints
+
+    f = tmp_path / "p.json"
+    f.write_text(json.dumps({"robot": {"preset": "iiwa14"}, "waypoints": [
+        {"position": T[:3, 3].tolist(), "quaternion": np.roll(Rotation.from_matrix(T[:3, :3]).as_quat(), 1).tolist()}
+        for T in demo_waypoints()[:2]]}))
+    assert main(["plan", str(f), "-o", str(tmp_path / "t.csv")]) == 0
+    assert "its arm angle as the seed had it: the QP found no smoother one" in capsys.readouterr().out
