@@ -198,7 +198,7 @@ def _summary(p, t0, t_planned):
             stops += "a dense polygon: spline = true in [options] follows it at a steadier speed; "
     found = f" ({jp.found_by})" if jp.found_by not in ("", "as sampled") else ""  # (JointPath.found_by: the stage)
     if not jp.arm_angle_optimised:
-        found += " (its arm angle as the seed had it: the QP found no smoother one)"
+        found += " (its arm angle as the seed had it, not smoothed by the QP)"
     print(
         f"planned {jp.n_samples} samples on branch {branch_name(jp.branch)}{found}; "
         f"{int((jp.reference == 'x').sum())} samples on the x reference; {zones}{stops}"

@@ -408,4 +408,4 @@ def test_joint_path_says_whether_its_arm_angle_is_the_qp_s(monkeypatch, tmp_path
         {"position": T[:3, 3].tolist(), "quaternion": np.roll(Rotation.from_matrix(T[:3, :3]).as_quat(), 1).tolist()}
         for T in demo_waypoints()[:2]]}))
     assert main(["plan", str(f), "-o", str(tmp_path / "t.csv")]) == 0
-    assert "its arm angle as the seed had it: the QP found no smoother one" in capsys.readouterr().out
+    assert "its arm angle as the seed had it, not smoothed by the QP" in capsys.readouterr().out
