@@ -13,7 +13,6 @@ from collections.abc import Callable
 import numpy as np
 
 from kinematics import SRSArm
-from kinematics.joint_windows import default_centers
 
 from ..errors import InfeasiblePathError
 
@@ -26,7 +25,8 @@ WINDOW_SHIFT = 0.5 * math.pi
 def in_windows_about(arm: SRSArm, q0: np.ndarray, follow: Callable):
     """``follow(planning_arm)`` with ``arm``'s windows centred at q0, and, if that is refused
     with a joint of a range wider than a turn among the blocking ones, with the windows of
-    those joints moved by +-``WINDOW_SHIFT`` (where they stay inside the limits); returns
+    those joints centred at q0 +- ``WINDOW_SHIFT`` (``SRSArm.centred_at``: where they stay
+    inside the limits); returns
     (the result, the arm it was planned with). Raises the first refusal if none plans."""
     planning = arm.centred_at(q0)
     try:
@@ -39,18 +39,14 @@ def in_windows_about(arm: SRSArm, q0: np.ndarray, follow: Callable):
     if first.reason != "joint limits" or not moved:
         raise first
     for sign in (1.0, -1.0):
-        center = _centers(planning)
-        center[moved] = np.clip(center[moved] + sign * WINDOW_SHIFT, arm.lower[moved] + math.pi, arm.upper[moved] - math.pi)
-        if np.array_equal(center, _centers(planning)):
-            continue
-        shifted = arm.with_(joint_center=center)
+        q = np.array(q0, dtype=float)
+        q[moved] += sign * WINDOW_SHIFT  # (the windows about it hold q0, a quarter turn from their middle)
+        shifted = arm.centred_at(q)
+        if np.array_equal(shifted.joint_window, planning.joint_window):
+            continue  # (at the end of the range: no room to move)
         try:
             return follow(shifted), shifted
         except InfeasiblePathError:
             continue
     raise first
 
-
-def _centers(arm: SRSArm) -> np.ndarray:
-    """The centres (7,) of ``arm``'s windows (a copy)."""
-    return default_centers(arm.lower, arm.upper) if arm.joint_center is None else np.array(arm.joint_center, dtype=float)
