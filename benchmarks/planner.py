@@ -88,30 +88,6 @@ def greedy_dls(arm, q0, path):
     return True
 
 
-def lines_from_q0(arm, n, seed=14, singular=None):
-    """Issue 14's suite: straight lines from q0 uniform in 80% of the limits (0.1-0.3 m,
-    10-60 degrees, 5 mm / 0.5 degree samples); ``singular``: None, or the joints (0-based)
-    set to 0 (exactly singular) or to +-10^U(-4, -1.3) rad ("near")."""
-    rng = np.random.default_rng(seed)
-    out = []
-    while len(out) < n:
-        q0 = rng.uniform(0.8 * arm.lower, 0.8 * arm.upper)
-        if singular is not None:
-            joints, how = singular
-            for j in joints:
-                q0[j] = 0.0 if how == "exact" else rng.choice([-1.0, 1.0]) * 10 ** rng.uniform(-4, -1.3)
-        T0 = arm.fk(q0)
-        T1 = T0.copy()
-        d = rng.normal(size=3)
-        T1[:3, 3] += d / np.linalg.norm(d) * rng.uniform(0.1, 0.3)
-        ax = rng.normal(size=3)
-        T1[:3, :3] = rotation_about(ax / np.linalg.norm(ax), np.deg2rad(rng.uniform(10, 60))) @ T0[:3, :3]
-        path = CartesianPath.from_poses(np.stack([T0, T1]), translation_step=0.005, rotation_step=np.deg2rad(0.5))
-        if np.all(arm.ik(path.poses, 0.0, "auto").status == 0):
-            out.append((q0, path))
-    return out
-
-
 def _switches_branch(arm, q) -> bool:
     """True if a joint sequence changes the sign of sin q2 or sin q6 (crosses a singularity)."""
     sines = np.sin(arm.to_chain(q)[:, [1, 5]])
@@ -121,7 +97,7 @@ def _switches_branch(arm, q) -> bool:
 
 def from_q0_suite(arm, n, label, singular=None):
     """armangle from q0 (both preferences) against the greedy DLS on the same lines."""
-    lines = lines_from_q0(arm, n, singular=singular)
+    lines = _util.lines_from_q0(arm, n, singular=singular)
     t = {"greedy": 0.0, "samples": 0.0, "auto": 0.0, "start": 0.0, "middle": 0.0}
     ok = {k: np.zeros(n, bool) for k in t}
     switch = np.zeros(n, bool)
@@ -162,7 +138,7 @@ def from_q0_suite(arm, n, label, singular=None):
 
 def min_sine_suite(arm, n, min_sine=0.25):
     """The generic lines from q0 with the default (``min_sine=0``) and with ``min_sine``."""
-    lines = lines_from_q0(arm, n)
+    lines = _util.lines_from_q0(arm, n)
     print(f"from q0, generic, {n} lines: min_sine = {min_sine} (the corridor first away from the singularities) "
           f"against the default (0, off)")
     durations = {}

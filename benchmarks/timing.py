@@ -18,6 +18,7 @@ Run: python benchmarks/timing.py [--quick]
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import sys
 import time
 from pathlib import Path
@@ -27,6 +28,9 @@ import numpy as np
 # benchmarks/planner.py is named like the package: keep this folder off the import path
 _HERE = Path(__file__).resolve().parent
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
+_spec = importlib.util.spec_from_file_location("_bench_util", _HERE / "_util.py")
+_util = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(_util)
 
 from kinematics import iiwa14  # noqa: E402
 from kinematics.errors import ArmangleError  # noqa: E402
@@ -36,7 +40,11 @@ from planner.path import demo_waypoints, line_over_base  # noqa: E402
 from planner.timing import TimingConfig  # noqa: E402
 
 
-def toppra_duration(arm, jp, n_grid=400):
+def toppra_duration(arm, jp, n_grid=400, on_samples=False):
+    """TOPP-RA's duration of the joint path, each stretch rest to rest: on a uniform grid of
+    ``n_grid`` points, or (``on_samples``) on the path's own samples with every interval cut
+    in ten (a path refined near a singular start has its fast turns between samples a uniform
+    grid does not see)."""
     import toppra as ta
     import toppra.algorithm as algo
     import toppra.constraint as constraint
@@ -45,13 +53,16 @@ def toppra_duration(arm, jp, n_grid=400):
     total = 0.0
     for w in range(jp.cartesian.n_stretches):  # each stretch rest to rest, as armangle times it
         s = np.linspace(w, w + 1, 200)
+        if on_samples:
+            own = jp.s[(jp.s >= w) & (jp.s <= w + 1)]
+            s = np.unique(np.concatenate([np.linspace(a, b, 11) for a, b in zip(own[:-1], own[1:])]))
         q = jp.configuration_at(arm, s)
         path = ta.SplineInterpolator(s - w, q)
         vlim = np.stack([-arm.max_velocity, arm.max_velocity], axis=1)
         alim = np.stack([-arm.max_acceleration, arm.max_acceleration], axis=1)
         inst = algo.TOPPRA(
             [constraint.JointVelocityConstraint(vlim), constraint.JointAccelerationConstraint(alim)],
-            path, gridpoints=np.linspace(0, 1, n_grid), parametrizer="ParametrizeConstAccel",
+            path, gridpoints=s - w if on_samples else np.linspace(0, 1, n_grid), parametrizer="ParametrizeConstAccel",
         )
         traj = inst.compute_trajectory(0, 0)
         total += traj.duration
@@ -101,6 +112,35 @@ def _short_line_suite(arm, n, seed=2026):
           f"{np.median(b):.2f}x, max {b.max():.2f}x; armangle / that bound: median {np.median(r / b):.2f}x, max {(r / b).max():.2f}x")
 
 
+def _from_q0_suites(arm, quick):
+    """Issue 14's lines from q0 (benchmarks/planner.py), generic and near-singular: the timed
+    duration over TOPP-RA's on the path's own samples, per suite, and the worst lines."""
+    from planner import InfeasiblePathError, TimingError
+
+    for label, n, singular in (("generic", 30, None), ("near-singular", 50, ((1, 5), "near"))):
+        n = min(n, 15) if quick else n
+        rows, secs = [], []
+        for i, (q0, path) in enumerate(_util.lines_from_q0(arm, n, singular=singular)):
+            try:
+                jp = follow_path(arm, path, q0=q0)
+                t = time.perf_counter()
+                duration = time_parameterize(arm, jp).duration
+                secs.append(time.perf_counter() - t)
+                t_opt = toppra_duration(arm, jp, on_samples=True)
+            except ImportError:
+                print("  from-q0 suites: TOPP-RA is not installed")
+                return
+            except (InfeasiblePathError, TimingError):
+                continue
+            rows.append((duration / t_opt, duration, t_opt, i))
+        r = np.array([x[0] for x in rows])
+        worst = ", ".join(f"line {i} {d:.2f} s ({o:.2f})" for _, d, o, i in sorted(rows, reverse=True)[:3])
+        print(f"  from q0, {label} ({len(rows)} of {n} lines timed): duration / TOPP-RA median {np.median(r):.2f}x, "
+              f"90% {np.percentile(r, 90):.2f}x, max {r.max():.2f}x; {sum(x[1] for x in rows):.1f} s in all "
+              f"(TOPP-RA {sum(x[2] for x in rows):.1f} s); timed in {1e3 * np.mean(secs):.0f} ms a line")
+        print(f"    longest against TOPP-RA: {worst}")
+
+
 def _point_to_point(arm, q_start, q_end) -> float:
     """Seconds of Ruckig's time-optimal jerk-limited rest-to-rest motion from q_start to q_end,
     every joint free of the path (offline ``calculate``): a lower bound for any motion that
@@ -147,6 +187,7 @@ def main(argv=None):
               f"baseline {baseline / t_opt:5.2f}; timed in {1e3 * t_new:.0f} ms (baseline {1e3 * t_base:.0f} ms)")
     print(f"  largest TCP deviation from the path: {worst_dev[0] * 1e3:.2e} mm, {worst_dev[1]:.2e} deg (limits 0.1 mm, 0.05 deg)")
     _short_line_suite(arm, 8 if args.quick else 30)
+    _from_q0_suites(arm, args.quick)
     long = follow_path(arm, CartesianPath.from_poses(demo_waypoints(), translation_step=0.0025))
     runs = []
     for _ in range(5):

@@ -28,6 +28,13 @@ __all__ = ["TimeLaw", "base_caps"]
 X_CEILING = 1e12
 #: Grid points per coarse-profile point (where the jerk line's tangent is taken).
 COARSE_EVERY = 4
+#: The jerk line's tangent is taken at no less than this share of the coarse profile's highest
+#: x (a guard against x = 0 alone). It was 1e-3 until 2026-12-25: near a singular start the
+#: joints turn fast per unit of s and the path speed there stays about 1e-6 of the path's
+#: highest; a tangent taken a thousand times too high bounds s_ddot far below what the jerk
+#: allows. Three near-singular lines of benchmarks/planner.py were timed 29.1, 35.0 and 9.4 s
+#: (7.6, 10.5 and 5.0 s now; TOPP-RA without the jerk 3.2, 4.0 and 1.7 s; benchmarks/HISTORY.md).
+XG_FLOOR = 1e-12
 
 
 def _window_min(x: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -157,7 +164,7 @@ class TimeLaw:
             C = np.min(cfg.jerk_q2_share * lim.j / (3 * np.abs(q2)), axis=1)
         C = np.minimum(C, X_CEILING) * self.acc_scale[rows]  # the repairs lower it with the rest of u
         xg = self.x_first[rows]
-        xg = np.maximum(xg, 1e-3 * float(np.max(xg)))
+        xg = np.maximum(xg, XG_FLOOR * float(np.max(xg)))  # (only where it is 0: see XG_FLOOR)
         xg[1:-1] = np.maximum(np.maximum(xg[:-2], xg[2:]), xg[1:-1])  # both points of each interval
         xg[0], xg[-1] = max(xg[0], xg[1]), max(xg[-1], xg[-2])
         u_line = (1.5 * C / np.sqrt(xg), -0.5 * C / xg**1.5)
