@@ -8,7 +8,7 @@ from functools import cached_property
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.interpolate import CubicSpline
+from scipy.interpolate import CubicSpline, make_interp_spline
 
 from kinematics import SRSArm
 from kinematics.angles import wrap_angle
@@ -34,6 +34,14 @@ SPREAD_SINE = 1e-5
 #: passes through, converted to the run's reference with ``phi``: the spline of the run after a
 #: reference switch then continues the motion before it, and the joints keep their rates there.
 SWITCH_PAD = 2
+#: The degree of the arm-angle spline of a path through singular points (``crossings``).
+#: There the coupled pair's angles are atan2 of two numbers that vanish linearly at the point,
+#: each divided by s - s*, so a joint's k-th derivative in s depends on the arm angle's
+#: (k + 1)-th: a cubic spline, whose third derivative jumps at its knots (one at every
+#: crossing sample), gave the pair a step in d2q/ds2 there, an acceleration step, and the
+#: timing slowed the whole stretch around it (generic line 84 of ``benchmarks/planner.py``:
+#: jerk 32x its limit on the samples, timed 8.56 s; 2.52 s with a quintic; benchmarks/HISTORY.md).
+CROSSING_DEGREE = 5
 
 
 def _smoothstep(t):
@@ -162,7 +170,8 @@ class JointPath:
 
     @cached_property
     def _runs(self) -> tuple:
-        """(run index (N,) of every sample, [cubic spline of chi over s per run]), built once.
+        """(run index (N,) of every sample, [spline of chi over s per run]), built once: cubic,
+        or of degree ``CROSSING_DEGREE`` on a path through singular points.
 
         One spline through every sample where the reference never switches (or ``phi`` is not
         known); else one per run of equal references, through the run's samples and up to
@@ -182,8 +191,18 @@ class JointPath:
                 value = self.psi[j][other] + phi + c
                 chi[other] = value + 2.0 * np.pi * np.round((self.chi[j][other] - value) / (2.0 * np.pi))
             clamped = a == 0 and self.start_slope is not None and len(j) >= 3
-            splines.append(CubicSpline(self.s[j], chi, bc_type=((1, self.start_slope), "not-a-knot") if clamped else "not-a-knot"))
+            spline = CubicSpline(self.s[j], chi, bc_type=((1, self.start_slope), "not-a-knot") if clamped else "not-a-knot")
+            splines.append(self._through_crossings(spline, self.s[j], chi))
         return run, splines
+
+    def _through_crossings(self, cubic: CubicSpline, s: np.ndarray, chi: np.ndarray):
+        """On a path through singular points, the spline of degree ``CROSSING_DEGREE`` through
+        the samples (s, chi) with the cubic's slope and curvature at both ends (so a singular
+        start leaves by ``start_slope`` as before), else ``cubic`` itself."""
+        if self.crossings is None or not len(self.crossings) or len(s) <= CROSSING_DEGREE:
+            return cubic
+        ends = [[(1, float(cubic(x, 1))), (2, float(cubic(x, 2)))] for x in (s[0], s[-1])]
+        return make_interp_spline(s, chi, k=CROSSING_DEGREE, bc_type=(ends[0], ends[1]))
 
     @cached_property
     def _switch_blends(self) -> list:
@@ -207,7 +226,8 @@ class JointPath:
     def configuration_at(self, arm: SRSArm, s: ArrayLike) -> np.ndarray:
         """Joint values (..., 7) at path parameters s (...): IK of the Cartesian path's pose at s
         with the arm angle interpolated smoothly (a cubic spline of chi over s per run of equal
-        references, blended at a switch: :meth:`arm_angle_at`) on this path's branch, so the TCP
+        references, a quintic on a path through singular points, blended at a switch:
+        :meth:`arm_angle_at`) on this path's branch, so the TCP
         is exactly on the path between samples too. At a sample's own s the
         planned joints ``q`` are returned (the same split of a singular shoulder or wrist);
         every joint in the window the path was planned in (``joint_center``)."""

@@ -1,0 +1,125 @@
+"""The timing of paths near and through singular configurations: no stretch of the motion may
+crawl with every joint far below all of its limits.
+
+*Near a singular start* the joints turn fast per unit of path (dq/ds in the thousands) while
+the path speed stays low. The three lines are from the near-singular suite of
+``benchmarks/planner.py`` (q2 and q6 within 5e-4 rad of 0). Until 2026-12-25 the jerk line of
+the speed profile was taken at no less than 1e-3 of the path's highest speed squared; here the
+path speed near the start is about 1e-6 of it, and the lines were timed 29.1, 35.0 and 9.4 s
+(TOPP-RA, velocity and acceleration only: 3.2, 4.0 and 1.7 s), for many seconds with every
+joint below 0.2% of each of its limits.
+
+*Through a singular point* (``JointPath.crossings``) the coupled pair's d2q/ds2 depends on the
+arm angle's third derivative, which a cubic spline makes jump at the crossing sample: an
+acceleration step the samples' jerk saw (32-53x its limit) and the repairs slowed the whole
+stretch for (generic line 84: 8.56 s, now 2.52 s; near-singular line 41: 5.82 s, now 1.51 s).
+"""
+
+import numpy as np
+import pytest
+from numpy.lib.stride_tricks import sliding_window_view
+
+from kinematics import iiwa14
+from planner import CartesianPath, follow_path, time_parameterize
+
+ARM = iiwa14()
+
+LINES = {
+    "near 26": (
+        [4.7272996849660842e-01, -1.0499259588563996e-04, -1.4717079275494362e+00, 8.0533861664105078e-01,
+         -7.9293244889349612e-01, -4.2684190945963228e-03, 1.7882671220159829e+00],
+        [[0.9206462871485108, 0.2814197876765984, -0.27057959469206055, -0.2819970021249082],
+         [0.06822245819462625, 0.5664482921580385, 0.8212685483501264, 0.12311448840524278],
+         [0.3843905698082927, -0.7745574448775893, 0.5022993673370058, 0.9999665545239059]],
+    ),
+    "near 37": (
+        [-3.3449108096130553e-01, 3.5146088027689304e-04, -1.7997274590971630e+00, 1.4432101456067681e-01,
+         8.1902436656350108e-02, -2.6633664574584452e-03, -1.6515551549818177e+00],
+        [[-0.6125120040475458, -0.6396617775753822, 0.46439407318220777, -0.002159588176272688],
+         [0.7902408322160069, -0.4816481199592314, 0.37885949326668683, 0.007938422737377944],
+         [-0.018667404645857366, 0.599039146340905, 0.8005021106499017, 1.2282061911167483]],
+    ),
+    "near 8": (
+        [6.4461288891461344e-01, 4.5788603056771721e-04, -1.5062011020430033e+00, 1.3900555077328065e+00,
+         1.3579441842625437e+00, 3.6182783703283666e-04, 1.7730791955016394e+00],
+        [[-0.012699732719432477, -0.8190790607946181, -0.5735400674378914, -0.3661162057507068],
+         [0.3290252727526106, -0.5450674751577708, 0.7711315175864641, 0.4948849080552275],
+         [-0.9442357156340385, -0.17891601295842427, 0.2764199226324611, 0.9507052631469223]],
+    ),
+}
+
+THROUGH = {
+    "generic 84 (wrist)": (
+        [-2.3377951963904393, 0.32093728892958695, 0.10313601584008714, 0.6059992119823183, 1.3281069770234044,
+         -0.3564362404759447, -2.1615797179502474],
+        [[-0.8848946395223274, 0.2693922249181516, 0.3799859288161843, -0.15299061090875365],
+         [-0.1332419927160686, -0.9280947753361769, 0.3476875887499328, 0.16788929065393715],
+         [0.4463272883453368, 0.2570368011537244, 0.8571604485339716, 1.0064658357905676]],
+    ),
+    "near 41 (two points)": (
+        [1.4541539718995766e-01, 1.8686351126749538e-03, -2.2196395874139814e+00, -1.9919443008444748e-01,
+         2.0116660415489593e+00, -2.8332129542747872e-02, 1.3410926063802138e+00],
+        [[-0.38407940781639627, -0.8358200782573993, -0.3922853620429923, 0.16001475673923202],
+         [0.7838733717773816, -0.07067870324142062, -0.6168849632844604, -0.07844442348391777],
+         [0.4878786175984407, -0.544434860832686, 0.6823233374290582, 1.104156689958387]],
+    ),
+}
+
+#: No stretch of this many seconds may keep every joint below ``LEAST_USE`` of each of its
+#: velocity, acceleration and jerk limits (the motion would crawl there; these lines reach
+#: 3-6% after the change of 2026-12-25, against 0.10-0.59% before).
+WINDOW = 0.25
+LEAST_USE = 0.02
+
+
+def _least_use(tr) -> float:
+    """The lowest, over every WINDOW of the trajectory, of the highest ratio of a joint's
+    velocity, acceleration or jerk to its limit inside the window."""
+    r = np.maximum.reduce([np.abs(tr.qd) / ARM.max_velocity, np.abs(tr.qdd) / ARM.max_acceleration,
+                           np.abs(tr.jerk) / ARM.max_jerk]).max(axis=1)
+    return float(sliding_window_view(r, int(round(WINDOW / tr.dt))).max(axis=1).min())
+
+
+#: At a crossing, d2q/ds2 from the two sides may differ by this share of its largest entry
+#: (the cubic spline of the arm angle gave 2.5-89%; the quintic 0.0-0.35%).
+CURVATURE_JUMP = 0.01
+
+
+def _followed(case):
+    q0, T1 = case
+    q0 = np.array(q0)
+    T1 = np.vstack([np.array(T1), [0.0, 0.0, 0.0, 1.0]])
+    path = CartesianPath.from_poses(np.stack([ARM.fk(q0), T1]), translation_step=0.005, rotation_step=np.deg2rad(0.5))
+    return q0, follow_path(ARM, path, q0=q0)
+
+
+def _curvature_from_either_side(jp, k):
+    """d2q/ds2 (7,) at the crossing sample k from the samples' interval before it and after it:
+    a degree-5 polynomial fitted to the joints over 2-30% of each interval, evaluated at s_k
+    (IK's split of the coupled pair loses digits closer to the point)."""
+    out = []
+    for other in (k - 1, k + 1):
+        ds = (jp.s[other] - jp.s[k]) * np.linspace(0.02, 0.3, 40)
+        q = jp.configuration_at(ARM, np.sort(jp.s[k] + ds))
+        q = q if other > k else q[::-1]
+        out.append(2.0 * np.polynomial.polynomial.polyfit(ds, q, 5)[2])
+    return out
+
+
+@pytest.mark.parametrize("name", sorted(THROUGH))
+def test_the_joints_accelerate_continuously_through_a_singular_point(name):
+    _, jp = _followed(THROUGH[name])
+    assert jp.crossings is not None and len(jp.crossings)
+    for k in jp.crossings:
+        before, after = _curvature_from_either_side(jp, int(k))
+        assert np.abs(after - before).max() <= CURVATURE_JUMP * max(np.abs(before).max(), np.abs(after).max())
+
+
+@pytest.mark.parametrize("name", sorted(LINES) + sorted(THROUGH))
+def test_a_path_near_or_through_a_singular_point_is_not_timed_at_a_crawl(name):
+    q0, jp = _followed(LINES.get(name) or THROUGH[name])
+    tr = time_parameterize(ARM, jp)
+    for k, lim in ((1, ARM.max_velocity), (2, ARM.max_acceleration), (3, ARM.max_jerk)):
+        assert np.all(np.abs(np.diff(tr.q, k, axis=0)) / tr.dt**k <= 1.01 * lim), k
+    np.testing.assert_array_equal(tr.q[0], q0)
+    assert _least_use(tr) >= LEAST_USE
