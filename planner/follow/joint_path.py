@@ -307,9 +307,12 @@ class JointPath:
         """q (n, 7) at s (n,) next to a singular sample: from a singular start, the split
         blended into IK's (:meth:`_blend_start`); on both sides of a crossing, the joints within
         START_BLEND of a sample interval interpolated linearly from that sample's planned
-        joints: there |sin| of the singular joint is below about 1e-7 and IK's split of the
-        coupled pair loses its digits (the joints are smooth there; the TCP leaves the path by
-        far less than 1e-9 m over so short a stretch)."""
+        joints, the singular joint and its coupled pair (:func:`_singular_joints`): there |sin|
+        of the singular joint is below about 1e-7 and IK's split of the coupled pair loses its
+        digits (the joints are smooth there; the TCP leaves the path by far less than 1e-9 m
+        over so short a stretch). The other joints stay IK's: a wrist near its own singularity
+        beside a shoulder crossing turns fast, and a straight line across its curve (d2q/ds2
+        of 1e6) put a kink in its rates that the timing slowed the start for (2026-12-25)."""
         q = q.copy()
         if self.start_slope is not None:
             q = self._blend_start(arm, s, q)
@@ -328,7 +331,8 @@ class JointPath:
             qd = self._configuration(arm, np.array([sk + d, sk + 2 * d]) if d > 0 else np.array([sk + 2 * d, sk + d]), False)
             qd = qd[0] if d > 0 else qd[1]
             u = ((s[near] - sk) / d)[:, None]
-            q[near] = self.q[kc] + u * (qd - self.q[kc])
+            j = _singular_joints(arm, self.q[kc])
+            q[np.ix_(near, j)] = self.q[kc, j] + u * (qd[j] - self.q[kc, j])
         return q
 
     def _blend_start(self, arm: SRSArm, s: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -365,6 +369,13 @@ class JointPath:
         singular = np.abs(np.sin(arm.to_chain(self.q[0])[[1, 5]])) < SINGULAR_SINE
         ok = np.all(sines[:, singular] <= SPREAD_SINE, axis=1)
         return float(trial[np.argmax(ok)] - self.s[0]) if np.any(ok) else 0.0
+
+
+def _singular_joints(arm: SRSArm, q: np.ndarray) -> list:
+    """Robot joint indices of every singular middle joint of q (7,) (|sin| below
+    ``SINGULAR_SINE``) and of its coupled pair (:data:`kinematics.ik.singular.PAIRS`)."""
+    theta = arm.to_chain(q)
+    return sorted(j for a, b, mid in PAIRS.values() if abs(np.sin(theta[mid])) < SINGULAR_SINE for j in (a, b, mid))
 
 
 def joint_path_of(path: CartesianPath, smp, out, row: int, feasible_branches, slope=None, branches=None,

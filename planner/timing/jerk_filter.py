@@ -48,13 +48,18 @@ def piece_width(acc, n_min, budget, rest_before, rest_after) -> int:
     The filtered jerk of a joint is about the change of acc over one width divided by the
     width, so the width grows until those changes stay within ``budget`` per sample (a few
     fixed-point rounds, since the changes grow with the width), up to ``MAX_GROWTH * n_min``.
+    The changes are taken over one sample more than the width: a sample of s0 at a change of
+    the profile's acceleration has a part of each (the law is stretched to whole samples), so
+    two changes a width apart in acc can meet in one window of s0 (a cruise one sample shorter
+    than the width between two ramps of 1.9 rad/s^2 gave 50.0 rad/s^3 against 46.25; the deep
+    profile, seed 20261296).
     """
     n = n_min
     before = np.zeros((1, acc.shape[1])) if rest_before else acc[:1]
     after = np.zeros((1, acc.shape[1])) if rest_after else acc[-1:]
     for _ in range(4):
-        ext = np.concatenate((np.repeat(before, n, 0), acc, np.repeat(after, n, 0)))
-        need = math.ceil(float(np.max(np.abs(ext[n:] - ext[:-n]) / budget)))
+        ext = np.concatenate((np.repeat(before, n + 1, 0), acc, np.repeat(after, n + 1, 0)))
+        need = math.ceil(float(np.max(np.abs(ext[n + 1 :] - ext[: -n - 1]) / budget)))
         if need <= n:
             break
         n = min(need, int(MAX_GROWTH * n_min) if n_min > 1 else need)

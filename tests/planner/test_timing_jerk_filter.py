@@ -1,7 +1,7 @@
 """The jerk filter of a time law: centred moving averages, one width per piece, joined in cruises."""
 
 import numpy as np
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from planner.timing.jerk_filter import centred_average, cruises, filter_segment, piece_width
@@ -56,6 +56,9 @@ def test_piece_width_covers_a_step_from_rest():
     a1=st.floats(0.5, 6.0), a2=st.floats(0.5, 6.0), cruise=st.floats(0.0, 0.6), v=st.floats(0.3, 1.5),
     jerk=st.floats(10.0, 80.0),
 )
+# a cruise one sample shorter than the width between its ramps (the deep profile, seed 20261296:
+# the filtered jerk was 50.0 against 46.25)
+@example(a1=1.90625, a2=1.890625, cruise=0.30078125, v=0.3, jerk=46.25)
 def test_filtered_law_keeps_rest_ends_and_the_jerk_limit(a1, a2, cruise, v, jerk):
     s0, u, flat = _trapezoid(a1, cruise, a2, v)
     acc = u[:, None]  # one joint with q = s: the joint acceleration is the path acceleration

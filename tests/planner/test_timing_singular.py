@@ -65,6 +65,20 @@ THROUGH = {
     ),
 }
 
+#: A shoulder crossing at the first sample after a start near the wrist's singularity too
+#: (|sin q6| = 1.4e-3): next to the crossing the samples' joints were interpolated linearly, all
+#: seven, across a wrist whose d2q/ds2 is about 1e6 there, a kink in its rates (timed 19.4 s,
+#: 35.7 s with the quintic; 4.7 s with only the shoulder's joints interpolated).
+BESIDE = {
+    "seed 77, near 27": (
+        [1.3925319531189158e+00, 4.3149377547601096e-04, -1.7237142873943831e+00, 1.6485569775239390e+00,
+         8.8328324468672959e-01, -1.3673743031693863e-03, 1.0273733191261725e-01],
+        [[0.4178437176413696, 0.23382155038051483, -0.8779146371973141, -0.4141274374775545],
+         [0.8527068347158311, 0.2325370823780577, 0.4677793917521472, -0.029274037141282017],
+         [0.3135246109263958, -0.9440624915209548, -0.10221707512299186, 0.9195789809862845]],
+    ),
+}
+
 #: No stretch of this many seconds may keep every joint below ``LEAST_USE`` of each of its
 #: velocity, acceleration and jerk limits (the motion would crawl there; these lines reach
 #: 3-6% after the change of 2026-12-25, against 0.10-0.59% before).
@@ -115,9 +129,9 @@ def test_the_joints_accelerate_continuously_through_a_singular_point(name):
         assert np.abs(after - before).max() <= CURVATURE_JUMP * max(np.abs(before).max(), np.abs(after).max())
 
 
-@pytest.mark.parametrize("name", sorted(LINES) + sorted(THROUGH))
+@pytest.mark.parametrize("name", sorted(LINES) + sorted(THROUGH) + sorted(BESIDE))
 def test_a_path_near_or_through_a_singular_point_is_not_timed_at_a_crawl(name):
-    q0, jp = _followed(LINES.get(name) or THROUGH[name])
+    q0, jp = _followed({**LINES, **THROUGH, **BESIDE}[name])
     tr = time_parameterize(ARM, jp)
     for k, lim in ((1, ARM.max_velocity), (2, ARM.max_acceleration), (3, ARM.max_jerk)):
         assert np.all(np.abs(np.diff(tr.q, k, axis=0)) / tr.dt**k <= 1.01 * lim), k
