@@ -54,8 +54,17 @@ END_PARTS = np.array([8, 4, 2])
 #: Rounds of the sequential linear programme, and the relative change of the profile that ends them.
 ROUNDS, CONVERGED = 12, 1e-2
 #: The tangent of the jerk bound is taken at no less than this share of the profile's peak (any
-#: point gives a valid bound; a tangent at b_bar ~ 0 would hold b there for many rounds).
+#: point gives a valid bound; a tangent at b_bar ~ 0 would hold b there for many rounds) or,
+#: where that is less, ``LOCAL_FLOOR`` of the first profile at the point (the velocity-and-
+#: acceleration profile, an upper bound of b), and never below 1e-12 of the peak (at the rests
+#: b is 0). The local floor since 2026-12-25: near a singular start b stays about 1e-6 of its
+#: peak, the tangent at 1e-4 of the peak bounded the jerk there as if the path moved a hundred
+#: times faster, and the programme's profile lost to the filtered law (near-singular line 8 of
+#: benchmarks/planner.py: 4.96 s, now 3.34 s). A local floor of 1e-4 or 1e-2 instead of 0.1 let
+#: a round put b near 0 inside a segment, where the next rounds held it, and the law stopped
+#: there (benchmarks/HISTORY.md).
 REF_FLOOR = 1e-4
+LOCAL_FLOOR = 0.1
 #: Gauss-Legendre nodes and weights on [0, 1] for the time of an interval.
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(6)
 _GL_X, _GL_W = 0.5 * (_GL_X + 1.0), 0.5 * _GL_W
@@ -183,9 +192,11 @@ def jerk_profile(h, q1, q2, q1e, q2e, q3, cap, lim, acc_share, jerk_share, scale
     tangent_rows = np.arange(first, first + P, dtype=np.int32)
     b_cols = np.arange(P, dtype=np.int32)
     b_bar = np.minimum(cap if start is None else start, 1e12)
+    local = LOCAL_FLOOR * b_bar
     out = None
     for _ in range(ROUNDS):
-        ref = np.maximum(b_bar, REF_FLOOR * max(float(b_bar.max()), 1e-12))
+        peak = max(float(b_bar.max()), 1e-12)
+        ref = np.maximum(b_bar, np.maximum(np.minimum(REF_FLOOR * peak, local), 1e-12 * peak))
         w = np.zeros(P)  # dT/db = -0.5 b^-1.5 per unit of s (b is 0 at both ends)
         w[1:-1] = -span[1:-1] * ref[1:-1] ** -1.5
         solver.changeColsCost(P, b_cols, w / np.max(np.abs(w)))

@@ -65,10 +65,14 @@ THROUGH = {
     ),
 }
 
-#: A shoulder crossing at the first sample after a start near the wrist's singularity too
-#: (|sin q6| = 1.4e-3): next to the crossing the samples' joints were interpolated linearly, all
-#: seven, across a wrist whose d2q/ds2 is about 1e6 there, a kink in its rates (timed 19.4 s,
-#: 35.7 s with the quintic; 4.7 s with only the shoulder's joints interpolated).
+#: Crossings beside a near-singular wrist or shoulder (the curvature test's fit does not hold
+#: there: the other pair's d2q/ds2 changes by its size within the fit's stretch). Seed 77, near
+#: 27: a shoulder crossing at the first sample after a start with |sin q6| = 1.4e-3, where the
+#: samples' joints were interpolated linearly next to the crossing, all seven, across a wrist
+#: whose d2q/ds2 is about 1e6, a kink in its rates (timed 19.4 s, 35.7 s with the quintic; 4.7
+#: s with only the shoulder's joints interpolated). Seed 78, near 6: a wrist and a shoulder
+#: crossing within 2e-4 of a start singular at both to 2e-4 rad: the jerk-limited profile's
+#: tangent at 1e-4 of its peak lost to the filtered law (14.7 s; 3.8 s with the local floor).
 BESIDE = {
     "seed 77, near 27": (
         [1.3925319531189158e+00, 4.3149377547601096e-04, -1.7237142873943831e+00, 1.6485569775239390e+00,
@@ -76,6 +80,13 @@ BESIDE = {
         [[0.4178437176413696, 0.23382155038051483, -0.8779146371973141, -0.4141274374775545],
          [0.8527068347158311, 0.2325370823780577, 0.4677793917521472, -0.029274037141282017],
          [0.3135246109263958, -0.9440624915209548, -0.10221707512299186, 0.9195789809862845]],
+    ),
+    "seed 78, near 6": (
+        [-1.6288959867817887e-01, -2.0924304410520667e-04, -9.3629279306656632e-01, 5.8068851809106259e-01,
+         -2.1112601236611930e+00, 1.2062995890046153e-04, 1.2015818194627403e+00],
+        [[-0.7188226681943435, 0.6238031169700256, 0.30686095051088647, -0.15504949056818954],
+         [-0.5959588542147068, -0.7802095991614411, 0.19001585581060548, -0.01732072162687026],
+         [0.35794834232478034, -0.04628879599669268, 0.9325933366650859, 1.1946373269221642]],
     ),
 }
 
