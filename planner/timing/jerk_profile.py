@@ -65,6 +65,7 @@ ROUNDS, CONVERGED = 12, 1e-2
 #: there (benchmarks/HISTORY.md).
 REF_FLOOR = 1e-4
 LOCAL_FLOOR = 0.1
+PEAK_FLOOR = 1e-12
 #: Gauss-Legendre nodes and weights on [0, 1] for the time of an interval.
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(6)
 _GL_X, _GL_W = 0.5 * (_GL_X + 1.0), 0.5 * _GL_W
@@ -188,15 +189,30 @@ def jerk_profile(h, q1, q2, q1e, q2e, q3, cap, lim, acc_share, jerk_share, scale
     A = np.repeat(acc_share * lim.a, P) * np.tile(scale, 7)
     J = np.tile(np.repeat(jerk_share * lim.j, len(h)), 2) * scale[at]  # rows: end, joint, interval
     span = np.r_[0.5 * h, 0] + np.r_[0, 0.5 * h]  # each point's share of s (trapezoid)
-    solver, first = _model(h, acc, jerk, at, eq, A, J, cap)
-    tangent_rows = np.arange(first, first + P, dtype=np.int32)
-    b_cols = np.arange(P, dtype=np.int32)
     b_bar = np.minimum(cap if start is None else start, 1e12)
     local = LOCAL_FLOOR * b_bar
+    local[[0, -1]] = np.inf  # (at the rests, where b is 0, the floor of the peak)
+    rows = (h, acc, jerk, at, eq, A, J, cap)
+    out = _rounds(rows, span, b_bar, local)
+    if out is None and np.any(local < REF_FLOOR * float(b_bar.max())):
+        # where the local floor makes the tangent rows' coefficients too large for HiGHS (up to
+        # 4e10 on near-singular line 49 of benchmarks/planner.py: "infeasible" at once, where
+        # the zero profile is feasible), the rounds with the floor of the peak alone
+        out = _rounds(rows, span, b_bar, np.full(P, np.inf))
+    return out
+
+
+def _rounds(rows, span, b_bar, local):
+    """The rounds of :func:`jerk_profile` from the profile ``b_bar`` (P,), the tangent taken at
+    no less than the lesser of ``REF_FLOOR`` of the peak and ``local`` (P,); (b, a) or None."""
+    P = len(b_bar)
+    solver, first = _model(*rows)
+    tangent_rows = np.arange(first, first + P, dtype=np.int32)
+    b_cols = np.arange(P, dtype=np.int32)
     out = None
     for _ in range(ROUNDS):
         peak = max(float(b_bar.max()), 1e-12)
-        ref = np.maximum(b_bar, np.maximum(np.minimum(REF_FLOOR * peak, local), 1e-12 * peak))
+        ref = np.maximum(b_bar, np.maximum(np.minimum(REF_FLOOR * peak, local), PEAK_FLOOR * peak))
         w = np.zeros(P)  # dT/db = -0.5 b^-1.5 per unit of s (b is 0 at both ends)
         w[1:-1] = -span[1:-1] * ref[1:-1] ** -1.5
         solver.changeColsCost(P, b_cols, w / np.max(np.abs(w)))
