@@ -56,13 +56,14 @@ ROUNDS, CONVERGED = 12, 1e-2
 #: The tangent of the jerk bound is taken at no less than this share of the profile's peak (any
 #: point gives a valid bound; a tangent at b_bar ~ 0 would hold b there for many rounds) or,
 #: where that is less, ``LOCAL_FLOOR`` of the first profile at the point (the velocity-and-
-#: acceleration profile, an upper bound of b), and never below 1e-12 of the peak (at the rests
-#: b is 0). The local floor since 2026-12-25: near a singular start b stays about 1e-6 of its
-#: peak, the tangent at 1e-4 of the peak bounded the jerk there as if the path moved a hundred
-#: times faster, and the programme's profile lost to the filtered law (near-singular line 8 of
-#: benchmarks/planner.py: 4.96 s, now 3.34 s). A local floor of 1e-4 or 1e-2 instead of 0.1 let
-#: a round put b near 0 inside a segment, where the next rounds held it, and the law stopped
-#: there (benchmarks/HISTORY.md).
+#: acceleration profile, an upper bound of b), never below ``PEAK_FLOOR`` of the peak; at the
+#: rests (b = 0) the share of the peak. The local floor since 2026-12-25: near a singular start
+#: b stays about 1e-6 of its peak, the tangent at 1e-4 of the peak bounded the jerk there as if
+#: the path moved a hundred times faster, and the programme's profile lost to the filtered law
+#: (near-singular line 8 of benchmarks/planner.py: 4.96 s, now 3.34 s). A local floor of 1e-4 or
+#: 1e-2 of the point's profile let a round put b near 0 inside a segment, where the next rounds
+#: held it and the law stopped; where the local floor's programme fails, the peak's runs
+#: (:func:`jerk_profile`; benchmarks/HISTORY.md).
 REF_FLOOR = 1e-4
 LOCAL_FLOOR = 0.1
 PEAK_FLOOR = 1e-12
