@@ -13,6 +13,11 @@ joint below 0.2% of each of its limits.
 arm angle's third derivative, which a cubic spline makes jump at the crossing sample: an
 acceleration step the samples' jerk saw (32-53x its limit) and the repairs slowed the whole
 stretch for (generic line 84: 8.56 s, now 2.52 s; near-singular line 41: 5.82 s, now 1.51 s).
+
+The jerk-limited profile (the sequential linear programme) took its tangent of the jerk bound
+at no less than 1e-4 of its peak, which near a singular start is a hundred times the profile
+there, and lost to the filtered law; its tangent is now no higher than a tenth of the point's
+velocity-and-acceleration profile (the near-singular starts here: least use 3-6% -> 16-55%).
 """
 
 import numpy as np
@@ -90,11 +95,13 @@ BESIDE = {
     ),
 }
 
-#: No stretch of this many seconds may keep every joint below ``LEAST_USE`` of each of its
-#: velocity, acceleration and jerk limits (the motion would crawl there; these lines reach
-#: 3-6% after the change of 2026-12-25, against 0.10-0.59% before).
+#: No stretch of this many seconds may keep every joint below ``LEAST_USE[group]`` of each of its
+#: velocity, acceleration and jerk limits (the motion would crawl there). Reached now: the
+#: near-singular starts 16-55% (0.10-0.59% before 2026-12-25; 3-6% with the jerk line's change
+#: alone), the paths through singular points 34% and 83% (1.4% and 0.18%), those beside a
+#: near-singular pair 2.5% and 8.3% (0.16% and 0.28%).
 WINDOW = 0.25
-LEAST_USE = 0.02
+LEAST_USE = {"near": 0.1, "through": 0.1, "beside": 0.02}
 
 
 def _least_use(tr) -> float:
@@ -140,11 +147,14 @@ def test_the_joints_accelerate_continuously_through_a_singular_point(name):
         assert np.abs(after - before).max() <= CURVATURE_JUMP * max(np.abs(before).max(), np.abs(after).max())
 
 
-@pytest.mark.parametrize("name", sorted(LINES) + sorted(THROUGH) + sorted(BESIDE))
-def test_a_path_near_or_through_a_singular_point_is_not_timed_at_a_crawl(name):
-    q0, jp = _followed({**LINES, **THROUGH, **BESIDE}[name])
+GROUPS = {"near": LINES, "through": THROUGH, "beside": BESIDE}
+
+
+@pytest.mark.parametrize("group, name", [(g, n) for g, cases in GROUPS.items() for n in sorted(cases)])
+def test_a_path_near_or_through_a_singular_point_is_not_timed_at_a_crawl(group, name):
+    q0, jp = _followed(GROUPS[group][name])
     tr = time_parameterize(ARM, jp)
     for k, lim in ((1, ARM.max_velocity), (2, ARM.max_acceleration), (3, ARM.max_jerk)):
         assert np.all(np.abs(np.diff(tr.q, k, axis=0)) / tr.dt**k <= 1.01 * lim), k
     np.testing.assert_array_equal(tr.q[0], q0)
-    assert _least_use(tr) >= LEAST_USE
+    assert _least_use(tr) >= LEAST_USE[group]
