@@ -30,6 +30,10 @@ __all__ = ["JOINT_VALUE_BOUND", "default_centers", "planning_range", "centred_at
 #: Joint limits and window centres lie within this of 0 (radians: two turns either way, beyond
 #: any revolute joint's range; far-off values lose the digits of the wrapping).
 JOINT_VALUE_BOUND = 4.0 * math.pi
+#: Limits beyond ``JOINT_VALUE_BOUND`` by at most this share of it are its rounding (a URDF or a
+#: data sheet writes 4 pi as 12.5664, and a sum of limits can land an ulp beyond it), not
+#: another unit: they are taken as given.
+BOUND_ROUNDING = 1e-5
 #: How far inside its window's open lower end :func:`centred_at` keeps a value, radians.
 _EDGE = 1e-9
 
@@ -68,9 +72,10 @@ def centred_at(lower: np.ndarray, upper: np.ndarray, center: np.ndarray, q: np.n
 def windows(lower: np.ndarray, upper: np.ndarray, joint_center) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(center, lo, hi) (7,) each of an arm's limits and ``joint_center`` (None: the defaults):
     the centres and the planning ranges. Raises :class:`InvalidModelError` naming ``lower``
-    for limits beyond ``JOINT_VALUE_BOUND``, ``joint_center`` for a centre that is not 7
+    for limits beyond ``JOINT_VALUE_BOUND`` (more than its rounding, ``BOUND_ROUNDING``),
+    ``joint_center`` for a centre that is not 7
     finite numbers within it or whose window neither holds the limits nor lies inside them."""
-    far = np.maximum(np.abs(lower), np.abs(upper)) > JOINT_VALUE_BOUND
+    far = np.maximum(np.abs(lower), np.abs(upper)) > JOINT_VALUE_BOUND * (1.0 + BOUND_ROUNDING)
     if np.any(far):
         j = int(np.argmax(far))
         raise InvalidModelError(f"joint {j + 1}: limits [{lower[j]:.6g}, {upper[j]:.6g}] rad must lie within "

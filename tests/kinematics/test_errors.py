@@ -150,6 +150,7 @@ def _translated(x: float) -> np.ndarray:
         # limits beyond two turns (degrees given for radians, most likely)
         (dict(lower=np.r_[-170.0, -np.ones(6)], upper=np.r_[170.0, np.ones(6)]), r"joint 1: limits \[-170, 170\] rad must lie within"),
         (dict(lower=np.r_[-np.ones(6), -1e300], upper=np.r_[np.ones(6), -3.0]), r"joint 7: .* must lie within \+-12.5664 rad"),
+        (dict(lower=np.r_[-np.ones(6), -1.0], upper=np.r_[np.ones(6), 12.5666]), r"joint 7: limits \[-1, 12.5666\] rad must lie"),
         # a window that misses the limits, or one beyond two turns
         (dict(joint_center=np.r_[np.zeros(6), 5.0]), r"joint_center of joint 7 must put its window \(5 \+- pi rad\) over"),
         (dict(lower=np.full(7, -10.0), upper=np.full(7, 10.0), joint_center=np.full(7, 13.0)), "joint_center of joint 1"),

@@ -54,6 +54,17 @@ def test_default_windows():
         wide.centred_at(np.zeros((2, 7)))
 
 
+def test_limits_at_two_turns_as_written_are_taken():
+    """(A URDF or a data sheet writes 4 pi as 12.5664; a sum of limits landed an ulp beyond it in
+    the deep profile, seed 20261298: both were refused as "degrees given?".)"""
+    arm = iiwa14()
+    for upper in (12.5664, np.nextafter(JOINT_VALUE_BOUND, 20.0), 720 * np.pi / 180):
+        wide = arm.with_(lower=np.r_[arm.lower[:6], -upper], upper=np.r_[arm.upper[:6], upper])
+        assert wide.upper[6] == upper and wide.lower[6] == -upper
+        q = np.r_[np.zeros(6), 12.5]
+        assert wide.centred_at(q).from_chain(wide.centred_at(q).to_chain(q))[6] == pytest.approx(12.5, abs=1e-12)
+
+
 @given(x=st.floats(-50, 50), c=st.floats(-JOINT_VALUE_BOUND, JOINT_VALUE_BOUND))
 def test_wrap_about_is_wrap_angle_moved_to_the_center(x, c):
     y = float(wrap_about(np.array([x]), c)[0])
