@@ -30,7 +30,15 @@ from .samples import MAX_REFINEMENTS, REFINE_PARTS, sample_path
 from .start import leaves
 from .verify import FK_TOLERANCE, Candidate, largest_joint_step, optimise, verify
 
-__all__ = ["from_greedy", "on_one_branch"]
+__all__ = ["from_greedy", "on_one_branch", "TRUST_RADII"]
+
+#: Where the QP's answer on a seed's branch makes the joints jump, the QP is solved again with
+#: chi within each of these (radians) of the seed's in turn, until one verifies (the seed's
+#: joints step within the threshold; near it the linearised joint motion holds). On the joint
+#: grid's paths from near-singular starts of benchmarks/planner.py the seed's arm angle was
+#: kept unsmoothed, timed 6.15 s where the QP within 0.005 rad of it gives 4.35 s
+#: (benchmarks/HISTORY.md).
+TRUST_RADII = (0.02, 0.01, 0.005, 0.0025)
 
 
 def _sample_signs(arm, q) -> np.ndarray:
@@ -66,15 +74,21 @@ def _chi_of(arm, smp, q) -> np.ndarray:
 
 def on_one_branch(arm, path, opts, q, row) -> JointPath | None:
     """A joint path q (N, 7) from ``opts.q0`` on branch ``row`` (the greedy follower's, or
-    :mod:`planner.follow.joint_grid`'s): its arm angles as the QP's first guess, or as they
-    are, verified (and its first step checked to leave a singular q0 continuously); None if
-    neither verifies."""
+    :mod:`planner.follow.joint_grid`'s): its arm angles as the QP's first guess (the QP's
+    answer, else its answer within ``TRUST_RADII`` of them), or as they are, verified (and its
+    first step checked to leave a singular q0 continuously); None if none verifies."""
     smp = sample_path(arm, path, opts)
     chi = _chi_of(arm, smp, q)
     lo, hi = bounds_around(smp.run_lo, smp.run_hi, smp.c, chi, row)
     cand = Candidate(0.0, row, chi, np.minimum(lo, chi), np.maximum(hi, chi), chi, 1)
     chi_qp, q_qp, optimised = optimise(arm, smp, cand, ([row], chi[0]), opts)
     out = verify(arm, smp, row, chi_qp, opts.q0, opts.max_joint_step, q=q_qp)
+    for tau in TRUST_RADII:  # where the QP's answer jumps: the QP within tau of the seed
+        if out.ok:
+            break
+        near = replace(cand, lo=np.maximum(cand.lo, chi - tau), hi=np.minimum(cand.hi, chi + tau))
+        chi_qp, q_qp, optimised = optimise(arm, smp, near, ([row], chi[0]), opts)
+        out = verify(arm, smp, row, chi_qp, opts.q0, opts.max_joint_step, q=q_qp)
     if not out.ok:
         out, optimised = verify(arm, smp, row, chi, opts.q0, opts.max_joint_step), False
     slope, why = leaves(arm, path, smp, out, row, opts.q0) if out.ok else (None, out.failure)

@@ -51,6 +51,9 @@ def test_a_line_only_the_joint_grid_follows_is_followed_verified_and_timed(name)
     assert not greedy_follow(ARM, path.poses, q0, max_joint_step=0.2, margin=0.01).ok  # the numerical baseline does not
     jp = follow_path(ARM, path, q0=q0)
     _check(jp, q0)  # from q0 exactly, in the limits, no step above 0.2 rad, FK on every sample, the branch it reports
+    # the grid's arm angle smoothed by the QP (beside a singular arm angle its answer jumps, and
+    # it is the QP within a trust region of the grid's that verifies: TRUST_RADII)
+    assert jp.arm_angle_optimised
     assert np.array_equal(follow_path(ARM, path, q0=q0).q, jp.q)  # deterministic
     tr = time_parameterize(ARM, jp)
     assert np.abs(tr.q[0] - q0).max() < 1e-12 and np.all(ARM.within_limits(tr.q))
