@@ -33,6 +33,11 @@ DEGENERATE_TOLERANCE = 1e-12
 DOUBLE_ROOT = 1e-9
 #: A sinusoid ``a sin + b cos + c`` with ``hypot(a, b)`` below this is constant.
 FLAT_SINUSOID = 1e-12
+#: An arc this short of a turn (radians) is the full circle: a range wider than a turn with
+#: no margin is its window, (c - pi) to (c + pi), whose length rounds to either side of 2 pi;
+#: just below, its two ends fell on one arm angle and the single-pose method found no arm
+#: angle feasible where the batch methods found every one (the deep profile, seed 20261300).
+FULL_SLACK = 1e-9
 
 
 @dataclass(frozen=True)
@@ -65,7 +70,7 @@ def _table(sign, offset, lower, upper, margin, center):
         start = (lo if sign[j] > 0 else -hi) + offset[j]
         ends = tuple((b, math.cos(b), math.sin(b), is_start)
                      for b, is_start in ((wrap_float(start), True), (wrap_float(start + length), False)))
-        out.append(JointArc(lo, hi, sign[j], offset[j], start, length, ends, length >= TWO_PI, length < 0, c))
+        out.append(JointArc(lo, hi, sign[j], offset[j], start, length, ends, length >= TWO_PI - FULL_SLACK, length < 0, c))
     return tuple(out)
 
 

@@ -4,7 +4,7 @@ sampling of IK, the single-pose, batch-event and parity methods alike."""
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from kinematics import SRSArm, iiwa14
@@ -122,8 +122,18 @@ def test_feasible_sets_match_dense_sampling(name, margin):
         _same_runs(single.runs(), tuple(r[i] for r in fa.runs()))
 
 
+#: The deep profile's seed 20261300: wide ranges with no margin, whose window's length rounds
+#: below 2 pi (the single-pose method found four branches of a pose empty, the batch methods
+#: the full circle).
+_NO_MARGIN_WIDE = SRSArm(d1=0.0, d3=0.5686600586347099, d4=0.333984375, d5=0.625, d7=0.0, lower=np.full(7, -np.pi),
+                         upper=np.full(7, np.pi), max_velocity=np.full(7, 1.5), max_acceleration=np.full(7, 6.0),
+                         max_jerk=np.full(7, 60.0), joint_sign=np.array([-1.0, 1.0, 1.0, -1.0, -1.0, -1.0, -1.0]),
+                         joint_offset=np.array([0.0, -np.pi / 2, -np.pi / 2, -np.pi / 2, 0.0, 0.0, 0.0]))
+
+
 @settings(max_examples=examples(40), deadline=None)
 @given(arm=arms(), seed=st.integers(0, 2**16), margin=st.floats(0.0, 0.3), kind=st.sampled_from(["shifted", "wide", "mix"]))
+@example(arm=_NO_MARGIN_WIDE, seed=3454, margin=0.0, kind="wide")
 def test_the_three_methods_agree_on_shifted_and_wide_ranges(arm, seed, margin, kind):
     rng = np.random.default_rng(seed)
     lower, upper = _limits(rng, kind)
