@@ -35,7 +35,7 @@ _spec.loader.exec_module(_util)
 from kinematics import iiwa14  # noqa: E402
 from kinematics.errors import ArmangleError  # noqa: E402
 from kinematics.rotations import rotation_about, rotation_angle_between  # noqa: E402
-from planner import CartesianPath, follow_path, time_parameterize  # noqa: E402
+from planner import CartesianPath, InfeasiblePathError, TimingError, follow_path, time_parameterize  # noqa: E402
 from planner.path import demo_waypoints, line_over_base  # noqa: E402
 from planner.timing import TimingConfig  # noqa: E402
 
@@ -115,8 +115,6 @@ def _short_line_suite(arm, n, seed=2026):
 def _from_q0_suites(arm, quick):
     """Issue 14's lines from q0 (benchmarks/planner.py), generic and near-singular: the timed
     duration over TOPP-RA's on the path's own samples, per suite, and the worst lines."""
-    from planner import InfeasiblePathError, TimingError
-
     for label, n, singular in (("generic", 30, None), ("near-singular", 50, ((1, 5), "near"))):
         n = min(n, 15) if quick else n
         rows, secs = [], []

@@ -24,10 +24,9 @@ import numpy as np
 import pytest
 from numpy.lib.stride_tricks import sliding_window_view
 
-from kinematics import iiwa14
-from planner import CartesianPath, follow_path, time_parameterize
+from planner import follow_path, time_parameterize
 
-ARM = iiwa14()
+from .test_follow_from_q0 import ARM, _line
 
 LINES = {
     "near 26": (
@@ -120,9 +119,7 @@ CURVATURE_JUMP = 0.01
 def _followed(case):
     q0, T1 = case
     q0 = np.array(q0)
-    T1 = np.vstack([np.array(T1), [0.0, 0.0, 0.0, 1.0]])
-    path = CartesianPath.from_poses(np.stack([ARM.fk(q0), T1]), translation_step=0.005, rotation_step=np.deg2rad(0.5))
-    return q0, follow_path(ARM, path, q0=q0)
+    return q0, follow_path(ARM, _line(q0, np.vstack([np.array(T1), [0.0, 0.0, 0.0, 1.0]])), q0=q0)
 
 
 def _curvature_from_either_side(jp, k):
