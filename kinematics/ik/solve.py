@@ -64,11 +64,17 @@ def inverse_kinematics_branch(arm: SRSArm, pose: ArrayLike, psi: ArrayLike, bran
 
     For world <- TCP pose(s) (..., 4, 4) and arm angle(s) psi (...) (broadcast); ``branch`` a
     (shoulder, elbow, wrist) sign triple or a row index of :data:`BRANCHES`. Bit-identical to
-    ``inverse_kinematics(arm, pose, psi, reference).solution(branch)`` at about half the work.
-    Unsolvable poses give NaN rows for a batch and raise the typed error for a single pose.
+    ``inverse_kinematics(arm, pose, psi, reference).solution(branch)``: a single pose through
+    the same plain-float fast path (about 20x faster than a batch of one), a batch on the one
+    branch only (about half the work of all 8). Unsolvable poses give NaN rows for a batch and
+    raise the typed error for a single pose.
     """
-    signs = BRANCHES[branch_index(branch)].tolist()
+    row = branch_index(branch)
     reference = parse_reference(reference)
+    fast = _single_pose(arm, pose, psi, reference)
+    if fast is not None:
+        return fast.q[row].copy()
+    signs = BRANCHES[row].tolist()
     T, psi, shape = poses_and_angles(pose, psi)
     geo = self_motion_geometry(arm, arm.flange_pose(T), reference)
     if shape == ():

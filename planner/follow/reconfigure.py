@@ -55,10 +55,16 @@ def _limit(arm, pose, psi0, eps, row, ref, keep_idx, q0):
         d = np.abs(wrap_angle(joints(m) - q0))[:, keep_idx].max(axis=1)
         return np.where(np.isfinite(d), d, np.inf)
 
+    def miss(p):  # one direction, through the single-pose IK
+        d = np.abs(wrap_angle(arm.ik_branch(pose, psi0 + np.tan(p) * eps, row, ref) - q0))[keep_idx].max()
+        return float(d) if np.isfinite(d) else np.inf
+
     phi = np.linspace(-0.5 * np.pi, 0.5 * np.pi, LEAVING_SAMPLES)[1:-1]
     grid = misses(np.tan(phi))
     i = int(np.argmin(grid))
-    res = minimize_scalar(lambda p: float(misses(np.tan(p))[0]), bounds=(phi[max(i - 1, 0)], phi[min(i + 1, len(phi) - 1)]),
+    if not np.isfinite(grid[i]):
+        return np.inf, joints(np.tan(phi[i]))[0]
+    res = minimize_scalar(miss, bounds=(phi[max(i - 1, 0)], phi[min(i + 1, len(phi) - 1)]),
                           method="bounded", options={"xatol": 1e-12})
     best = np.tan(res.x) if res.fun <= grid[i] else np.tan(phi[i])
     return float(min(res.fun, grid[i])), joints(best)[0]

@@ -108,14 +108,18 @@ def leaving_slope(arm, path, chi, c0, use_x0, row, q0) -> tuple:
         q = arm.ik_branch(np.broadcast_to(pose, (len(m), 4, 4)), chi[0] + m * eps - c0, row, ref)
         return np.abs(wrap_angle(q - q0)).max(axis=1)
 
+    def miss(p):  # one direction, through the single-pose IK
+        return float(np.abs(wrap_angle(arm.ik_branch(pose[0], chi[0] + scale * np.tan(p) * eps - c0, row, ref) - q0)).max())
+
     # every direction of the half plane s > 0 (m = tan(phi) m1-scaled), then the best refined
     scale = max(abs(m1), 1.0)
     phi = np.linspace(-0.5 * np.pi, 0.5 * np.pi, LEAVING_SAMPLES)[1:-1]
     grid = misses(scale * np.tan(phi))
     i = int(np.argmin(np.where(np.isfinite(grid), grid, np.inf)))
+    if not np.isfinite(grid[i]):
+        return float(scale * np.tan(phi[i])), np.inf
     lo, hi = phi[max(i - 1, 0)], phi[min(i + 1, len(phi) - 1)]
-    res = minimize_scalar(lambda p: float(misses(np.array([scale * np.tan(p)]))[0]), bounds=(lo, hi),
-                          method="bounded", options={"xatol": 1e-12})
+    res = minimize_scalar(miss, bounds=(lo, hi), method="bounded", options={"xatol": 1e-12})
     best = scale * np.tan(res.x) if res.fun <= grid[i] else scale * np.tan(phi[i])
     return float(best), float(min(res.fun, grid[i]))
 
