@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 from hypothesis import assume, given
+from hypothesis import strategies as st
 
 from kinematics import branch_index
 
@@ -89,3 +90,23 @@ def test_one_branch_is_the_same_row_of_all_eight(reference, arm, theta):
     res = arm.ik(poses, psi, reference)
     for row, branch in enumerate(BRANCHES):
         assert np.array_equal(arm.ik_branch(poses, psi, branch, reference), res.q[:, row], equal_nan=True)
+
+
+@pytest.mark.parametrize("reference", ["z", "x", "auto"])
+@given(arm=arms(), theta=chain_angles(), psi=st.floats(-np.pi, np.pi))
+def test_one_branch_of_a_single_pose_is_the_same_row_of_all_eight(reference, arm, theta, psi):
+    """A single pose goes through the plain-float fast path in both calls: the same row bit for
+    bit, and a batch of one agrees to rounding (away from a singular joint) and raises nothing."""
+    q = arm.from_chain(theta)
+    pose = arm.fk(q)
+    batch = arm.ik_branch(pose[None], [psi], 0, reference)
+    if not np.isfinite(batch).all():
+        with pytest.raises(ValueError):
+            arm.ik_branch(pose, psi, 0, reference)
+        return
+    res = arm.ik(pose, psi, reference)
+    for row in range(8):
+        one = arm.ik_branch(pose, psi, row, reference)
+        assert one.shape == (7,) and np.array_equal(one, res.q[row])
+        if np.abs(np.sin(arm.to_chain(one)[[1, 3, 5]])).min() > 1e-6:
+            assert np.max(angle_diff(one, arm.ik_branch(pose[None], [psi], row, reference)[0])) < 1e-9
