@@ -34,6 +34,7 @@ from kinematics.kuka import is_lbr_iiwa
 from kinematics.paper import paper_case_pose
 
 from .errors import InfeasiblePathError, PathFileError
+from .follow.reconfigure import start_motion_note
 from .io import load_path_file, urdf_visuals_of
 from .io.trajectory_file import EXTENSIONS
 from .path import demo_waypoints
@@ -208,17 +209,7 @@ def _summary(p, t0, t_planned):
     if p.report is not None:
         print(p.report.summary(p.arm))
     if jp.start_motion is not None:
-        print(_start_motion_line(p.arm, jp.start_motion, tr))
-
-
-def _start_motion_line(arm, start_motion, tr) -> str:
-    """What the start's turn of a coupled pair does (from q0 singular at the shoulder and the wrist)."""
-    turn = start_motion[1] - start_motion[0]
-    moved = np.flatnonzero(turn != 0)
-    seconds = tr.dt * (int(np.sum(tr.s == tr.s[0])) - 1)
-    names = " and ".join(f"{arm.joint_label(j)} by {np.rad2deg(turn[j]):+.1f} deg" for j in moved)
-    return (f"q0 is singular at the shoulder and the wrist (q2 = q6 = 0): no path leaves it continuously, so the "
-            f"trajectory first turns {names} with the TCP held ({seconds:.2f} s)")
+        print(start_motion_note(p.arm, jp.start_motion, tr.dt * (int(np.sum(tr.s == tr.s[0])) - 1)))
 
 
 def _plan(arm, waypoints, kw):

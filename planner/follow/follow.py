@@ -10,7 +10,7 @@
 2. :func:`planner.follow.start.start_of`: the branch fixed by the caller or by a start
    configuration q0 (then the start's chi too; two or four branches at a singular q0).
 3. the corridor of every candidate branch (:mod:`planner.follow.corridor`); if none
-   continues to the end, :func:`_infeasible` says where and which joints (or keep-out
+   continues to the end, :func:`planner.follow.refusal.infeasible` says where and which joints (or keep-out
    zones) block each branch. Then the corridor once more on the runs away from the singular
    neighbourhoods (``|sin theta2|, |sin theta6| >= FollowOptions.min_sine``,
    :mod:`kinematics.singular_neighbourhoods`, where no joint turns faster than
@@ -55,7 +55,9 @@ more a quarter turn along where it blocks (:mod:`planner.follow.windows`).
 
 A q0 singular at the shoulder and the wrist at once that no direction leaves continuing both
 coupled pairs is followed from a start q0* that a turn of one pair reaches with the TCP held
-(:mod:`planner.follow.reconfigure`; ``JointPath.start_motion``).
+(:mod:`planner.follow.reconfigure`; ``JointPath.start_motion``); so is a q0 singular at one of
+them that a jump refuses from q0's own split of the pair, where a turn of that pair to the
+split of another leaving direction plans.
 """
 
 from __future__ import annotations
@@ -67,7 +69,7 @@ import numpy as np
 from kinematics import SRSArm
 from kinematics.angles import TWO_PI
 from kinematics.arm import as_arm
-from kinematics.branches import BRANCHES, branch_index, branch_name
+from kinematics.branches import branch_name
 from kinematics.errors import InvalidArgumentError
 from kinematics.geometry import self_motion_geometry
 from kinematics.obstacles import body_clearance
@@ -80,67 +82,15 @@ from .greedy import from_greedy
 from .joint_grid import from_joint_grid
 from .joint_path import JointPath, joint_path_of
 from .options import FollowOptions
-from .reconfigure import doubly_singular, reconfigured_starts
+from .reconfigure import doubly_singular, reconfigured_starts, turned_starts
 from .references import references_of
+from .refusal import infeasible
 from .samples import MAX_REFINEMENTS, MIN_STEP_RATIO, REFINE_PARTS, REFINE_PROGRESS, UNIFORM_MAX_SAMPLES, UNIFORM_PARTS, Samples, sample_path
 from .start import leaves, leaving_chi, start_of, start_rows
 from .verify import Candidate, largest_joint_step, optimise, verify
 from .windows import in_windows_about
 
 __all__ = ["follow_path"]
-
-#: Arm angles tried per sample to name the joints that block a branch.
-BLOCKING_SAMPLES = 361
-
-
-def _blockers(arm, smp: Samples, k, window, row, margin) -> tuple:
-    """(1-based joints, keep-out zone names) that block branch ``row`` at sample k over the
-    chi window (lo, hi): those out of bounds at every arm angle tried, else the most often."""
-    lo, hi = window
-    c = smp.c[k]
-    if not np.isfinite(lo) or hi - lo >= TWO_PI:
-        lo, hi = -np.pi + c, np.pi + c
-    chi = np.linspace(lo, hi, BLOCKING_SAMPLES)
-    poses = np.broadcast_to(smp.poses[k], (len(chi), 4, 4))
-    q = arm.ik_branch(poses, chi - c, row, "x" if smp.use_x[k] else "z")
-    bad = (q < arm.joint_window[0] + margin) | (q > arm.joint_window[1] - margin)  # (n, 7)
-    if smp.keep_out:
-        bad = np.concatenate([bad, body_clearance(arm, q, smp.keep_out, smp.body) < smp.margin], axis=1)
-    always = np.flatnonzero(bad.all(axis=0))
-    if not len(always):
-        frac = bad.mean(axis=0)
-        always = [j for j in np.flatnonzero(frac >= frac.max() - 1e-12) if frac[j] > 0]
-    return [int(j) + 1 for j in always if j < 7], [smp.keep_out[j - 7].name for j in always if j >= 7]
-
-
-def _infeasible(arm, smp: Samples, corridor, candidates, margin) -> InfeasiblePathError:
-    """Stage 3's refusal: where the last branch stops and which joints (and keep-out zones)
-    block each one."""
-    path = smp.path
-    k = int(max(corridor.dead[r] for r in candidates))
-    blocking, zones = {}, {}
-    for r in candidates:
-        kb = int(corridor.dead[r])
-        win = corridor.window.get(r, (-np.inf, np.inf))
-        b = tuple(int(v) for v in BRANCHES[r])
-        blocking[b], zones[b] = _blockers(arm, smp, kb, win, r, margin)
-    best = tuple(int(v) for v in BRANCHES[max(candidates, key=lambda r: int(corridor.dead[r]))])
-
-    def what(b):
-        names = [arm.joint_label(j - 1) for j in blocking[b]] + [f"keep-out zone '{z}'" for z in zones[b]]
-        return ", ".join(names) or "no single joint or zone"
-
-    detail = "\n".join(f"  branch {branch_name(b)} stops at sample {int(corridor.dead[branch_index(b)])}: blocked by {what(b)}"
-                       for b in blocking)
-    within = f"within the joint limits (margin {margin:g} rad)" + (" and out of the keep-out zones" if smp.keep_out else "")
-    return InfeasiblePathError(
-        f"no branch follows the path beyond sample {k} (s = {path.s[k]:.4f}, on the segment from waypoint "
-        f"{path.waypoint_of(k)}) {within}: the furthest, {branch_name(best)}, is blocked there by {what(best)}"
-        + (f"\n{detail}" if len(candidates) > 1 else ""),
-        sample=k, s=float(path.s[k]), waypoint=path.waypoint_of(k), blocking=blocking, zones=zones,
-        reason="joint limits" if blocking[best] or not zones[best] else "keep-out",
-    )
-
 
 def _rank(arm, smp: Samples, corridor, alive, pref_chi, opts: FollowOptions, start=None) -> list:
     """Stage 4: a :class:`Candidate` per branch that can follow the path, cheapest first.
@@ -221,28 +171,41 @@ def follow_path(arm: SRSArm, path: CartesianPath, options: FollowOptions | None 
                                       reason="start configuration")
     if opts.q0 is None:
         return _follow_from(arm, path, opts)
-    follow = _follow_doubly_singular if doubly_singular(arm, opts.q0) else _follow_from
+    follow = _follow_singular if len(start_rows(arm, opts.q0)) > 1 else _follow_from
     jp, planning = in_windows_about(arm, opts.q0, lambda a: follow(a, path, opts))  # (ranges wider than a turn)
     return jp if planning is arm else replace(jp, joint_center=planning.joint_center.copy())
 
 
-def _follow_doubly_singular(arm, path: CartesianPath, opts: FollowOptions) -> JointPath:
+def _follow_singular(arm, path: CartesianPath, opts: FollowOptions) -> JointPath:
     """From a q0 singular at the shoulder and the wrist: the path followed from q0 itself
     where a direction leaves it continuing both pairs, else from the first of the start
     configurations q0* that a turn of one coupled pair reaches with the TCP held
-    (:mod:`planner.follow.reconfigure`) that plans, with ``start_motion = [q0, q0*]``; if none
-    does, q0's own refusal."""
+    (:func:`~planner.follow.reconfigure.reconfigured_starts`) that plans, with ``start_motion
+    = [q0, q0*]``; if none does, q0's own refusal. From a q0 singular at one of them: from q0
+    itself; where a jump refuses that, from the first q0* that a turn of that pair reaches
+    (:func:`~planner.follow.reconfigure.turned_starts`) that a first try or the greedy seed
+    follows; else q0's refusal."""
     geo = self_motion_geometry(arm, arm.flange_pose(path.poses[:1]), "z")
     use_x0 = bool(references_of(geo, opts.switch_to_x, opts.switch_to_z)[0])
-    direct, starts = reconfigured_starts(arm, path, opts.q0, use_x0)
-    if direct or not starts:
-        return _follow_from(arm, path, opts)
+    refusal = None
+    if doubly_singular(arm, opts.q0):
+        direct, starts = reconfigured_starts(arm, path, opts.q0, use_x0)
+        if direct or not starts:
+            return _follow_from(arm, path, opts)
+    else:
+        try:
+            return _follow_from(arm, path, opts)
+        except InfeasiblePathError as exc:
+            starts = turned_starts(arm, path, opts.q0, use_x0, opts.max_psi_step) if exc.reason == "verification" else []
+            if not starts:
+                raise
+            refusal = exc
     # each start's first try (its first preference, as sampled), then each one's greedy seed
-    # (what followed most of them on the suites), then each one's whole cascade
+    # (what followed most of them on the suites), then (doubly singular) each one's whole cascade
     attempts = (lambda o: _named(_follow_refining(arm, path, _preferences(o)[0], 0), _preferences(o)),
                 lambda o: from_greedy(arm, path, o),
                 lambda o: _follow_from(arm, path, o, grid=False))  # (the joint grid followed none of these on the suite)
-    for attempt in attempts:
+    for attempt in attempts[:2 if refusal else 3]:
         for q_star in starts:
             try:
                 jp = attempt(replace(opts, q0=q_star))
@@ -250,6 +213,8 @@ def _follow_doubly_singular(arm, path: CartesianPath, opts: FollowOptions) -> Jo
                 continue
             if jp is not None:  # (the greedy seed's None: it did not follow)
                 return replace(jp, start_motion=np.stack([opts.q0, q_star]), found_by=jp.found_by or "greedy seed")
+    if refusal:
+        raise refusal
     return _follow_from(arm, path, opts, grid=False)  # refused: q0's own reason (the grid added none on the suite)
 
 
@@ -372,7 +337,7 @@ def _follow(arm, path: CartesianPath, opts: FollowOptions):
     corridor = propagate(smp.run_lo, smp.run_hi, smp.c, opts.max_psi_step, start, rows=candidates)
     alive = [r for r in candidates if corridor.dead[r] < 0]
     if not alive:
-        raise _infeasible(arm, smp, corridor, candidates, opts.joint_margin)
+        raise infeasible(arm, smp, corridor, candidates, opts.joint_margin)
     feasible_branches = corridor.dead == -1
     tiers = []
     away = smp.away()

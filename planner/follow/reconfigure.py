@@ -17,6 +17,12 @@ taken the shortest way that stays inside the joint limits), the smallest turns f
 (each start's first try, then each one's greedy seed, then each one's whole cascade), and the timing puts the turn
 before the path as a straight, jerk-limited joint motion from rest to rest
 (:attr:`planner.follow.JointPath.start_motion`).
+
+A q0 singular at one pair only can leave in every direction continuing the other joints, but
+only one direction continues its split of the pair; where a jump refuses the path from q0
+(that direction leaves the corridor, or leads to a jump later on), :func:`turned_starts` gives
+the splits of other leaving directions, within the arm-angle step of one sample, as turns of
+the pair: the path is then followed from one of those (``start_motion`` again).
 """
 
 from __future__ import annotations
@@ -30,10 +36,14 @@ from kinematics.ik.singular import PAIRS, SINGULAR_SINE, pair_turn, turn_pair
 from ..path import CartesianPath
 from .start import LEAVING_OFFSET, LEAVING_SAMPLES, LEAVING_TOLERANCE, start_rows
 
-__all__ = ["doubly_singular", "reconfigured_starts", "MAX_RECONFIGURATIONS"]
+__all__ = ["doubly_singular", "reconfigured_starts", "turned_starts", "start_motion_note", "MAX_RECONFIGURATIONS", "TURN_SLOPES"]
 
 #: At most this many reconfigured starts are tried (the smallest turns first).
 MAX_RECONFIGURATIONS = 4
+#: A start singular at one pair: the arm-angle slopes (evenly within +-max_psi_step per sample)
+#: whose splits of the pair are the candidate turns; of those, turns at least ``TURN_APART``
+#: (radians) from each other and from q0's own split, at most ``MAX_TURNED``, the smallest first.
+TURN_SLOPES, TURN_APART, MAX_TURNED = 9, 0.1, 6
 
 
 def doubly_singular(arm, q0) -> bool:
@@ -101,9 +111,60 @@ def reconfigured_starts(arm, path: CartesianPath, q0, use_x0: bool) -> tuple:
                 if arm.within_limits(q_star):
                     found.append((abs(tt), q_star))
                     break
+    return direct, _smallest_first(found)
+
+
+def turned_starts(arm, path: CartesianPath, q0, use_x0: bool, max_step: float) -> list:
+    """The start configurations q0* (7,) that a turn of the coupled pair of a q0 singular at
+    the shoulder or the wrist only reaches with the TCP held: each the split that a path
+    leaving q0's arm angle with one of ``TURN_SLOPES`` slopes within ``max_step`` (radians per
+    first interval) continues, inside the joint limits, the smallest turn first, each at least
+    ``TURN_APART`` from the others and from q0 (at most ``MAX_TURNED``). [] unless exactly one
+    pair of q0 is singular. ``use_x0``: the first sample's reference."""
+    q0 = np.asarray(q0, dtype=float)
+    singular = np.abs(np.sin(arm.to_chain(q0)[[1, 5]])) < SINGULAR_SINE
+    if singular.sum() != 1 or path.n_samples < 2:
+        return []
+    turn = "shoulder" if singular[0] else "wrist"
+    ref = "x" if use_x0 else "z"
+    slopes = np.linspace(-max_step, max_step, TURN_SLOPES) * LEAVING_OFFSET  # chi at s = eps
+    pose = path.pose_at(np.array([path.s[0] + LEAVING_OFFSET * (path.s[1] - path.s[0])]))[0]
+    found = []
+    for row in start_rows(arm, q0):
+        limits = arm.ik_branch(np.broadcast_to(pose, (TURN_SLOPES, 4, 4)), float(arm.arm_angle(q0, ref)) + slopes, row, ref)
+        for t in pair_turn(arm, q0, limits[np.isfinite(limits).all(axis=1)], turn):
+            for tt in sorted((t, t - TWO_PI, t + TWO_PI), key=abs):
+                if arm.within_limits(turn_pair(arm, q0, turn, tt)):
+                    found.append(tt)
+                    break
+    kept = [0.0]  # q0's own split: tried before
+    for t in sorted(found, key=abs):
+        if all(abs(t - k) >= TURN_APART for k in kept):
+            kept.append(t)
+    return [turn_pair(arm, q0, turn, t) for t in kept[1:MAX_TURNED + 1]]
+
+
+def _smallest_first(found: list) -> list:
+    """The distinct configurations of ``found`` ((turn, q (7,)) pairs), the smallest turn first,
+    at most ``MAX_RECONFIGURATIONS``."""
     found.sort(key=lambda f: f[0])
     unique = []
     for _, q_star in found:
         if not any(np.allclose(q_star, u, atol=1e-9) for u in unique):
             unique.append(q_star)
-    return direct, unique[:MAX_RECONFIGURATIONS]
+    return unique[:MAX_RECONFIGURATIONS]
+
+
+def start_motion_note(arm, start_motion, seconds: float) -> str:
+    """One line on what a path's ``start_motion`` [q0, q0*] (2, 7) does and why, the turn
+    taking ``seconds``."""
+    turn = start_motion[1] - start_motion[0]
+    names = " and ".join(f"{arm.joint_label(j)} by {np.rad2deg(turn[j]):+.1f} deg" for j in np.flatnonzero(turn != 0))
+    singular = np.abs(np.sin(arm.to_chain(start_motion[0])[[1, 5]])) < SINGULAR_SINE
+    if singular.all():
+        why = "q0 is singular at the shoulder and the wrist (q2 = q6 = 0): no path leaves it continuously"
+    else:
+        a, b, _ = PAIRS["shoulder" if singular[0] else "wrist"]
+        why = (f"q0 is singular at the {'shoulder' if singular[0] else 'wrist'}: the path cannot leave it with its "
+               f"split of {arm.joint_label(a)} and {arm.joint_label(b)} without a jump")
+    return f"{why}, so the trajectory first turns {names} with the TCP held ({seconds:.2f} s)"
