@@ -36,7 +36,8 @@ from kinematics.ik.singular import PAIRS, SINGULAR_SINE, pair_turn, turn_pair
 from ..path import CartesianPath
 from .start import LEAVING_OFFSET, LEAVING_SAMPLES, LEAVING_TOLERANCE, start_rows
 
-__all__ = ["doubly_singular", "reconfigured_starts", "turned_starts", "start_motion_note", "MAX_RECONFIGURATIONS", "TURN_SLOPES"]
+__all__ = ["doubly_singular", "reconfigured_starts", "turned_starts", "start_motion_note", "MAX_RECONFIGURATIONS", "TURN_SLOPES",
+           "TURN_APART", "MAX_TURNED"]
 
 #: At most this many reconfigured starts are tried (the smallest turns first).
 MAX_RECONFIGURATIONS = 4
