@@ -65,7 +65,7 @@ def inverse_kinematics_branch(arm: SRSArm, pose: ArrayLike, psi: ArrayLike, bran
     For world <- TCP pose(s) (..., 4, 4) and arm angle(s) psi (...) (broadcast); ``branch`` a
     (shoulder, elbow, wrist) sign triple or a row index of :data:`BRANCHES`. Bit-identical to
     ``inverse_kinematics(arm, pose, psi, reference).solution(branch)``: a single pose through
-    the same plain-float fast path (about 20x faster than a batch of one), a batch on the one
+    the same plain-float fast path (about 12x faster than a batch of one), a batch on the one
     branch only (about half the work of all 8). Unsolvable poses give NaN rows for a batch and
     raise the typed error for a single pose.
     """
