@@ -212,12 +212,14 @@ def _follow_singular(arm, path: CartesianPath, opts: FollowOptions) -> JointPath
             except InfeasiblePathError:
                 continue
             if jp is not None:  # (the greedy seed's None: it did not follow)
-                return replace(jp, start_motion=np.stack([opts.q0, q_star]), found_by=jp.found_by or "greedy seed")
+                return replace(jp, start_motion=np.stack([opts.q0, q_star]), found_by=TURNED + (jp.found_by or "greedy seed"))
     if refusal:
         raise refusal
     return _follow_from(arm, path, opts, grid=False)  # refused: q0's own reason (the grid added none on the suite)
 
 
+#: How ``JointPath.found_by`` begins where a coupled pair turned first (``start_motion``).
+TURNED = "a pair turned first, "
 #: How ``JointPath.found_by`` names the preferences tried from q0 with ``prefer="auto"``.
 _PREFERENCE = {"start": "q0's arm angle held, ", "middle": "arm angle mid-range, "}
 

@@ -15,7 +15,7 @@ from kinematics.numerical import greedy_follow
 from planner import follow_path, time_parameterize
 from planner.follow.reconfigure import MAX_TURNED, TURN_APART, start_motion_note, turned_starts
 
-from .test_follow_from_q0 import ARM, _check, _singular_start
+from .test_follow_from_q0 import ARM, FOUND_BY, _check, _singular_start
 
 CASES = [((1,), 41), ((1,), 39), ((5,), 53), ((5,), 3)]
 
@@ -29,6 +29,7 @@ def test_a_start_singular_at_one_pair_turns_it_first(joints, seed):
     q0, path = _singular_start(joints, seed)
     jp = follow_path(ARM, path, q0=q0)
     assert jp.start_motion is not None and np.array_equal(jp.start_motion[0], q0)
+    assert FOUND_BY.fullmatch(jp.found_by) and jp.found_by.startswith("a pair turned first, ")
     q_star = jp.start_motion[1]
     _check(jp, q_star)
     assert jp.start_slope is not None  # q0* is still singular: the path leaves it by its split
