@@ -177,49 +177,61 @@ def follow_path(arm: SRSArm, path: CartesianPath, options: FollowOptions | None 
 
 
 def _follow_singular(arm, path: CartesianPath, opts: FollowOptions) -> JointPath:
-    """From a q0 singular at the shoulder and the wrist: the path followed from q0 itself
-    where a direction leaves it continuing both pairs, else from the first of the start
-    configurations q0* that a turn of one coupled pair reaches with the TCP held
-    (:func:`~planner.follow.reconfigure.reconfigured_starts`) that plans, with ``start_motion
-    = [q0, q0*]``; if none does, q0's own refusal. From a q0 singular at one of them: from q0
-    itself; where a jump refuses that, from the first q0* that a turn of that pair reaches
+    """From a singular q0 (exactly, at the shoulder, the wrist or both): at both, where no
+    direction leaves q0 continuing both pairs, from the first start configuration q0* that a
+    turn of one coupled pair reaches with the TCP held
+    (:func:`~planner.follow.reconfigure.reconfigured_starts`) that plans; else from q0 itself,
+    and where a jump refuses that (or at both, where no q0* of one pair planned), from the
+    first q0* that turns of the singular pairs reach
     (:func:`~planner.follow.reconfigure.turned_starts`) that a first try or the greedy seed
-    follows; else q0's refusal."""
+    follows; ``start_motion = [q0, q0*]``. If none does, q0's own refusal."""
     geo = self_motion_geometry(arm, arm.flange_pose(path.poses[:1]), "z")
     use_x0 = bool(references_of(geo, opts.switch_to_x, opts.switch_to_z)[0])
-    refusal = None
+    starts, refusal = [], None
     if doubly_singular(arm, opts.q0):
         direct, starts = reconfigured_starts(arm, path, opts.q0, use_x0)
-        if direct or not starts:
-            return _follow_from(arm, path, opts)
-    else:
+        starts = [] if direct else starts
+    if not starts:
         try:
             return _follow_from(arm, path, opts)
         except InfeasiblePathError as exc:
-            starts = turned_starts(arm, path, opts.q0, use_x0, opts.max_psi_step) if exc.reason == "verification" else []
-            if not starts:
+            if exc.reason != "verification":
                 raise
             refusal = exc
-    # each start's first try (its first preference, as sampled), then each one's greedy seed
-    # (what followed most of them on the suites), then (doubly singular) each one's whole cascade
+    jp = _from_starts(arm, path, opts, starts, 3) or _from_starts(
+        arm, path, opts, turned_starts(arm, path, opts.q0, use_x0, opts.max_psi_step), 2)
+    if jp is not None:
+        return jp
+    if refusal:
+        raise refusal
+    return _follow_from(arm, path, opts, grid=False)  # refused: q0's own reason (the grid added none on the suite)
+
+
+def _from_starts(arm, path: CartesianPath, opts: FollowOptions, starts: list, kinds: int) -> JointPath | None:
+    """The path from the first of ``starts`` (q0* (7,) each) that plans, with ``start_motion =
+    [q0, q0*]``: each start's first try (its first preference, as sampled), then each one's
+    greedy seed (what followed most of them on the suites), then (``kinds`` 3) each one's whole
+    cascade; None if none does."""
     attempts = (lambda o: _named(_follow_refining(arm, path, _preferences(o)[0], 0), _preferences(o)),
                 lambda o: from_greedy(arm, path, o),
                 lambda o: _follow_from(arm, path, o, grid=False))  # (the joint grid followed none of these on the suite)
-    for attempt in attempts[:2 if refusal else 3]:
+    for attempt in attempts[:kinds]:
         for q_star in starts:
             try:
                 jp = attempt(replace(opts, q0=q_star))
             except InfeasiblePathError:
                 continue
             if jp is not None:  # (the greedy seed's None: it did not follow)
-                return replace(jp, start_motion=np.stack([opts.q0, q_star]), found_by=TURNED + (jp.found_by or "greedy seed"))
-    if refusal:
-        raise refusal
-    return _follow_from(arm, path, opts, grid=False)  # refused: q0's own reason (the grid added none on the suite)
+                moved = q_star != opts.q0
+                turned = TURNED[bool(moved[0] or moved[2]), bool(moved[4] or moved[6])]
+                return replace(jp, start_motion=np.stack([opts.q0, q_star]), found_by=turned + (jp.found_by or "greedy seed"))
+    return None
 
 
-#: How ``JointPath.found_by`` begins where a coupled pair turned first (``start_motion``).
-TURNED = "a pair turned first, "
+#: How ``JointPath.found_by`` begins where coupled pairs turned first (``start_motion``), by
+#: whether the shoulder's pair (q1, q3) and the wrist's (q5, q7) moved.
+TURNED = {(True, False): "shoulder pair turned first, ", (False, True): "wrist pair turned first, ",
+          (True, True): "both pairs turned first, "}
 #: How ``JointPath.found_by`` names the preferences tried from q0 with ``prefer="auto"``.
 _PREFERENCE = {"start": "q0's arm angle held, ", "middle": "arm angle mid-range, "}
 

@@ -117,8 +117,9 @@ class JointPath:
         by the greedy numerical follower or by the grid of exact IK, from q0), each prefixed
         ``"every interval cut, "`` after stage 7; from q0 with ``prefer="auto"`` the first two
         name the preference too (``"q0's arm angle held, as sampled"``, ``"arm angle
-        mid-range, refined"``); ``"a pair turned first, "`` before it where the path starts
-        after a turn of a coupled pair (``start_motion``). Empty where the path was not made by
+        mid-range, refined"``); ``"shoulder pair turned first, "`` (``"wrist pair"``,
+        ``"both pairs"``) before it where the path starts after a turn of coupled pairs
+        (``start_motion``). Empty where the path was not made by
         ``follow_path``.
     joint_center : (7,) or None, the centres of the joints' windows (``SRSArm.joint_center``,
         :mod:`kinematics.joint_windows`) the path was planned in, where they are not the arm's

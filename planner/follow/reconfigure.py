@@ -22,7 +22,9 @@ A q0 singular at one pair only can leave in every direction continuing the other
 only one direction continues its split of the pair; where a jump refuses the path from q0
 (that direction leaves the corridor, or leads to a jump later on), :func:`turned_starts` gives
 the splits of other leaving directions, within the arm-angle step of one sample, as turns of
-the pair: the path is then followed from one of those (``start_motion`` again).
+the pair: the path is then followed from one of those (``start_motion`` again). At q2 = q6 =
+0, where no turn of one pair plans, the same with both pairs turned at once (the TCP held: each
+pair's null motion keeps its singular joint at 0).
 """
 
 from __future__ import annotations
@@ -116,33 +118,43 @@ def reconfigured_starts(arm, path: CartesianPath, q0, use_x0: bool) -> tuple:
 
 
 def turned_starts(arm, path: CartesianPath, q0, use_x0: bool, max_step: float) -> list:
-    """The start configurations q0* (7,) that a turn of the coupled pair of a q0 singular at
-    the shoulder or the wrist only reaches with the TCP held: each the split that a path
-    leaving q0's arm angle with one of ``TURN_SLOPES`` slopes within ``max_step`` (radians per
-    first interval) continues, inside the joint limits, the smallest turn first, each at least
-    ``TURN_APART`` from the others and from q0 (at most ``MAX_TURNED``). [] unless exactly one
-    pair of q0 is singular. ``use_x0``: the first sample's reference."""
+    """The start configurations q0* (7,) that turns of the singular coupled pairs of q0 (one,
+    or both at q2 = q6 = 0) reach with the TCP held: each the splits that a path leaving q0's
+    arm angle with one of ``TURN_SLOPES`` slopes within ``max_step`` (radians per first
+    interval) continues, inside the joint limits (each pair the shortest way that keeps them),
+    the smallest total turn first, each at least ``TURN_APART`` (on every pair) from the others
+    and from q0 (at most ``MAX_TURNED``). [] if q0 is not singular. ``use_x0``: the first
+    sample's reference."""
     q0 = np.asarray(q0, dtype=float)
     singular = np.abs(np.sin(arm.to_chain(q0)[[1, 5]])) < SINGULAR_SINE
-    if singular.sum() != 1 or path.n_samples < 2:
+    pairs = [pair for pair, sing in zip(("shoulder", "wrist"), singular) if sing]
+    if not pairs or path.n_samples < 2:
         return []
-    turn = "shoulder" if singular[0] else "wrist"
     ref = "x" if use_x0 else "z"
     slopes = np.linspace(-max_step, max_step, TURN_SLOPES) * LEAVING_OFFSET  # chi at s = eps
     pose = path.pose_at(np.array([path.s[0] + LEAVING_OFFSET * (path.s[1] - path.s[0])]))[0]
     found = []
     for row in start_rows(arm, q0):
         limits = arm.ik_branch(np.broadcast_to(pose, (TURN_SLOPES, 4, 4)), float(arm.arm_angle(q0, ref)) + slopes, row, ref)
-        for t in pair_turn(arm, q0, limits[np.isfinite(limits).all(axis=1)], turn):
-            for tt in sorted((t, t - TWO_PI, t + TWO_PI), key=abs):
-                if arm.within_limits(turn_pair(arm, q0, turn, tt)):
-                    found.append(tt)
-                    break
-    kept = [0.0]  # q0's own split: tried before
-    for t in sorted(found, key=abs):
-        if all(abs(t - k) >= TURN_APART for k in kept):
+        limits = limits[np.isfinite(limits).all(axis=1)]
+        for turns in zip(*(np.atleast_1d(pair_turn(arm, q0, limits, pair)) for pair in pairs)):
+            ways = np.array(np.meshgrid(*[(t, t - TWO_PI, t + TWO_PI) for t in turns])).reshape(len(pairs), -1).T
+            inside = [w for w in ways[np.argsort(np.abs(ways).sum(axis=1), kind="stable")] if arm.within_limits(_turned(arm, q0, pairs, w))]
+            if inside:
+                found.append(inside[0])
+    kept = [np.zeros(len(pairs))]  # q0's own split: tried before
+    for t in sorted(found, key=lambda w: float(np.abs(w).sum())):
+        if all(np.abs(t - k).max() >= TURN_APART for k in kept):
             kept.append(t)
-    return [turn_pair(arm, q0, turn, t) for t in kept[1:MAX_TURNED + 1]]
+    return [_turned(arm, q0, pairs, t) for t in kept[1:MAX_TURNED + 1]]
+
+
+def _turned(arm, q0, pairs, turns) -> np.ndarray:
+    """q0 (7,) with each of ``pairs`` turned by its entry of ``turns`` (:func:`turn_pair`)."""
+    q = q0
+    for pair, t in zip(pairs, turns):
+        q = turn_pair(arm, q, pair, t)
+    return q
 
 
 def _smallest_first(found: list) -> list:

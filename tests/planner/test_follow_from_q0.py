@@ -146,7 +146,7 @@ def test_a_start_singular_at_shoulder_and_wrist_turns_one_pair_first(seed, pair)
     q0, path = _singular_start((1, 5), seed)
     jp = follow_path(ARM, path, q0=q0)
     assert jp.start_motion is not None and np.array_equal(jp.start_motion[0], q0)
-    assert jp.found_by.startswith("a pair turned first, ")
+    assert jp.found_by.startswith(f"{pair} pair turned first, ")
     q_star = jp.start_motion[1]
     _check(jp, q_star)
     moved = np.flatnonzero(q_star != q0)
@@ -194,7 +194,7 @@ WHOLE_PATH_FINER = (
 
 
 #: Every JointPath.found_by that follow_path gives.
-FOUND_BY = re.compile(r"(a pair turned first, )?(every interval cut, )?(((q0's arm angle held|arm angle mid-range), )?(as sampled|refined)|greedy seed|joint grid)")
+FOUND_BY = re.compile(r"((shoulder pair|wrist pair|both pairs) turned first, )?(every interval cut, )?(((q0's arm angle held|arm angle mid-range), )?(as sampled|refined)|greedy seed|joint grid)")
 
 
 def test_found_by_names_the_stage_that_found_the_path():

@@ -1,7 +1,8 @@
 """A start singular at the shoulder or the wrist only (issue 14): where the path cannot leave
 q0's split of the coupled pair without a jump (the one direction that continues it leaves the
 corridor, or runs into a jump later), the pair first turns along its null direction with the
-TCP held to the split of another leaving direction, then the path is followed from there.
+TCP held to the split of another leaving direction, then the path is followed from there. At
+both, where no turn of one pair plans, both pairs turn.
 
 These seeded lines were refused before ("joint q3 jumps ... between samples 0 and 1"), while
 the same path plans from the same pose with the pair split otherwise.
@@ -29,7 +30,7 @@ def test_a_start_singular_at_one_pair_turns_it_first(joints, seed):
     q0, path = _singular_start(joints, seed)
     jp = follow_path(ARM, path, q0=q0)
     assert jp.start_motion is not None and np.array_equal(jp.start_motion[0], q0)
-    assert FOUND_BY.fullmatch(jp.found_by) and jp.found_by.startswith("a pair turned first, ")
+    assert FOUND_BY.fullmatch(jp.found_by) and jp.found_by.startswith(f"{'shoulder' if joints == (1,) else 'wrist'} pair turned first, ")
     q_star = jp.start_motion[1]
     _check(jp, q_star)
     assert jp.start_slope is not None  # q0* is still singular: the path leaves it by its split
@@ -67,8 +68,35 @@ def test_the_turned_starts_hold_the_pose_and_are_apart():
             assert ARM.within_limits(q) and np.abs(ARM.fk(q) - ARM.fk(q0)).max() < 1e-12
 
 
-def test_no_turned_starts_off_a_singularity_or_at_both():
-    """Only a q0 singular at exactly one pair has turned starts (both: reconfigured_starts)."""
-    for joints, empty in (((), True), ((1, 5), True), ((1,), False)):
-        q0, path = _singular_start(joints, 41)
-        assert (turned_starts(ARM, path, q0, False, 0.05) == []) == empty
+@pytest.mark.parametrize("seed", [10, 30])
+def test_a_start_singular_at_shoulder_and_wrist_turns_both_pairs_where_one_does_not_plan(seed):
+    """q2 = q6 = 0 lines that no turn of one pair let plan (refused before): both pairs turn
+    at once, the TCP held throughout (each pair's null motion keeps its joint at 0), then the
+    path; the trajectory starts at q0 and keeps every rate within its limit."""
+    q0, path = _singular_start((1, 5), seed)
+    jp = follow_path(ARM, path, q0=q0)
+    assert jp.found_by.startswith("both pairs turned first, ") and FOUND_BY.fullmatch(jp.found_by)
+    q_star = jp.start_motion[1]
+    _check(jp, q_star)
+    assert np.flatnonzero(q_star != q0).tolist() == [0, 2, 4, 6] and q_star[1] == q_star[5] == 0.0
+    tr = time_parameterize(ARM, jp)
+    before = np.flatnonzero(tr.s == tr.s[0])
+    assert np.array_equal(tr.q[0], q0) and np.array_equal(tr.q[before[-1]], q_star)
+    assert np.abs(ARM.fk(tr.q[before]) - ARM.fk(q0)).max() < 1e-12
+    for k, lim in enumerate((ARM.max_velocity, ARM.max_acceleration, ARM.max_jerk), start=1):
+        assert np.all(np.abs(np.diff(tr.q, k, axis=0)) / tr.dt**k <= lim * (1 + 1e-9))
+    note = start_motion_note(ARM, jp.start_motion, 1.0)
+    assert note.startswith("q0 is singular at the shoulder and the wrist") and all(f"q{j} by" in note for j in (1, 3, 5, 7))
+
+
+def test_turned_starts_turn_the_singular_pairs_only():
+    """None off a singularity; at one pair that pair only; at both, both pairs, the pose held."""
+    for joints, moved in (((), None), ((1,), [0, 2]), ((1, 5), [0, 2, 4, 6])):
+        q0, path = _singular_start(joints, 10)
+        starts = turned_starts(ARM, path, q0, False, 0.05)
+        if moved is None:
+            assert starts == []
+            continue
+        assert starts and all(set(np.flatnonzero(q != q0)) <= set(moved) for q in starts)
+        assert any(np.flatnonzero(q != q0).tolist() == moved for q in starts)
+        assert all(np.abs(ARM.fk(q) - ARM.fk(q0)).max() < 1e-12 for q in starts)
