@@ -184,7 +184,8 @@ def _follow_singular(arm, path: CartesianPath, opts: FollowOptions) -> JointPath
     and where a jump refuses that (or at both, where no q0* of one pair planned), from the
     first q0* that turns of the singular pairs reach
     (:func:`~planner.follow.reconfigure.turned_starts`) that a first try or the greedy seed
-    follows; ``start_motion = [q0, q0*]``. If none does, q0's own refusal."""
+    follows (the first tries and greedy seeds of every start before the whole cascade of any);
+    ``start_motion = [q0, q0*]``. If none does, q0's own refusal."""
     geo = self_motion_geometry(arm, arm.flange_pose(path.poses[:1]), "z")
     use_x0 = bool(references_of(geo, opts.switch_to_x, opts.switch_to_z)[0])
     starts, refusal = [], None
@@ -198,8 +199,9 @@ def _follow_singular(arm, path: CartesianPath, opts: FollowOptions) -> JointPath
             if exc.reason != "verification":
                 raise
             refusal = exc
-    jp = _from_starts(arm, path, opts, starts, 3) or _from_starts(
-        arm, path, opts, turned_starts(arm, path, opts.q0, use_x0, opts.max_psi_step), 2)
+    jp = (_from_starts(arm, path, opts, starts, (0, 1))
+          or _from_starts(arm, path, opts, turned_starts(arm, path, opts.q0, use_x0, opts.max_psi_step), (0, 1))
+          or _from_starts(arm, path, opts, starts, (2,)))  # (the cheap tries of every start before a cascade)
     if jp is not None:
         return jp
     if refusal:
@@ -207,15 +209,15 @@ def _follow_singular(arm, path: CartesianPath, opts: FollowOptions) -> JointPath
     return _follow_from(arm, path, opts, grid=False)  # refused: q0's own reason (the grid added none on the suite)
 
 
-def _from_starts(arm, path: CartesianPath, opts: FollowOptions, starts: list, kinds: int) -> JointPath | None:
+def _from_starts(arm, path: CartesianPath, opts: FollowOptions, starts: list, kinds: tuple) -> JointPath | None:
     """The path from the first of ``starts`` (q0* (7,) each) that plans, with ``start_motion =
-    [q0, q0*]``: each start's first try (its first preference, as sampled), then each one's
-    greedy seed (what followed most of them on the suites), then (``kinds`` 3) each one's whole
-    cascade; None if none does."""
+    [q0, q0*]``, by the attempts ``kinds`` in turn over every start: 0 its first try (its first
+    preference, as sampled), 1 its greedy seed (what followed most of them on the suites), 2
+    its whole cascade; None if none does."""
     attempts = (lambda o: _named(_follow_refining(arm, path, _preferences(o)[0], 0), _preferences(o)),
                 lambda o: from_greedy(arm, path, o),
                 lambda o: _follow_from(arm, path, o, grid=False))  # (the joint grid followed none of these on the suite)
-    for attempt in attempts[:kinds]:
+    for attempt in (attempts[k] for k in kinds):
         for q_star in starts:
             try:
                 jp = attempt(replace(opts, q0=q_star))
