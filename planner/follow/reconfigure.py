@@ -14,8 +14,8 @@ and each pair kept: the direction that continues the kept pair, refined as in
 :func:`~planner.follow.start.leaving_slope`, and the turn of the other pair to its limit,
 taken the shortest way that stays inside the joint limits), the smallest turns first;
 :func:`planner.follow_path` tries them where q0 itself cannot be left continuing both pairs
-(each start's first try, then each one's greedy seed, then each one's whole cascade), and the timing puts the turn
-before the path as a straight, jerk-limited joint motion from rest to rest
+(each start's first try, then each one's greedy seed, then those of :func:`turned_starts`,
+then each one's whole cascade), and the timing puts the turn before the path as a straight, jerk-limited joint motion from rest to rest
 (:attr:`planner.follow.JointPath.start_motion`).
 
 A q0 singular at one pair only can leave in every direction continuing the other joints, but
