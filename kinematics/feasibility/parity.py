@@ -30,9 +30,16 @@ __all__ = ["parity_arcs"]
 
 
 def _limit_bounds(arm, m):
-    """(7, 2) chain angles of each joint's two limit crossings."""
+    """(7, 2) chain angles of each joint's two limit crossings (NaN for a joint whose arc is
+    the full circle, as the event method has it: ``FULL_SLACK``)."""
     arcs = joint_arcs(arm, m)
-    return np.array([[a.start, a.start + a.length] for a in arcs])
+    return np.array([[np.nan, np.nan] if a.full else [a.start, a.start + a.length] for a in arcs])
+
+
+def _inside(arm, q, m) -> np.ndarray:
+    """(..., 7) joints of q (..., 7) inside their windows shrunk by m (a full arc's always)."""
+    full = np.array([a.full for a in joint_arcs(arm, m)])
+    return ((q >= arm.joint_window[0] + m) & (q <= arm.joint_window[1] - m)) | full
 
 
 def _critical_angles(js, bounds):
@@ -108,7 +115,7 @@ def _toggle_states(arm, js, P, S, jid, m):
     ref_mask = np.zeros(toggle_rows.size, dtype=np.uint8)
     if len(ref_rows):
         q_ref = arm.from_chain(js.chain_angles_at(ref_rows, psi_ref.reshape(-1)[ref_rows]))
-        inside = (q_ref >= arm.joint_window[0] + m) & (q_ref <= arm.joint_window[1] - m)
+        inside = _inside(arm, q_ref, m)
         ref_mask[ref_rows] = (inside * (1 << np.arange(7))).sum(axis=-1).astype(np.uint8)
     ref_mask = ref_mask.reshape(toggle_rows.shape)[..., None]
     return toggle_rows, (ref_mask ^ parity ^ par_ref) == 0x7F, ref_mask, n_raw
@@ -184,6 +191,6 @@ def parity_arcs(arm, geo, m) -> FeasibleArmAngles:
         mid = 0.5 * (lo.reshape(-1, K)[rows, arc] + hi.reshape(-1, K)[rows, arc])
         q = arm.from_chain(js.chain_angles_at(rows, mid))  # (M, 7)
         flat_ok = ok.reshape(-1, K).copy()
-        flat_ok[rows, arc] = np.all((q >= arm.joint_window[0] + m) & (q <= arm.joint_window[1] - m), axis=-1)
+        flat_ok[rows, arc] = np.all(_inside(arm, q, m), axis=-1)
         ok = flat_ok.reshape(valid.shape)
     return FeasibleArmAngles(P, S, ok, count, reference, geo.status, method)

@@ -131,9 +131,17 @@ _NO_MARGIN_WIDE = SRSArm(d1=0.0, d3=0.5686600586347099, d4=0.333984375, d5=0.625
                          joint_offset=np.array([0.0, -np.pi / 2, -np.pi / 2, -np.pi / 2, 0.0, 0.0, 0.0]))
 
 
+#: The deep profile's seed 20261304: every joint wider than a turn, a margin of 1e-12: each
+#: window's arc is within FULL_SLACK of a turn, the full circle for the event method, while the
+#: parity method cut the circle at the roots of each joint's bounds (gaps of ~1e-12 rad).
+_TINY_MARGIN_WIDE = SRSArm(d1=0.0, d3=1.0, d4=-0.25, d5=1.0, d7=0.0, lower=np.full(7, -np.pi), upper=np.full(7, np.pi),
+                           joint_sign=-np.ones(7), joint_offset=np.zeros(7))
+
+
 @settings(max_examples=examples(40), deadline=None)
 @given(arm=arms(), seed=st.integers(0, 2**16), margin=st.floats(0.0, 0.3), kind=st.sampled_from(["shifted", "wide", "mix"]))
 @example(arm=_NO_MARGIN_WIDE, seed=3454, margin=0.0, kind="wide")
+@example(arm=_TINY_MARGIN_WIDE, seed=0, margin=1e-12, kind="wide")
 def test_the_three_methods_agree_on_shifted_and_wide_ranges(arm, seed, margin, kind):
     rng = np.random.default_rng(seed)
     lower, upper = _limits(rng, kind)
