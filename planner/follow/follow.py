@@ -52,6 +52,9 @@ more a quarter turn along where it blocks (:mod:`planner.follow.windows`).
    with every interval cut into ``UNIFORM_PARTS`` (from q0 the greedy seed first, then the
    first preference with stage 6): where the local cuts of stage 6 went after one jump while
    the path needed finer steps elsewhere.
+8. From q0, last: the greedy seed once more, the path cut into ``GREEDY_PARTS`` where the
+   greedy follower steps too far, while the step shrinks (:func:`planner.follow.greedy.from_greedy`
+   with ``adaptive``; a near-singular start's pair that swings within the first samples).
 
 A q0 singular at the shoulder and the wrist at once that no direction leaves continuing both
 coupled pairs is followed from a start q0* that a turn of one pair reaches with the TCP held
@@ -304,6 +307,9 @@ def _follow_from(arm, path: CartesianPath, opts: FollowOptions, grid: bool = Tru
             return _named(_follow_refining(arm, finer, tries[0], MAX_REFINEMENTS), tries, 0, "every interval cut, ")
         except InfeasiblePathError:
             pass
+    seeded = from_greedy(arm, path, opts, adaptive=True) if opts.q0 is not None else None
+    if seeded is not None:  # last: the greedy seed with the path cut where the greedy follower stepped too far
+        return replace(seeded, found_by="greedy seed, cut where it stepped too far")
     raise error
 
 

@@ -17,16 +17,17 @@ from dataclasses import replace
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from kinematics.angles import wrap_angle
 from kinematics.branches import branch_index
 from kinematics.ik.singular import SINGULAR_SINE
-from kinematics.numerical import greedy_follow
+from kinematics.numerical import dls_ik, greedy_follow
 
 from ..path import CartesianPath
 from .corridor import bounds_around, propagate
 from .crossings import crossing_between, singular_arm_angle
 from .joint_path import START_BLEND, JointPath, joint_path_of
 from .options import FollowOptions
-from .samples import MAX_REFINEMENTS, REFINE_PARTS, sample_path
+from .samples import MAX_REFINEMENTS, MIN_STEP_RATIO, REFINE_PARTS, REFINE_PROGRESS, sample_path
 from .start import leaves
 from .verify import FK_TOLERANCE, Candidate, largest_joint_step, optimise, verify
 
@@ -39,6 +40,9 @@ __all__ = ["from_greedy", "on_one_branch", "TRUST_RADII"]
 #: kept unsmoothed, timed 6.15 s where the QP within 0.005 rad of it gives 4.35 s
 #: (benchmarks/HISTORY.md).
 TRUST_RADII = (0.02, 0.01, 0.005, 0.0025)
+#: Where the greedy follower steps too far into a sample, the intervals next to it are cut into
+#: this many parts and it runs again, at most this many times (its adaptive sampling).
+GREEDY_PARTS, GREEDY_ROUNDS = 4, 3
 
 
 def _sample_signs(arm, q) -> np.ndarray:
@@ -50,11 +54,16 @@ def _sample_signs(arm, q) -> np.ndarray:
     return signs
 
 
-def from_greedy(arm, path: CartesianPath, opts: FollowOptions) -> JointPath | None:
+def from_greedy(arm, path: CartesianPath, opts: FollowOptions, adaptive: bool = False) -> JointPath | None:
     """The path followed with the greedy follower's arm angles (see the module docstring), or
     None if the greedy path fails, or a pass of it through a singular point is not found, or
-    the result does not verify."""
-    g = greedy_follow(arm, path.poses, opts.q0, max_joint_step=opts.max_joint_step, margin=opts.joint_margin, levels=None)
+    the result does not verify. ``adaptive``: where the greedy follower steps too far, the path
+    is cut there and it runs again (:func:`_greedy_on`); the returned path then has the samples
+    inserted (its ``s`` and ``cartesian``)."""
+    if adaptive:
+        g, path = _greedy_on(arm, path, opts)
+    else:
+        g = greedy_follow(arm, path.poses, opts.q0, max_joint_step=opts.max_joint_step, margin=opts.joint_margin, levels=None)
     if not g.ok:
         return None
     signs = _sample_signs(arm, g.q)
@@ -64,6 +73,27 @@ def from_greedy(arm, path: CartesianPath, opts: FollowOptions) -> JointPath | No
     if len(switch) == 0:
         return on_one_branch(arm, path, opts, g.q, branch_index(signs[0]))
     return _through(arm, path, opts, g.q, signs, switch)
+
+
+def _greedy_on(arm, path: CartesianPath, opts: FollowOptions) -> tuple:
+    """(the greedy follower's result, the path it ran on): where it steps beyond the threshold
+    into a sample (or does not reach it), the intervals next to that sample are cut into
+    ``GREEDY_PARTS`` and it runs again, at most ``GREEDY_ROUNDS`` times, down to the
+    refinement's ``MIN_STEP_RATIO`` and while each round's step shrinks (``REFINE_PROGRESS``):
+    a near-singular start's pair swings within a few samples, a jump stays one."""
+    last = np.inf
+    for _ in range(GREEDY_ROUNDS + 1):
+        g = greedy_follow(arm, path.poses, opts.q0, max_joint_step=opts.max_joint_step, margin=opts.joint_margin, levels=None)
+        if g.ok or not (g.reason.startswith("a joint steps") or g.reason.endswith("not reached")):
+            return g, path
+        k = len(g.q)  # the sample it did not step into
+        step = float(np.abs(wrap_angle(dls_ik(arm, path.poses[k], g.q[-1])[0] - g.q[-1])).max())
+        cut = np.arange(max(k - 2, 0), min(k + 1, path.n_samples - 1))
+        if step >= REFINE_PROGRESS * last or np.any(path.step_ratio[cut] < MIN_STEP_RATIO * GREEDY_PARTS):
+            return g, path
+        last = step
+        path = path.refined(cut, GREEDY_PARTS)
+    return g, path
 
 
 def _chi_of(arm, smp, q) -> np.ndarray:
