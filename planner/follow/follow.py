@@ -262,7 +262,7 @@ def _follow_from(arm, path: CartesianPath, opts: FollowOptions, grid: bool = Tru
     every interval cut: the greedy seed and the first preference, refined (stage 7)."""
     tries = _preferences(opts)
     errors = []
-    seeded, greedy_tried = None, False
+    seeded, greedy_tried, memo = None, False, {}
     # each preference as sampled first, then each with the sampling refined where it jumped;
     # from q0, the greedy seed as soon as the first of them is refused for a jump
     attempts = [(i, 0) for i in range(len(tries))] + ([(i, MAX_REFINEMENTS) for i in range(len(tries))] if len(tries) > 1 else [])
@@ -270,7 +270,7 @@ def _follow_from(arm, path: CartesianPath, opts: FollowOptions, grid: bool = Tru
     for n, (i, rounds) in enumerate(attempts):
         if n == 1 and errors[-1].reason == "verification":  # (opts.q0 is set: without it the first refusal is raised)
             greedy_tried = True
-            seeded = from_greedy(arm, path, opts)
+            seeded = from_greedy(arm, path, opts, memo=memo)
             if seeded is not None:
                 return replace(seeded, found_by="greedy seed")
         try:
@@ -288,7 +288,7 @@ def _follow_from(arm, path: CartesianPath, opts: FollowOptions, grid: bool = Tru
             if exc.reason != "verification":
                 break  # the corridor's refusal does not depend on the preference
     if not greedy_tried:
-        seeded = from_greedy(arm, path, opts) if opts.q0 is not None else None
+        seeded = from_greedy(arm, path, opts, memo=memo) if opts.q0 is not None else None
     jumped = any(e.reason == "verification" for e in errors)  # (else the exact sets refused: no grid path exists)
     how = "greedy seed"
     if seeded is None and opts.q0 is not None and jumped and grid:
@@ -307,7 +307,7 @@ def _follow_from(arm, path: CartesianPath, opts: FollowOptions, grid: bool = Tru
             return _named(_follow_refining(arm, finer, tries[0], MAX_REFINEMENTS), tries, 0, "every interval cut, ")
         except InfeasiblePathError:
             pass
-    seeded = from_greedy(arm, path, opts, adaptive=True) if opts.q0 is not None else None
+    seeded = from_greedy(arm, path, opts, adaptive=True, memo=memo) if opts.q0 is not None else None
     if seeded is not None:  # last: the greedy seed with the path cut where the greedy follower stepped too far
         return replace(seeded, found_by="greedy seed, cut where it stepped too far")
     raise error

@@ -54,16 +54,19 @@ def _sample_signs(arm, q) -> np.ndarray:
     return signs
 
 
-def from_greedy(arm, path: CartesianPath, opts: FollowOptions, adaptive: bool = False) -> JointPath | None:
+def from_greedy(arm, path: CartesianPath, opts: FollowOptions, adaptive: bool = False, memo: dict | None = None) -> JointPath | None:
     """The path followed with the greedy follower's arm angles (see the module docstring), or
     None if the greedy path fails, or a pass of it through a singular point is not found, or
     the result does not verify. ``adaptive``: where the greedy follower steps too far, the path
     is cut there and it runs again (:func:`_greedy_on`); the returned path then has the samples
-    inserted (its ``s`` and ``cartesian``)."""
+    inserted (its ``s`` and ``cartesian``). ``memo``: a dict that keeps the greedy follower's
+    result on ``path`` for a later adaptive call (its first round)."""
     if adaptive:
-        g, path = _greedy_on(arm, path, opts)
+        g, path = _greedy_on(arm, path, opts, None if memo is None else memo.get("greedy"))
     else:
         g = greedy_follow(arm, path.poses, opts.q0, max_joint_step=opts.max_joint_step, margin=opts.joint_margin, levels=None)
+        if memo is not None:
+            memo["greedy"] = g
     if not g.ok:
         return None
     signs = _sample_signs(arm, g.q)
@@ -75,15 +78,17 @@ def from_greedy(arm, path: CartesianPath, opts: FollowOptions, adaptive: bool = 
     return _through(arm, path, opts, g.q, signs, switch)
 
 
-def _greedy_on(arm, path: CartesianPath, opts: FollowOptions) -> tuple:
+def _greedy_on(arm, path: CartesianPath, opts: FollowOptions, first=None) -> tuple:
     """(the greedy follower's result, the path it ran on): where it steps beyond the threshold
     into a sample (or does not reach it), the intervals next to that sample are cut into
     ``GREEDY_PARTS`` and it runs again, at most ``GREEDY_ROUNDS`` times, down to the
     refinement's ``MIN_STEP_RATIO`` and while each round's step shrinks (``REFINE_PROGRESS``):
-    a near-singular start's pair swings within a few samples, a jump stays one."""
+    a near-singular start's pair swings within a few samples, a jump stays one. ``first``: the
+    follower's result on ``path`` if known."""
     last = np.inf
-    for _ in range(GREEDY_ROUNDS + 1):
-        g = greedy_follow(arm, path.poses, opts.q0, max_joint_step=opts.max_joint_step, margin=opts.joint_margin, levels=None)
+    for r in range(GREEDY_ROUNDS + 1):
+        g = first if r == 0 and first is not None else greedy_follow(
+            arm, path.poses, opts.q0, max_joint_step=opts.max_joint_step, margin=opts.joint_margin, levels=None)
         if g.ok or not (g.reason.startswith("a joint steps") or g.reason.endswith("not reached")):
             return g, path
         k = len(g.q)  # the sample it did not step into
