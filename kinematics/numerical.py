@@ -78,12 +78,16 @@ def _between(T_a: np.ndarray, T_b: np.ndarray):
 @dataclass(frozen=True)
 class GreedyResult:
     """What :func:`greedy_follow` did: ``q`` (N, 7) (the samples reached; fewer than N where
-    it stopped), ``ok`` (every sample reached within the limits and the jump threshold) and
-    ``reason`` (why not, "" if ok)."""
+    it stopped), ``ok`` (every sample reached within the limits and the jump threshold),
+    ``reason`` (why not, "" if ok), ``stop`` (the kind: "", "not reached", "step", "limits" or
+    "branch") and ``step`` (the largest joint step into the sample it stopped at, radians; NaN
+    if ok)."""
 
     q: np.ndarray
     ok: bool
     reason: str = ""
+    stop: str = ""
+    step: float = float("nan")
 
 
 def _count(name: str, value) -> int:
@@ -142,13 +146,13 @@ def greedy_follow(arm: SRSArm, poses: ArrayLike, q0: ArrayLike, max_joint_step: 
         q, _, ok = dls_ik(arm, P[k], q, damping=damping, tol=tol, max_iter=max_iter)
         step = float(np.abs(wrap_angle(q - out[-1])).max())
         if not ok:
-            return GreedyResult(np.array(out), False, f"sample {k} not reached")
+            return GreedyResult(np.array(out), False, f"sample {k} not reached", "not reached", step)
         if step > max_joint_step:
-            return GreedyResult(np.array(out), False, f"a joint steps {step:.3f} rad into sample {k}")
+            return GreedyResult(np.array(out), False, f"a joint steps {step:.3f} rad into sample {k}", "step", step)
         if not arm.within_limits(q, margin):
-            return GreedyResult(np.array(out), False, f"sample {k} leaves the joint limits")
+            return GreedyResult(np.array(out), False, f"sample {k} leaves the joint limits", "limits", step)
         if levels is not None and _sign_flips(arm, out[-1], q) and not _continuous_between(
                 arm, _between(P[k - 1], P[k]), 0.0, 1.0, out[-1], q, levels, damping=damping, tol=tol, max_iter=max_iter):
-            return GreedyResult(np.array(out), False, f"the branch changes into sample {k} without a continuous pass")
+            return GreedyResult(np.array(out), False, f"the branch changes into sample {k} without a continuous pass", "branch", step)
         out.append(q)
     return GreedyResult(np.array(out), True)

@@ -17,10 +17,9 @@ from dataclasses import replace
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from kinematics.angles import wrap_angle
 from kinematics.branches import branch_index
 from kinematics.ik.singular import SINGULAR_SINE
-from kinematics.numerical import dls_ik, greedy_follow
+from kinematics.numerical import greedy_follow
 
 from ..path import CartesianPath
 from .corridor import bounds_around, propagate
@@ -89,14 +88,13 @@ def _greedy_on(arm, path: CartesianPath, opts: FollowOptions, first=None) -> tup
     for r in range(GREEDY_ROUNDS + 1):
         g = first if r == 0 and first is not None else greedy_follow(
             arm, path.poses, opts.q0, max_joint_step=opts.max_joint_step, margin=opts.joint_margin, levels=None)
-        if g.ok or not (g.reason.startswith("a joint steps") or g.reason.endswith("not reached")):
+        if g.stop not in ("step", "not reached"):
             return g, path
         k = len(g.q)  # the sample it did not step into
-        step = float(np.abs(wrap_angle(dls_ik(arm, path.poses[k], g.q[-1])[0] - g.q[-1])).max())
         cut = np.arange(max(k - 2, 0), min(k + 1, path.n_samples - 1))
-        if step >= REFINE_PROGRESS * last or np.any(path.step_ratio[cut] < MIN_STEP_RATIO * GREEDY_PARTS):
+        if g.step >= REFINE_PROGRESS * last or np.any(path.step_ratio[cut] < MIN_STEP_RATIO * GREEDY_PARTS):
             return g, path
-        last = step
+        last = g.step
         path = path.refined(cut, GREEDY_PARTS)
     return g, path
 

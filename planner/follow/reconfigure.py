@@ -30,13 +30,12 @@ pair's null motion keeps its singular joint at 0).
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from kinematics.angles import TWO_PI, wrap_angle
 from kinematics.ik.singular import PAIRS, SINGULAR_SINE, pair_turn, turn_pair
 
 from ..path import CartesianPath
-from .start import LEAVING_OFFSET, LEAVING_SAMPLES, LEAVING_TOLERANCE, start_rows
+from .start import LEAVING_OFFSET, LEAVING_TOLERANCE, best_direction, start_rows
 
 __all__ = ["doubly_singular", "reconfigured_starts", "turned_starts", "start_motion_note", "MAX_RECONFIGURATIONS", "TURN_SLOPES",
            "TURN_APART", "MAX_TURNED"]
@@ -59,7 +58,7 @@ def doubly_singular(arm, q0) -> bool:
 def _limit(arm, pose, psi0, eps, row, ref, keep_idx, q0):
     """(miss, joints (7,)) of the direction that best continues the joints ``keep_idx`` of q0:
     the largest difference on them at s = eps over every direction of the half plane s > 0
-    (a grid of slopes ``tan(phi)``), the best refined by a bounded scalar search."""
+    (:func:`~planner.follow.start.best_direction`)."""
     def joints(m):
         m = np.atleast_1d(m)
         return arm.ik_branch(np.broadcast_to(pose, (len(m), 4, 4)), psi0 + m * eps, row, ref)
@@ -68,19 +67,12 @@ def _limit(arm, pose, psi0, eps, row, ref, keep_idx, q0):
         d = np.abs(wrap_angle(joints(m) - q0))[:, keep_idx].max(axis=1)
         return np.where(np.isfinite(d), d, np.inf)
 
-    def miss(p):  # one direction, through the single-pose IK
-        d = np.abs(wrap_angle(arm.ik_branch(pose, psi0 + np.tan(p) * eps, row, ref) - q0))[keep_idx].max()
+    def miss(m):  # one direction, through the single-pose IK
+        d = np.abs(wrap_angle(arm.ik_branch(pose, psi0 + m * eps, row, ref) - q0))[keep_idx].max()
         return float(d) if np.isfinite(d) else np.inf
 
-    phi = np.linspace(-0.5 * np.pi, 0.5 * np.pi, LEAVING_SAMPLES)[1:-1]
-    grid = misses(np.tan(phi))
-    i = int(np.argmin(grid))
-    if not np.isfinite(grid[i]):
-        return np.inf, joints(np.tan(phi[i]))[0]
-    res = minimize_scalar(miss, bounds=(phi[max(i - 1, 0)], phi[min(i + 1, len(phi) - 1)]),
-                          method="bounded", options={"xatol": 1e-12})
-    best = np.tan(res.x) if res.fun <= grid[i] else np.tan(phi[i])
-    return float(min(res.fun, grid[i])), joints(best)[0]
+    best, least = best_direction(misses, miss)
+    return least, joints(best)[0]
 
 
 def reconfigured_starts(arm, path: CartesianPath, q0, use_x0: bool) -> tuple:

@@ -16,7 +16,8 @@ from ..errors import InfeasiblePathError
 from .options import FollowOptions
 from .samples import Samples
 
-__all__ = ["start_of", "start_rows", "leaving_chi", "leaving_slope", "leaves", "LEAVING_SAMPLES", "LEAVING_OFFSET", "LEAVING_TOLERANCE"]
+__all__ = ["start_of", "start_rows", "leaving_chi", "leaving_slope", "best_direction", "leaves", "LEAVING_SAMPLES", "LEAVING_OFFSET",
+           "LEAVING_TOLERANCE"]
 
 #: Arm angles tried for the first step away from a singular start configuration.
 LEAVING_SAMPLES = 801
@@ -108,18 +109,24 @@ def leaving_slope(arm, path, chi, c0, use_x0, row, q0) -> tuple:
         q = arm.ik_branch(np.broadcast_to(pose, (len(m), 4, 4)), chi[0] + m * eps - c0, row, ref)
         return np.abs(wrap_angle(q - q0)).max(axis=1)
 
-    def miss(p):  # one direction, through the single-pose IK
-        return float(np.abs(wrap_angle(arm.ik_branch(pose[0], chi[0] + scale * np.tan(p) * eps - c0, row, ref) - q0)).max())
+    def miss(m):  # one direction, through the single-pose IK
+        return float(np.abs(wrap_angle(arm.ik_branch(pose[0], chi[0] + m * eps - c0, row, ref) - q0)).max())
 
-    # every direction of the half plane s > 0 (m = tan(phi) m1-scaled), then the best refined
-    scale = max(abs(m1), 1.0)
+    return best_direction(misses, miss, max(abs(m1), 1.0))  # (the slopes m1-scaled)
+
+
+def best_direction(misses, miss, scale: float = 1.0) -> tuple:
+    """(m, miss): of every direction of the half plane s > 0, the slope m = ``scale`` tan(phi)
+    with the least miss, on a grid of ``LEAVING_SAMPLES`` directions (``misses``: an array of
+    slopes -> their misses) and the best refined by a bounded scalar search (``miss``: one slope
+    -> its miss); miss inf where no direction of the grid has a finite one."""
     phi = np.linspace(-0.5 * np.pi, 0.5 * np.pi, LEAVING_SAMPLES)[1:-1]
     grid = misses(scale * np.tan(phi))
     i = int(np.argmin(np.where(np.isfinite(grid), grid, np.inf)))
     if not np.isfinite(grid[i]):
         return float(scale * np.tan(phi[i])), np.inf
-    lo, hi = phi[max(i - 1, 0)], phi[min(i + 1, len(phi) - 1)]
-    res = minimize_scalar(miss, bounds=(lo, hi), method="bounded", options={"xatol": 1e-12})
+    res = minimize_scalar(lambda p: miss(scale * np.tan(p)), bounds=(phi[max(i - 1, 0)], phi[min(i + 1, len(phi) - 1)]),
+                          method="bounded", options={"xatol": 1e-12})
     best = scale * np.tan(res.x) if res.fun <= grid[i] else scale * np.tan(phi[i])
     return float(best), float(min(res.fun, grid[i]))
 

@@ -29,7 +29,9 @@ GENERIC_58 = ([-1.9244985283883878, 0.5057719142309589, -2.144919466466933, -0.0
 def test_a_line_the_greedy_follower_steps_too_far_on_is_followed_with_samples_inserted(line):
     q0, T1 = np.array(line[0]), np.array(line[1])
     path = _line(q0, T1)
-    assert not greedy_follow(ARM, path.poses, q0, max_joint_step=0.2, margin=0.01).ok  # as sampled: a step too far
+    g = greedy_follow(ARM, path.poses, q0, max_joint_step=0.2, margin=0.01)
+    assert not g.ok and g.stop in ("step", "limits")  # as sampled: a step too far, or out of the limits
+    assert g.stop != "step" or (g.step > 0.2 and f"{g.step:.3f} rad" in g.reason)
     jp = follow_path(ARM, path, q0=q0)
     assert jp.found_by == "greedy seed, cut where it stepped too far"
     assert len(jp.s) > path.n_samples and np.all(np.isin(path.s, jp.s))  # samples inserted, the path's kept
