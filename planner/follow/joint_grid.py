@@ -13,8 +13,13 @@ of samples at a time, so a search that dies early solves no further), and a grid
 one sample to the next only where chi moves at most ``max_psi_step`` and *every joint* at most
 ``max_joint_step``, inside the joint limits with the margin. The path of least joint motion
 (sum of squared joint steps; from q0 itself at sample 0) is found by dynamic programming over
-the samples, in O(samples x window x cells). Where no grid path continues past a sample, the
-intervals before it are cut into ``REFINE_PARTS`` (down to ``MIN_STEP_RATIO``) and the search
+the samples, in O(samples x window x cells). Where no grid step reaches a sample, the steps
+into it (to the ``MAX_BRIDGES`` points of the smallest joint steps, each from its source of the
+smallest) are bridged (:mod:`planner.follow.bridge`: the straight segment in (s, chi) halved
+where its joints step too far, down to 2**-12 of the interval, its midpoints then samples of the
+path), each bridge costing its squared joint travel: a start within 1e-4 rad of a singular
+configuration leaves it so, the pair swinging by radians over a millimetre of path. Where no
+grid path continues past a sample even so, the intervals before it are cut into ``REFINE_PARTS`` (down to ``MIN_STEP_RATIO``) and the search
 runs again, at most ``MAX_REFINEMENTS`` times, and stops after ``STALLED_ROUNDS`` rounds in a
 row that do not get further along the path. A grid path found is then handled as the greedy
 follower's (:func:`planner.follow.greedy.on_one_branch`: the QP's first guess, or itself,
@@ -30,6 +35,7 @@ import numpy as np
 from kinematics.angles import wrap_angle
 
 from ..path import CartesianPath
+from .bridge import bridges
 from .greedy import on_one_branch
 from .joint_path import JointPath
 from .options import FollowOptions
@@ -58,6 +64,9 @@ STALLED_ROUNDS = 2
 #: Samples of the longest path (after cutting) searched: the grid's joints take
 #: samples x points x 7 floats per branch, 16 MB at this size (a 313-sample search peaks at 27 MB).
 GRID_MAX_SAMPLES = 400
+#: Grid points of a sample that no grid step reaches tried as the end of a bridge (those of the
+#: smallest joint steps).
+MAX_BRIDGES = 128
 #: Grid points solved per IK call (all 8 branches; the call's temporaries grow with it).
 IK_CHUNK = 8192
 
@@ -154,14 +163,20 @@ class _GridJoints:
 
 
 def grid_path(joints: _GridJoints, i: int, q0: np.ndarray, opts: FollowOptions) -> tuple:
-    """(joints (N, 7) with q0 first, or None; the first sample no grid path reaches, or -1):
-    the least-joint-motion grid path of branch ``joints.rows[i]`` (see the module docstring)."""
+    """(joints (N, 7) with q0 first, or None; the first sample no grid path reaches, or -1; the
+    bridges on the path, {sample k: the :class:`~planner.follow.bridge.Bridge` from k-1 into
+    k}): the least-joint-motion grid path of branch ``joints.rows[i]`` (see the module
+    docstring); where no grid step reaches a sample, the bridges into it."""
     N, M = joints.q.shape[1:3]
+    spans = {}  # (sample, point): the bridge into it
     q1, ok1 = joints.at(i, 1)
     first = np.abs(q1 - q0)
     cost = np.where(ok1 & (first.max(axis=1) <= opts.max_joint_step), np.sum(first**2, axis=1), np.inf)
     if not np.isfinite(cost).any():
-        return None, 1
+        start = np.full(M, GRID_CELLS // 2)  # (every step from chi0's point, whose joints are q0)
+        cost = _bridged(joints, i, 0, start, np.arange(M), np.zeros(M), np.broadcast_to(q0, (M, 7)), q1, ok1, opts, spans)[0]
+        if not np.isfinite(cost).any():
+            return None, 1, {}
     back = np.zeros((N, M), dtype=np.int64)
     steps = list(joints.grid.steps())
     for k in range(1, N - 1):
@@ -178,16 +193,48 @@ def grid_path(joints: _GridJoints, i: int, q0: np.ndarray, opts: FollowOptions) 
             c = np.where(step.max(axis=1) <= opts.max_joint_step, cost[src] + np.sum(step**2, axis=1), np.inf)
             better = c < best[to]
             best[to[better]], arg[to[better]] = c[better], src[better]
+        if not np.isfinite(best).any():
+            src, to = (np.concatenate(x) for x in zip(*steps))
+            best, arg = _bridged(joints, i, k, src, to, cost[src], qk[src], qn, okn, opts, spans)
         cost, back[k + 1] = best, arg
         if not np.isfinite(cost).any():
-            return None, k + 1
+            return None, k + 1, {}
     idx = np.full(N, GRID_CELLS // 2)  # (sample 0: chi0's point; its joints are q0)
     idx[-1] = int(np.argmin(cost))
     for k in range(N - 1, 1, -1):
         idx[k - 1] = back[k, idx[k]]
     path = joints.q[i, np.arange(N), idx]
     path[0] = q0
-    return path, -1
+    return path, -1, {k: spans[k, p] for k, p in enumerate(idx) if (k, p) in spans}
+
+
+def _bridged(joints: _GridJoints, i: int, k: int, src, to, cost, q_src, qn, okn, opts, spans: dict) -> tuple:
+    """(cost (M,), the point each came from (M,)) of sample k+1 by bridges
+    (:mod:`planner.follow.bridge`) of the steps ``src -> to`` (points) with the sources' costs
+    and joints (one per step); at most ``MAX_BRIDGES`` targets, those of the smallest joint
+    steps, each from its source of the smallest step. The bridges go into ``spans``."""
+    M = joints.q.shape[2]
+    best, arg = np.full(M, np.inf), np.zeros(M, dtype=np.int64)
+    smp = joints.smp
+    use = np.isfinite(cost) & okn[to]
+    if smp.use_x[k] != smp.use_x[k + 1] or not use.any():  # (a reference switch: no straight segment in chi)
+        return best, arg
+    src, to, cost, q_src = src[use], to[use], cost[use], q_src[use]
+    step = np.max(np.abs(qn[to] - q_src), axis=1)
+    order = np.lexsort((step, to))
+    keep = order[np.r_[True, np.diff(to[order]) != 0]]  # each target from its source of the smallest step
+    keep = keep[np.argsort(step[keep], kind="stable")[:MAX_BRIDGES]]
+    chi = joints.chi0 + joints.grid.offsets
+    s = smp.path.s
+    n = len(keep)
+    got = bridges(joints.arm, smp.path, joints.rows[i], "x" if smp.use_x[k] else "z", float(smp.c[k]),
+                  (np.full(n, s[k]), chi[src[keep]], q_src[keep]), (np.full(n, s[k + 1]), chi[to[keep]], qn[to[keep]]),
+                  opts.max_joint_step, joints.margin)
+    for j, bridge in zip(keep, got):
+        if bridge is not None and cost[j] + bridge.cost < best[to[j]]:
+            best[to[j]], arg[to[j]] = cost[j] + bridge.cost, src[j]
+            spans[k + 1, int(to[j])] = bridge
+    return best, arg
 
 
 def from_joint_grid(arm, path: CartesianPath, opts: FollowOptions) -> JointPath | None:
@@ -204,11 +251,12 @@ def from_joint_grid(arm, path: CartesianPath, opts: FollowOptions) -> JointPath 
         grid_joints = _GridJoints(arm, smp, rows, start[1], grid, opts.joint_margin)
         dead = []
         for i, row in enumerate(rows):
-            joints, k = grid_path(grid_joints, i, opts.q0, opts)
+            joints, k, spans = grid_path(grid_joints, i, opts.q0, opts)
             if joints is None:
                 dead.append(k)
                 continue
-            jp = on_one_branch(arm, path, opts, joints, row)
+            bridged, joints = _with_bridges(path, joints, spans)
+            jp = on_one_branch(arm, bridged, opts, joints, row)
             if jp is not None:
                 return jp
         if not dead:
@@ -224,3 +272,13 @@ def from_joint_grid(arm, path: CartesianPath, opts: FollowOptions) -> JointPath 
             return None
         path = path.refined(cut, REFINE_PARTS)
     return None
+
+
+def _with_bridges(path: CartesianPath, q: np.ndarray, spans: dict) -> tuple:
+    """(the path, joints (N', 7)) with the samples of the bridges ``spans`` inserted."""
+    if not spans:
+        return path, q
+    new = [spans[k] for k in sorted(spans)]
+    s = np.concatenate([path.s] + [b.s for b in new])
+    q = np.concatenate([q] + [b.q for b in new])[np.argsort(s, kind="stable")]
+    return path.with_samples(np.concatenate([b.s for b in new])), q
