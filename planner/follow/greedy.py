@@ -21,6 +21,7 @@ from kinematics.branches import branch_index
 from kinematics.ik.singular import SINGULAR_SINE
 from kinematics.numerical import greedy_follow
 
+from ..errors import PathError
 from ..path import CartesianPath
 from .corridor import bounds_around, propagate
 from .crossings import crossing_between, singular_arm_angle
@@ -39,6 +40,8 @@ __all__ = ["from_greedy", "on_one_branch", "TRUST_RADII"]
 #: kept unsmoothed, timed 6.15 s where the QP within 0.005 rad of it gives 4.35 s
 #: (benchmarks/HISTORY.md).
 TRUST_RADII = (0.02, 0.01, 0.005, 0.0025)
+#: A crossing within this fraction of its interval from a sample takes that sample's place.
+CROSSING_MERGE = 0.01
 #: Where the greedy follower steps too far into a sample, the intervals next to it are cut into
 #: this many parts and it runs again, at most this many times (its adaptive sampling).
 GREEDY_PARTS, GREEDY_ROUNDS = 4, 3
@@ -146,6 +149,11 @@ def _through(arm, path, opts, q, signs, switch) -> JointPath | None:
             if c is None or c.s in (path.s[k], path.s[k + 1]) or any(c.s == o.s for o, _, _ in crossings):
                 return None
             crossings.append((c, k, col))
+    near = _next_to(path, crossings)
+    if len(near):  # the crossing instead of the sample beside it, then as any other
+        keep = np.setdiff1d(np.arange(path.n_samples), near)
+        return _through(arm, path.without_samples(near), opts, q[keep], signs[keep],
+                        np.flatnonzero(np.any(signs[keep][1:] != signs[keep][:-1], axis=1)))
     fine = path.with_samples([c.s for c, _, _ in crossings])
     smp = sample_path(arm, fine, opts)
     old = np.searchsorted(fine.s, path.s)
@@ -183,6 +191,25 @@ def _through(arm, path, opts, q, signs, switch) -> JointPath | None:
     jp = replace(joint_path_of(fine, smp, out, row, feasible, slope, branches=new_signs, crossings=np.sort(kc)),
                  arm_angle_optimised=False)  # (the greedy follower's arm angle through the points, no QP)
     return _limits_at_crossings(arm, jp, opts.max_joint_step)
+
+
+def _next_to(path, crossings) -> np.ndarray:
+    """The samples (indices) within ``CROSSING_MERGE`` of an interval of a crossing in it, which
+    the crossing replaces: two knots that near bend the arm angle's spline between them by what
+    the greedy path's arm angle misses the singular one by, over that short stretch, and the
+    timing all but stops there. None of them where one is an end or a boundary of the path."""
+    near = []
+    for c, k, _ in crossings:
+        h = path.s[k + 1] - path.s[k]
+        if c.s - path.s[k] < CROSSING_MERGE * h or path.s[k + 1] - c.s < CROSSING_MERGE * h:
+            near.append(k if c.s - path.s[k] < path.s[k + 1] - c.s else k + 1)
+    if not near:
+        return np.zeros(0, dtype=np.int64)
+    try:
+        path.without_samples(near)
+    except PathError:
+        return np.zeros(0, dtype=np.int64)
+    return np.unique(np.array(near, dtype=np.int64))
 
 
 def _singular_mask(n: int, crossings, kc) -> np.ndarray:

@@ -357,6 +357,16 @@ class CartesianPath:
         poses = np.concatenate([self.poses, self.pose_at(new_s)])[order]  # the old samples bit for bit
         return self._with_s(s[order], poses)
 
+    def without_samples(self, samples: ArrayLike) -> CartesianPath:
+        """The path without the samples at indices ``samples`` (neither end, nor where an
+        element or a blend begins); the waypoints and the other samples unchanged."""
+        idx = np.unique(checked(as_index, samples, "samples", self.n_samples))
+        u = self._where(self.s[idx])[1]
+        if np.any((idx == 0) | (idx == self.n_samples - 1) | (u == 0.0) | np.isin(self.s[idx], self.blend_s)):
+            raise PathError("only a sample inside an element of the path can be removed, not an end or a boundary")
+        keep = np.setdiff1d(np.arange(self.n_samples), idx)
+        return self._with_s(self.s[keep], self.poses[keep])
+
     @property
     def segment_lengths(self) -> np.ndarray:
         """(M - 1,) TCP translation of each segment (line or arc) between waypoints, metres."""

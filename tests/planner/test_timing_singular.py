@@ -24,7 +24,9 @@ import numpy as np
 import pytest
 from numpy.lib.stride_tricks import sliding_window_view
 
-from planner import follow_path, time_parameterize
+from kinematics import SRSArm
+from planner import CartesianPath, follow_path, time_parameterize
+from planner.follow.greedy import CROSSING_MERGE
 
 from .test_follow_from_q0 import ARM, _line
 
@@ -155,3 +157,47 @@ def test_a_path_near_or_through_a_singular_point_is_not_timed_at_a_crawl(group, 
         assert np.all(np.abs(np.diff(tr.q, k, axis=0)) / tr.dt**k <= 1.01 * lim), k
     np.testing.assert_array_equal(tr.q[0], q0)
     assert _least_use(tr) >= LEAST_USE[group]
+
+
+#: A random S-R-S arm of the fuzz (offset elbow, joint maps), q0 exactly singular at the shoulder
+#: (chain theta2 = pi), a 1 cm blend: the greedy path passes a wrist singular point 7.4e-5 of an
+#: interval after a sample. The two knots that near bent the arm angle's spline there and the
+#: timing refused the path ("segment 0 would take 1.9e+03 s"); the crossing now takes the
+#: sample's place (``planner.follow.greedy.CROSSING_MERGE``).
+FUZZ_ARM = dict(d1=0.19817887234092046, d3=0.47086322571576583, d4=-0.18121575638621756, d5=0.20679061933864104,
+                d7=0.09792093091287168,
+                lower=[-2.2268143960426703, -2.2990086639735825, -2.179752900112622, -2.8038015904179083,
+                       -2.4339957373779564, -1.5155391954300916, -2.1056086836145305],
+                upper=[2.208839240925412, 2.130466769147004, 1.7027701119302723, 2.8038015904179083, 2.0151760493585247,
+                       1.7903847312570904, 2.0148601188193176],
+                joint_sign=[-1.0, 1.0, 1.0, 1.0, 1.0, 1.0, -1.0],
+                joint_offset=[np.pi / 2, -np.pi / 2, np.pi / 2, 0.0, 0.0, np.pi, 0.0])
+FUZZ_Q0 = [-0.11761678618162308, -1.5707963267948966, -1.4005058898300213, -1.644337133355321, -0.23644986251714095,
+           0.04953483981209761, -0.4539649022874974]
+FUZZ_T = [[[0.6138576876807401, 0.732242450229197, 0.2949571720735013, -0.20343317808953212],
+           [0.16907197587390702, 0.24301939258593977, -0.9551734092829709, 0.05275623439613081],
+           [-0.771098830403307, 0.6362095322372205, 0.025377644515381638, 0.6563332556954607]],
+          [[0.785871156663804, 0.5178421232552418, 0.3380030480726438, -0.21794618606426297],
+           [0.04670573609898715, 0.49531984451173455, -0.8674542211830678, 0.08268854214088059],
+           [-0.6166239529399963, 0.6974939333179709, 0.3650713815752738, 0.6638885356871809]],
+          [[0.371966108627442, 0.8316817188333444, 0.412245961279152, -0.24539850110051428],
+           [0.3151041099410788, 0.3046085179956173, -0.8988453986435899, 0.04439521961950767],
+           [-0.8731269174242647, 0.46424042189680953, -0.14876228267364563, 0.5038335017107705]]]
+
+
+def test_a_crossing_beside_a_sample_takes_its_place_and_the_path_is_timed():
+    arm = SRSArm(**FUZZ_ARM)
+    q0 = np.array(FUZZ_Q0)
+    T = np.concatenate([np.array(FUZZ_T), np.tile([0.0, 0.0, 0.0, 1.0], (3, 1, 1))], axis=1)
+    path = CartesianPath.from_poses(T, translation_step=0.005, rotation_step=np.deg2rad(0.5), blend_radius=0.01)
+    jp = follow_path(arm, path, q0=q0)
+    assert jp.crossings is not None and len(jp.crossings) == 2
+    k = np.asarray(jp.crossings)
+    gap = np.minimum(jp.s[k] - jp.s[k - 1], jp.s[k + 1] - jp.s[k]) / (jp.s[k + 1] - jp.s[k - 1])
+    assert gap.min() > CROSSING_MERGE / 2  # no sample beside a crossing
+    assert np.abs(arm.fk(jp.q) - jp.cartesian.poses).max() < 1e-9 and np.all(arm.within_limits(jp.q))
+    tr = time_parameterize(arm, jp)
+    np.testing.assert_array_equal(tr.q[0], q0)
+    for order, lim in ((1, arm.max_velocity), (2, arm.max_acceleration), (3, arm.max_jerk)):
+        assert np.all(np.abs(np.diff(tr.q, order, axis=0)) / tr.dt**order <= 1.01 * lim), order
+    assert tr.duration < 10.0  # (1.9 s; refused before, at 1.9e3 s)
