@@ -52,9 +52,12 @@ more a quarter turn along where it blocks (:mod:`planner.follow.windows`).
    with every interval cut into ``UNIFORM_PARTS`` (from q0 the greedy seed first, then the
    first preference with stage 6): where the local cuts of stage 6 went after one jump while
    the path needed finer steps elsewhere.
-8. From q0, last: the greedy seed once more, the path cut into ``GREEDY_PARTS`` where the
+8. From q0: the greedy seed once more, the path cut into ``GREEDY_PARTS`` where the
    greedy follower steps too far, while the step shrinks (:func:`planner.follow.greedy.from_greedy`
    with ``adaptive``; a near-singular start's pair that swings within the first samples).
+9. From q0, last (after a singular q0's turned starts too), where a jump refused the path: the
+   joint grid with its steps bridged (:mod:`planner.follow.bridge`; a start within 1e-4 rad of
+   a singular configuration, a pair swinging by radians over the first millimetre).
 
 A q0 singular at the shoulder and the wrist at once that no direction leaves continuing both
 coupled pairs is followed from a start q0* that a turn of one pair reaches with the TCP held
@@ -175,19 +178,29 @@ def follow_path(arm: SRSArm, path: CartesianPath, options: FollowOptions | None 
     if opts.q0 is None:
         return _follow_from(arm, path, opts)
     follow = _follow_singular if len(start_rows(arm, opts.q0)) > 1 else _follow_from
-    jp, planning = in_windows_about(arm, opts.q0, lambda a: follow(a, path, opts))  # (ranges wider than a turn)
+    jp, planning = in_windows_about(arm, opts.q0, lambda a: _or_bridged(a, path, opts, follow))  # (ranges wider than a turn)
     return jp if planning is arm else replace(jp, joint_center=planning.joint_center.copy())
+
+
+def _or_bridged(arm, path: CartesianPath, opts: FollowOptions, follow) -> JointPath:
+    """``follow(arm, path, opts)`` from q0; where a jump refuses the path, last (stage 9) the
+    joint grid with its steps bridged (after a singular q0's turned starts too)."""
+    try:
+        return follow(arm, path, opts)
+    except InfeasiblePathError as exc:
+        seeded = from_joint_grid(arm, path, opts, bridge=True) if exc.reason == "verification" else None
+        if seeded is None:
+            raise
+        return replace(seeded, found_by="joint grid, bridged")
 
 
 def _follow_singular(arm, path: CartesianPath, opts: FollowOptions) -> JointPath:
     """From a singular q0 (exactly, at the shoulder, the wrist or both): at both, where no
-    direction leaves q0 continuing both pairs, from the first start configuration q0* that a
-    turn of one coupled pair reaches with the TCP held
-    (:func:`~planner.follow.reconfigure.reconfigured_starts`) that plans; else from q0 itself,
-    and where a jump refuses that (or at both, where no q0* of one pair planned), from the
-    first q0* that turns of the singular pairs reach
-    (:func:`~planner.follow.reconfigure.turned_starts`) that a first try or the greedy seed
-    follows (the first tries and greedy seeds of every start before the whole cascade of any);
+    direction leaves q0 continuing both pairs, from the first q0* that a turn of one coupled
+    pair reaches with the TCP held (:func:`~planner.follow.reconfigure.reconfigured_starts`)
+    that plans; else from q0 itself, and where a jump refuses that (or no such q0* planned),
+    from the first q0* that turns of the singular pairs reach (``turned_starts``) that a first
+    try or the greedy seed follows (those of every start before the cascade of any);
     ``start_motion = [q0, q0*]``. If none does, q0's own refusal."""
     geo = self_motion_geometry(arm, arm.flange_pose(path.poses[:1]), "z")
     use_x0 = bool(references_of(geo, opts.switch_to_x, opts.switch_to_z)[0])

@@ -13,13 +13,14 @@ of samples at a time, so a search that dies early solves no further), and a grid
 one sample to the next only where chi moves at most ``max_psi_step`` and *every joint* at most
 ``max_joint_step``, inside the joint limits with the margin. The path of least joint motion
 (sum of squared joint steps; from q0 itself at sample 0) is found by dynamic programming over
-the samples, in O(samples x window x cells). Where no grid step reaches a sample, the steps
-into it (to the ``MAX_BRIDGES`` points of the smallest joint steps, each from its source of the
-smallest) are bridged (:mod:`planner.follow.bridge`: the straight segment in (s, chi) halved
-where its joints step too far, down to 2**-12 of the interval, its midpoints then samples of the
-path), each bridge costing its squared joint travel: a start within 1e-4 rad of a singular
-configuration leaves it so, the pair swinging by radians over a millimetre of path. Where no
-grid path continues past a sample even so, the intervals before it are cut into ``REFINE_PARTS`` (down to ``MIN_STEP_RATIO``) and the search
+the samples, in O(samples x window x cells). With ``bridge`` (the last stage of following
+from q0), where no grid step reaches a sample, the steps into it (to the ``MAX_BRIDGES`` points
+of the smallest joint steps, each from its source of the smallest) are bridged
+(:mod:`planner.follow.bridge`: the straight segment in (s, chi) halved where its joints step too
+far, down to 2**-12 of the interval, its midpoints then samples of the path), each bridge
+costing its squared joint travel: a start within 1e-4 rad of a singular configuration leaves it
+so, the pair swinging by radians over a millimetre of path. Where no grid path continues past a
+sample, the intervals before it are cut into ``REFINE_PARTS`` (down to ``MIN_STEP_RATIO``) and the search
 runs again, at most ``MAX_REFINEMENTS`` times, and stops after ``STALLED_ROUNDS`` rounds in a
 row that do not get further along the path. A grid path found is then handled as the greedy
 follower's (:func:`planner.follow.greedy.on_one_branch`: the QP's first guess, or itself,
@@ -162,21 +163,21 @@ class _GridJoints:
         self.done = k1
 
 
-def grid_path(joints: _GridJoints, i: int, q0: np.ndarray, opts: FollowOptions) -> tuple:
+def grid_path(joints: _GridJoints, i: int, q0: np.ndarray, opts: FollowOptions, bridge: bool = False) -> tuple:
     """(joints (N, 7) with q0 first, or None; the first sample no grid path reaches, or -1; the
     bridges on the path, {sample k: the :class:`~planner.follow.bridge.Bridge` from k-1 into
     k}): the least-joint-motion grid path of branch ``joints.rows[i]`` (see the module
-    docstring); where no grid step reaches a sample, the bridges into it."""
+    docstring); with ``bridge``, where no grid step reaches a sample, the bridges into it."""
     N, M = joints.q.shape[1:3]
     spans = {}  # (sample, point): the bridge into it
     q1, ok1 = joints.at(i, 1)
     first = np.abs(q1 - q0)
     cost = np.where(ok1 & (first.max(axis=1) <= opts.max_joint_step), np.sum(first**2, axis=1), np.inf)
-    if not np.isfinite(cost).any():
+    if bridge and not np.isfinite(cost).any():
         start = np.full(M, GRID_CELLS // 2)  # (every step from chi0's point, whose joints are q0)
         cost = _bridged(joints, i, 0, start, np.arange(M), np.zeros(M), np.broadcast_to(q0, (M, 7)), q1, ok1, opts, spans)[0]
-        if not np.isfinite(cost).any():
-            return None, 1, {}
+    if not np.isfinite(cost).any():
+        return None, 1, {}
     back = np.zeros((N, M), dtype=np.int64)
     steps = list(joints.grid.steps())
     for k in range(1, N - 1):
@@ -193,7 +194,7 @@ def grid_path(joints: _GridJoints, i: int, q0: np.ndarray, opts: FollowOptions) 
             c = np.where(step.max(axis=1) <= opts.max_joint_step, cost[src] + np.sum(step**2, axis=1), np.inf)
             better = c < best[to]
             best[to[better]], arg[to[better]] = c[better], src[better]
-        if not np.isfinite(best).any():
+        if bridge and not np.isfinite(best).any():
             src, to = (np.concatenate(x) for x in zip(*steps))
             best, arg = _bridged(joints, i, k, src, to, cost[src], qk[src], qn, okn, opts, spans)
         cost, back[k + 1] = best, arg
@@ -237,10 +238,11 @@ def _bridged(joints: _GridJoints, i: int, k: int, src, to, cost, q_src, qn, okn,
     return best, arg
 
 
-def from_joint_grid(arm, path: CartesianPath, opts: FollowOptions) -> JointPath | None:
+def from_joint_grid(arm, path: CartesianPath, opts: FollowOptions, bridge: bool = False) -> JointPath | None:
     """The path followed from ``opts.q0`` with the arm angles of the least-joint-motion grid path
-    (each branch q0 lies on, the sampling refined where no grid path continues), or None (also
-    for a path of more than ``GRID_MAX_SAMPLES`` samples)."""
+    (each branch q0 lies on, the sampling refined where no grid path continues; with
+    ``bridge``, the steps no grid step takes bridged first), or None (also for a path of more
+    than ``GRID_MAX_SAMPLES`` samples)."""
     reached, stalled = -np.inf, 0  # the furthest s no grid path reached; rounds since it moved
     grid = _Grid.build(opts.max_psi_step)
     for _ in range(MAX_REFINEMENTS + 1):
@@ -251,7 +253,7 @@ def from_joint_grid(arm, path: CartesianPath, opts: FollowOptions) -> JointPath 
         grid_joints = _GridJoints(arm, smp, rows, start[1], grid, opts.joint_margin)
         dead = []
         for i, row in enumerate(rows):
-            joints, k, spans = grid_path(grid_joints, i, opts.q0, opts)
+            joints, k, spans = grid_path(grid_joints, i, opts.q0, opts, bridge)
             if joints is None:
                 dead.append(k)
                 continue

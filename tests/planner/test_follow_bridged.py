@@ -1,4 +1,4 @@
-"""Bridges in the joint grid (issue 14: "subdivide the Cartesian path there ... down to a
+"""Bridges in the joint grid, the last stage of following from q0 (issue 14: "subdivide the Cartesian path there ... down to a
 documented minimum step ... so a path is refused only when the joints really jump"): from a
 start within 1e-4 rad of the shoulder and the wrist singularities, the arm angle has to leave
 q0's within a cone, and a pair swings by radians while the TCP moves a millimetre; the grid's
@@ -35,7 +35,7 @@ def test_a_near_singular_start_whose_pair_swings_at_once_is_followed_with_a_brid
     path = _line(q0, T1)
     assert not greedy_follow(ARM, path.poses, q0, max_joint_step=0.2, margin=0.01).ok
     jp = follow_path(ARM, path, q0=q0)
-    assert jp.found_by == "joint grid"
+    assert jp.found_by == "joint grid, bridged"
     _check(jp, q0)
     assert np.all(np.isin(path.s, jp.s))  # the path's samples kept
     first = jp.s < path.s[1]

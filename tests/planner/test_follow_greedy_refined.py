@@ -3,9 +3,7 @@ again, so a path is refused only when the joints really jump"): where the greedy
 q0 steps too far into a sample, the intervals next to it are cut and it runs again, while the
 step shrinks. Two lines of benchmarks/planner.py's from-q0 suites that were refused before
 (near-singular line 18: the wrist pair swings 0.65 rad into the first sample; generic line 58),
-followed now with samples inserted where the greedy follower needed them (near-singular line 18
-since the joint grid's bridges by the grid, with samples inserted where its first step swings the
-wrist pair: test_follow_bridged.py)."""
+followed now with samples inserted where the greedy follower needed them."""
 
 import numpy as np
 import pytest
@@ -27,16 +25,15 @@ GENERIC_58 = ([-1.9244985283883878, 0.5057719142309589, -2.144919466466933, -0.0
                [0.3290580369304308, -0.0457236985083493, 0.9432020736439296, 1.1269233877304736], [0, 0, 0, 1]])
 
 
-@pytest.mark.parametrize("line, found_by", [(NEAR_18, "joint grid"), (GENERIC_58, "greedy seed, cut where it stepped too far")],
-                         ids=["near-18", "generic-58"])
-def test_a_line_the_greedy_follower_steps_too_far_on_is_followed_with_samples_inserted(line, found_by):
+@pytest.mark.parametrize("line", [NEAR_18, GENERIC_58], ids=["near-18", "generic-58"])
+def test_a_line_the_greedy_follower_steps_too_far_on_is_followed_with_samples_inserted(line):
     q0, T1 = np.array(line[0]), np.array(line[1])
     path = _line(q0, T1)
     g = greedy_follow(ARM, path.poses, q0, max_joint_step=0.2, margin=0.01)
     assert not g.ok and g.stop in ("step", "limits")  # as sampled: a step too far, or out of the limits
     assert g.stop != "step" or (g.step > 0.2 and f"{g.step:.3f} rad" in g.reason)
     jp = follow_path(ARM, path, q0=q0)
-    assert jp.found_by == found_by
+    assert jp.found_by == "greedy seed, cut where it stepped too far"
     assert len(jp.s) > path.n_samples and np.all(np.isin(path.s, jp.s))  # samples inserted, the path's kept
     assert np.abs(ARM.fk(jp.q) - jp.cartesian.poses).max() < 1e-9
     _check(jp, q0)
