@@ -346,7 +346,7 @@ def test_a_refused_line_is_one_the_greedy_follower_cannot_follow(seed, q2, q6):
     assert FOUND_BY.fullmatch(jp.found_by), jp.found_by
 
 
-def test_refined_and_with_samples_refuse_bad_arguments():
+def test_refined_with_and_without_samples_refuse_bad_arguments():
     from planner import PathError
 
     path = _line(LINE3_Q0, LINE3_T1)
@@ -358,6 +358,24 @@ def test_refined_and_with_samples_refuse_bad_arguments():
     for bad in ([float("nan")], [0.0], [path.s[1]], [5.0]):
         with pytest.raises(PathError, match="new samples must lie strictly inside|new_s"):
             path.with_samples(bad)
+    for bad in ([path.n_samples], ["a"], [-1.5]):
+        with pytest.raises(PathError, match="samples"):
+            path.without_samples(bad)
+    for end in ([0], [path.n_samples - 1]):
+        with pytest.raises(PathError, match="not an end or a boundary"):
+            path.without_samples(end)
+    T1 = ARM.fk(LINE3_Q0)
+    T1[:3, 3] += [0.1, 0.0, 0.0]
+    T2 = T1.copy()
+    T2[:3, 3] += [0.0, 0.1, 0.0]
+    blended = CartesianPath.from_poses(np.stack([ARM.fk(LINE3_Q0), T1, T2]), blend_radius=0.01)
+    for edge in np.flatnonzero(np.isin(blended.s, blended.blend_s[1]) | (blended.s == blended.waypoint_s[1])):
+        with pytest.raises(PathError, match="not an end or a boundary"):
+            blended.without_samples([edge])
+    fewer = path.without_samples([3, 1])
+    assert fewer.n_samples == path.n_samples - 2 and np.array_equal(fewer.s, np.delete(path.s, [1, 3]))
+    assert np.array_equal(fewer.poses, np.delete(path.poses, [1, 3], axis=0))
+    assert np.array_equal(fewer.with_samples(path.s[[1, 3]]).poses, path.poses)
 
 
 def test_a_long_finely_sampled_path_from_q0_gets_the_optimised_arm_angle():
