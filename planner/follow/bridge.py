@@ -43,11 +43,12 @@ class Bridge:
     chi: np.ndarray
     #: (n, 7) their joints.
     q: np.ndarray
-    #: Sum of the squared joint steps along the bridge, radians squared.
+    #: The squared joint travel along the bridge, summed over the joints (radians squared: what
+    #: one direct step of that size would cost the joint grid).
     cost: float
 
 
-def bridges(arm, path, row: int, ref: str, c: float, a: tuple, b: tuple, max_step: float, margin: float) -> list:
+def bridges(arm, path, row: int, ref: str, c: float, a: tuple, b: tuple, max_step: float, margin: float) -> list[Bridge | None]:
     """The bridge (or None) of each segment from ``a = (s (n,), chi (n,), q (n, 7))`` to ``b``
     (the same), on branch ``row`` of ``arm`` along ``path`` with reference ``ref`` (``"z"`` or
     ``"x"``) and chi offset ``c`` (psi = chi - c): every joint step of a bridge is at most
@@ -56,6 +57,7 @@ def bridges(arm, path, row: int, ref: str, c: float, a: tuple, b: tuple, max_ste
     piece = _Pieces(np.arange(n), *a, *b)
     points = []  # (segment, s, chi, q) of the midpoints made
     alive = np.ones(n, dtype=bool)
+    lo, hi = arm.joint_window
     for level in range(BRIDGE_DEPTH + 1):
         piece = piece.where(alive[piece.seg])
         bad = piece.steps() > max_step
@@ -67,7 +69,6 @@ def bridges(arm, path, row: int, ref: str, c: float, a: tuple, b: tuple, max_ste
         long = piece.where(bad)
         sm, cm = 0.5 * (long.sa + long.sb), 0.5 * (long.ca + long.cb)
         qm = arm.ik_branch(path.pose_at(sm), wrap_angle(cm - c), row, ref)
-        lo, hi = arm.joint_window
         inside = np.all((qm >= lo + margin) & (qm <= hi - margin), axis=1)  # (NaN: False)
         alive[long.seg[~inside]] = False
         points.append((long.seg, sm, cm, qm))

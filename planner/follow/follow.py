@@ -55,15 +55,13 @@ more a quarter turn along where it blocks (:mod:`planner.follow.windows`).
 8. From q0: the greedy seed once more, the path cut into ``GREEDY_PARTS`` where the
    greedy follower steps too far, while the step shrinks (:func:`planner.follow.greedy.from_greedy`
    with ``adaptive``; a near-singular start's pair that swings within the first samples).
-9. From q0, last (after a singular q0's turned starts too), where a jump refused the path: the
-   joint grid with its steps bridged (:mod:`planner.follow.bridge`; a start within 1e-4 rad of
-   a singular configuration, a pair swinging by radians over the first millimetre).
+9. From q0, last (after a singular q0's turned starts too), where a jump refused the path, or
+   the exact sets did next to a q0 near a singularity (``NEAR_SAMPLES``, ``NEAR_SINGULAR``; their
+   rule that chi_k, chi_k+1 share a run of sample k): the joint grid, bridged (``bridge``).
 
-A q0 singular at the shoulder and the wrist at once that no direction leaves continuing both
-coupled pairs is followed from a start q0* that a turn of one pair reaches with the TCP held
-(:mod:`planner.follow.reconfigure`; ``JointPath.start_motion``); so is a q0 singular at one of
-them that a jump refuses from q0's own split of the pair, where a turn of that pair to the
-split of another leaving direction plans.
+A q0 singular at both pairs that no direction leaves continuing both, or at one that a jump
+refuses from q0's own split, is followed from a q0* that turns of the pair(s) reach with the
+TCP held (:mod:`planner.follow.reconfigure`; ``JointPath.start_motion``).
 """
 
 from __future__ import annotations
@@ -85,7 +83,7 @@ from ..path import CartesianPath
 from .corridor import TIE, backtrack, bounds_around, propagate
 from .elbow import elbow_chi
 from .greedy import from_greedy
-from .joint_grid import from_joint_grid
+from .joint_grid import bridged_after, from_joint_grid
 from .joint_path import JointPath, joint_path_of
 from .options import FollowOptions
 from .reconfigure import doubly_singular, reconfigured_starts, turned_starts
@@ -183,15 +181,14 @@ def follow_path(arm: SRSArm, path: CartesianPath, options: FollowOptions | None 
 
 
 def _or_bridged(arm, path: CartesianPath, opts: FollowOptions, follow) -> JointPath:
-    """``follow(arm, path, opts)`` from q0; where a jump refuses the path, last (stage 9) the
-    joint grid with its steps bridged (after a singular q0's turned starts too)."""
+    """``follow(arm, path, opts)`` from q0, else stage 9: the joint grid with its steps bridged."""
     try:
         return follow(arm, path, opts)
     except InfeasiblePathError as exc:
-        seeded = from_joint_grid(arm, path, opts, bridge=True) if exc.reason == "verification" else None
-        if seeded is None:
+        jp = bridged_after(arm, path, opts, exc)
+        if jp is None:
             raise
-        return replace(seeded, found_by="joint grid, bridged")
+        return jp
 
 
 def _follow_singular(arm, path: CartesianPath, opts: FollowOptions) -> JointPath:

@@ -29,7 +29,7 @@ verified like any planned path).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -43,7 +43,7 @@ from .options import FollowOptions
 from .samples import MAX_REFINEMENTS, MIN_STEP_RATIO, REFINE_PARTS, sample_path
 from .start import start_of
 
-__all__ = ["from_joint_grid", "GRID_CELLS", "FINE_PARTS", "FINE_HALF_WIDTH"]
+__all__ = ["from_joint_grid", "bridged_after", "GRID_CELLS", "FINE_PARTS", "FINE_HALF_WIDTH", "NEAR_SAMPLES", "NEAR_SINGULAR"]
 
 #: Grid points of chi per sample (0.01 rad apart; 0.005 followed the same lines of the suites
 #: of ``benchmarks/planner.py`` at twice the cost).
@@ -68,6 +68,12 @@ GRID_MAX_SAMPLES = 400
 #: Grid points of a sample that no grid step reaches tried as the end of a bridge (those of the
 #: smallest joint steps).
 MAX_BRIDGES = 128
+#: Stage 9 follows the exact sets' refusal too where it comes within this many samples of a q0
+#: whose |sin theta2| or |sin theta6| is below this (their rule that chi_k and chi_k+1 share a
+#: run of sample k refuses where the runs move away that fast; the dense search of
+#: tests/dense_search.py followed one such line; on the suites it cost 0.1-0.4 s per such
+#: refusal when tried after every refusal of the sets from a q0 that near).
+NEAR_SAMPLES, NEAR_SINGULAR = 3, 0.05
 #: Grid points solved per IK call (all 8 branches; the call's temporaries grow with it).
 IK_CHUNK = 8192
 
@@ -274,6 +280,17 @@ def from_joint_grid(arm, path: CartesianPath, opts: FollowOptions, bridge: bool 
             return None
         path = path.refined(cut, REFINE_PARTS)
     return None
+
+
+def bridged_after(arm, path: CartesianPath, opts: FollowOptions, refusal) -> JointPath | None:
+    """Stage 9 of following from q0 (:mod:`planner.follow.follow`): after ``refusal`` (an
+    :class:`~planner.errors.InfeasiblePathError`) for a jump, or by the exact sets within
+    ``NEAR_SAMPLES`` of a q0 near a singularity (``NEAR_SINGULAR``), the path followed with the
+    grid's steps bridged (``found_by`` "joint grid, bridged"); else None."""
+    near = (refusal.reason == "joint limits" and (refusal.sample or 0) <= NEAR_SAMPLES
+            and np.abs(np.sin(arm.to_chain(opts.q0)[[1, 5]])).min() < NEAR_SINGULAR)
+    jp = from_joint_grid(arm, path, opts, bridge=True) if refusal.reason == "verification" or near else None
+    return None if jp is None else replace(jp, found_by="joint grid, bridged")
 
 
 def _with_bridges(path: CartesianPath, q: np.ndarray, spans: dict) -> tuple:

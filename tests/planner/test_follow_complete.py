@@ -1,0 +1,55 @@
+"""Following from q0 is complete against a dense search (issue 14: "a path is refused only when
+the joints really jump"): on random short lines from q0 (generic, and with q2 and q6 within
+1e-4..0.05 rad of 0), wherever the test oracle ``tests/dense_search.py`` (exact IK of q0's
+branch on a grid of 4096 arm angles at 1 mm, fast steps halved down to 2**-14 of an interval)
+finds a continuous joint path within the limits, ``follow_path(q0=q0)`` follows the line, and
+its path passes the checks of a followed path. (Its first deep run on the suites found
+near-singular line 20, now followed by the last stage, the joint grid with its steps bridged.)
+"""
+
+import numpy as np
+from hypothesis import HealthCheck, example, given, settings
+from hypothesis import strategies as st
+
+from kinematics.rotations import rotation_about
+from planner import CartesianPath, InfeasiblePathError, follow_path
+
+from ..dense_search import dense_search
+from ..helpers import DEEP_FACTOR
+from .test_follow_from_q0 import ARM, _check
+
+
+def _short_line(seed: int):
+    """(q0, path): q0 uniform in 80% of the limits, in one case of three with q2 and q6 and in
+    one with one of them at +-10^U(-4, -1.3) rad; a line of 3-8 cm and 5-30 degrees, 5 mm / 0.5
+    degree samples; None where a sample is out of reach."""
+    rng = np.random.default_rng(seed)
+    q0 = rng.uniform(0.8 * ARM.lower, 0.8 * ARM.upper)
+    near = rng.integers(0, 3)
+    joints = [1, 5] if near == 1 else [int(rng.choice([1, 5]))] if near == 2 else []
+    q0[joints] = rng.choice([-1.0, 1.0], len(joints)) * 10 ** rng.uniform(-4, -1.3, len(joints))
+    T0 = ARM.fk(q0)
+    T1 = T0.copy()
+    d = rng.normal(size=3)
+    T1[:3, 3] += d / np.linalg.norm(d) * rng.uniform(0.03, 0.08)
+    axis = rng.normal(size=3)
+    T1[:3, :3] = rotation_about(axis / np.linalg.norm(axis), np.deg2rad(rng.uniform(5, 30))) @ T0[:3, :3]
+    path = CartesianPath.from_poses(np.stack([T0, T1]), translation_step=0.005, rotation_step=np.deg2rad(0.5))
+    return (q0, path) if np.all(ARM.ik(path.poses, 0.0, "auto").status == 0) else None
+
+
+@settings(max_examples=10 * DEEP_FACTOR, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(0, 2**32 - 1))
+@example(11)  # refused for a jump (q7 "jumps 5.144 rad"), and the search finds no path either
+@example(17)  # refused by the exact sets at sample 1
+def test_a_line_the_dense_search_follows_from_q0_is_followed(seed):
+    line = _short_line(seed)
+    if line is None:
+        return
+    q0, path = line
+    try:
+        jp = follow_path(ARM, path, q0=q0)
+    except InfeasiblePathError as exc:
+        assert not dense_search(ARM, q0, path), f"refused, but a continuous path exists: {exc}"
+        return
+    _check(jp, q0)
