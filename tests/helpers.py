@@ -32,16 +32,17 @@ def pose_error(T1, T2):
     return float(np.max(dp)), float(np.max(dr))
 
 
-def line_end(arm, q0, rng):
-    """The far end (4, 4) of a random straight line from fk(q0): 0.1-0.3 m in a random
-    direction and 10-60 degrees about a random axis (the from-q0 suites of issue 14)."""
+def line_end(arm, q0, rng, metres=(0.1, 0.3), degrees=(10, 60)):
+    """The far end (4, 4) of a random straight line from fk(q0): ``metres`` (uniform in the
+    range) in a random direction and ``degrees`` about a random axis (by default the from-q0
+    suites of issue 14)."""
     from kinematics import rotation_about
 
     T1 = arm.fk(q0)
     d = rng.normal(size=3)
-    T1[:3, 3] += d / np.linalg.norm(d) * rng.uniform(0.1, 0.3)
+    T1[:3, 3] += d / np.linalg.norm(d) * rng.uniform(*metres)
     ax = rng.normal(size=3)
-    T1[:3, :3] = rotation_about(ax / np.linalg.norm(ax), np.deg2rad(rng.uniform(10, 60))) @ T1[:3, :3]
+    T1[:3, :3] = rotation_about(ax / np.linalg.norm(ax), np.deg2rad(rng.uniform(*degrees))) @ T1[:3, :3]
     return T1
 
 

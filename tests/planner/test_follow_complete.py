@@ -11,12 +11,11 @@ import numpy as np
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-from kinematics.rotations import rotation_about
-from planner import CartesianPath, InfeasiblePathError, follow_path
+from planner import InfeasiblePathError, follow_path
 
 from ..dense_search import dense_search
-from ..helpers import DEEP_FACTOR
-from .test_follow_from_q0 import ARM, _check
+from ..helpers import DEEP_FACTOR, line_end
+from .test_follow_from_q0 import ARM, _check, _line
 
 
 def _short_line(seed: int):
@@ -28,20 +27,14 @@ def _short_line(seed: int):
     near = rng.integers(0, 3)
     joints = [1, 5] if near == 1 else [int(rng.choice([1, 5]))] if near == 2 else []
     q0[joints] = rng.choice([-1.0, 1.0], len(joints)) * 10 ** rng.uniform(-4, -1.3, len(joints))
-    T0 = ARM.fk(q0)
-    T1 = T0.copy()
-    d = rng.normal(size=3)
-    T1[:3, 3] += d / np.linalg.norm(d) * rng.uniform(0.03, 0.08)
-    axis = rng.normal(size=3)
-    T1[:3, :3] = rotation_about(axis / np.linalg.norm(axis), np.deg2rad(rng.uniform(5, 30))) @ T0[:3, :3]
-    path = CartesianPath.from_poses(np.stack([T0, T1]), translation_step=0.005, rotation_step=np.deg2rad(0.5))
+    path = _line(q0, line_end(ARM, q0, rng, (0.03, 0.08), (5, 30)))
     return (q0, path) if np.all(ARM.ik(path.poses, 0.0, "auto").status == 0) else None
 
 
 @settings(max_examples=10 * DEEP_FACTOR, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.integers(0, 2**32 - 1))
 @example(11)  # refused for a jump (q7 "jumps 5.144 rad"), and the search finds no path either
-@example(17)  # refused by the exact sets at sample 1
+@example(17)  # the exact sets refused it at sample 1, a continuous path exists: stage 9 follows it
 def test_a_line_the_dense_search_follows_from_q0_is_followed(seed):
     line = _short_line(seed)
     if line is None:
