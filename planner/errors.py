@@ -34,11 +34,13 @@ class InfeasiblePathError(ArmangleError):
     Attributes
     ----------
     sample : int or None
-        First sample index beyond which no (requested) branch continues (or that is unreachable).
+        The first sample that no (requested) branch reaches within the limits (or the one out of
+        reach).
     s : float or None
         Its path parameter (stretch index + fraction; without blends the waypoint index + fraction).
     waypoint : int or None
-        The waypoint the sample belongs to (the segment ``waypoint -> waypoint + 1``).
+        The waypoint out of reach, else the one whose segment ``waypoint -> waypoint + 1`` holds
+        the sample (the last segment's at the final sample).
     blocking : dict
         Branch sign triple (shoulder, elbow, wrist) -> list of 1-based joint numbers that block it.
     zones : dict

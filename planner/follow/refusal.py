@@ -55,13 +55,14 @@ def infeasible(arm, smp: Samples, corridor, candidates, margin) -> InfeasiblePat
         names = [arm.joint_label(j - 1) for j in blocking[b]] + [f"keep-out zone '{z}'" for z in zones[b]]
         return ", ".join(names) or "no single joint or zone"
 
-    detail = "\n".join(f"  branch {branch_name(b)} stops at sample {int(corridor.dead[branch_index(b)])}: blocked by {what(b)}"
+    detail = "\n".join(f"  branch {branch_name(b)} stops before sample {int(corridor.dead[branch_index(b)])}: blocked by {what(b)}"
                        for b in blocking)
     within = f"within the joint limits (margin {margin:g} rad)" + (" and out of the keep-out zones" if smp.keep_out else "")
+    segment = int(path.segment_at(path.s[k])[0])  # (the last segment's at the final sample)
     return InfeasiblePathError(
-        f"no branch follows the path beyond sample {k} (s = {path.s[k]:.4f}, on the segment from waypoint "
-        f"{path.waypoint_of(k)}) {within}: the furthest, {branch_name(best)}, is blocked there by {what(best)}"
+        f"no branch follows the path to sample {k} (s = {path.s[k]:.4f}, on the segment from waypoint "
+        f"{segment}) {within}: the furthest, {branch_name(best)}, is blocked there by {what(best)}"
         + (f"\n{detail}" if len(candidates) > 1 else ""),
-        sample=k, s=float(path.s[k]), waypoint=path.waypoint_of(k), blocking=blocking, zones=zones,
+        sample=k, s=float(path.s[k]), waypoint=segment, blocking=blocking, zones=zones,
         reason="joint limits" if blocking[best] or not zones[best] else "keep-out",
     )

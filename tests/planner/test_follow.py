@@ -69,6 +69,9 @@ def test_only_some_branches_follow_the_arc():
     assert tuple(BRANCHES[blocked]) in err.blocking
     assert err.blocking[tuple(BRANCHES[blocked])] == [1]  # joint 1 reaches its limit behind the robot
     assert "blocked there by q1" in str(err) and "waypoint" in str(err)  # joints named q1..q7
+    assert f"to sample {err.sample} " in str(err) and f"segment from waypoint {err.waypoint})" in str(err)
+    assert 0 < err.sample < path.n_samples and 0 <= err.waypoint < len(path.waypoints) - 1
+    assert path.waypoint_s[err.waypoint] <= err.s <= path.waypoint_s[err.waypoint + 1]  # its segment
 
 
 def test_wrist_through_z0_axis_is_followed_continuously():

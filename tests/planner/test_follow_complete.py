@@ -8,6 +8,7 @@ near-singular line 20, now followed by the last stage, the joint grid with its s
 """
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
@@ -46,3 +47,14 @@ def test_a_line_the_dense_search_follows_from_q0_is_followed(seed):
         assert not dense_search(ARM, q0, path), f"refused, but a continuous path exists: {exc}"
         return
     _check(jp, q0)
+
+
+def test_a_refusal_at_the_last_sample_names_the_last_segment():
+    """Refused by the exact sets at the final sample of a two-waypoint line: the segment named
+    is the line's (waypoint 0), not one after it."""
+    q0, path = _short_line(257)
+    with pytest.raises(InfeasiblePathError) as info:
+        follow_path(ARM, path, q0=q0)
+    exc = info.value
+    assert exc.reason == "joint limits" and exc.sample == path.n_samples - 1 and exc.waypoint == 0
+    assert f"to sample {exc.sample} (s = 1.0000, on the segment from waypoint 0)" in str(exc)
