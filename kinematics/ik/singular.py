@@ -13,12 +13,18 @@ import numpy as np
 
 from ..angles import wrap_angle
 
-__all__ = ["SINGULAR_JOINT", "SINGULAR_SINE", "PAIRS", "split_coupled", "pair_turn", "turn_pair", "continue_through_singular"]
+__all__ = ["SINGULAR_JOINT", "SINGULAR_SINE", "PAIRS", "pair_sines", "split_coupled", "pair_turn", "turn_pair", "continue_through_singular"]
 
 #: IK treats a shoulder (wrist) as singular where |sin theta2| (|sin theta6|) is below this.
 SINGULAR_JOINT = 1e-12
 #: Along a path, a sample counts as singular where |sin theta2| (|sin theta6|) is below this.
 SINGULAR_SINE = 1e-9
+
+
+def pair_sines(arm, q) -> np.ndarray:
+    """|sin theta2| and |sin theta6| (..., 2) of robot joint values q (..., 7): how near the
+    shoulder and the wrist are to their singularities (0 there)."""
+    return np.abs(np.sin(arm.to_chain(np.asarray(q, dtype=float))[..., [1, 5]]))
 
 
 def split_coupled(first, second, kappa, singular, o_first, o_second) -> tuple:

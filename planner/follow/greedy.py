@@ -18,7 +18,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from kinematics.branches import branch_index
-from kinematics.ik.singular import SINGULAR_SINE
+from kinematics.ik.singular import SINGULAR_SINE, pair_sines
 from kinematics.numerical import greedy_follow
 
 from ..errors import PathError
@@ -50,7 +50,7 @@ GREEDY_PARTS, GREEDY_ROUNDS = 4, 3
 def _sample_signs(arm, q) -> np.ndarray:
     """(N, 3) the branch of every joint vector, an exactly singular one taking its neighbour's."""
     signs = np.array(arm.branch(q))
-    sines = np.abs(np.sin(arm.to_chain(q)[:, [1, 5]]))
+    sines = pair_sines(arm, q)
     for k in np.flatnonzero(sines.min(axis=1) < SINGULAR_SINE):
         signs[k] = signs[k + 1] if k + 1 < len(q) else signs[k - 1]
     return signs
@@ -149,11 +149,10 @@ def _through(arm, path, opts, q, signs, switch) -> JointPath | None:
             if c is None or c.s in (path.s[k], path.s[k + 1]) or any(c.s == o.s for o, _, _ in crossings):
                 return None
             crossings.append((c, k, col))
-    near = _next_to(path, crossings)
-    if len(near):  # the crossing instead of the sample beside it, then as any other
-        keep = np.setdiff1d(np.arange(path.n_samples), near)
-        return _through(arm, path.without_samples(near), opts, q[keep], signs[keep],
-                        np.flatnonzero(np.any(signs[keep][1:] != signs[keep][:-1], axis=1)))
+    merged = _without_next_to(path, crossings)
+    if merged is not None:  # the crossing instead of the sample beside it, then as any other
+        fewer, keep = merged
+        return _through(arm, fewer, opts, q[keep], signs[keep], np.flatnonzero(np.any(signs[keep][1:] != signs[keep][:-1], axis=1)))
     fine = path.with_samples([c.s for c, _, _ in crossings])
     smp = sample_path(arm, fine, opts)
     old = np.searchsorted(fine.s, path.s)
@@ -193,23 +192,24 @@ def _through(arm, path, opts, q, signs, switch) -> JointPath | None:
     return _limits_at_crossings(arm, jp, opts.max_joint_step)
 
 
-def _next_to(path, crossings) -> np.ndarray:
-    """The samples (indices) within ``CROSSING_MERGE`` of an interval of a crossing in it, which
-    the crossing replaces: two knots that near bend the arm angle's spline between them by what
-    the greedy path's arm angle misses the singular one by, over that short stretch, and the
-    timing all but stops there. None of them where one is an end or a boundary of the path."""
+def _without_next_to(path, crossings) -> tuple | None:
+    """(the path without the samples within ``CROSSING_MERGE`` of an interval of a crossing in
+    it, the indices of the samples kept), or None where there are none, or one is an end or a
+    boundary of the path. The crossing replaces such a sample: two knots that near bend the arm
+    angle's spline between them by what the greedy path's arm angle misses the singular one by,
+    over that short stretch, and the timing all but stops there."""
     near = []
     for c, k, _ in crossings:
         h = path.s[k + 1] - path.s[k]
         if c.s - path.s[k] < CROSSING_MERGE * h or path.s[k + 1] - c.s < CROSSING_MERGE * h:
             near.append(k if c.s - path.s[k] < path.s[k + 1] - c.s else k + 1)
     if not near:
-        return np.zeros(0, dtype=np.int64)
+        return None
     try:
-        path.without_samples(near)
+        fewer = path.without_samples(near)
     except PathError:
-        return np.zeros(0, dtype=np.int64)
-    return np.unique(np.array(near, dtype=np.int64))
+        return None
+    return fewer, np.setdiff1d(np.arange(path.n_samples), near)
 
 
 def _singular_mask(n: int, crossings, kc) -> np.ndarray:

@@ -34,6 +34,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from kinematics.angles import wrap_angle
+from kinematics.ik.singular import pair_sines
 
 from ..path import CartesianPath
 from .bridge import bridges
@@ -288,7 +289,7 @@ def bridged_after(arm, path: CartesianPath, opts: FollowOptions, refusal) -> Joi
     ``NEAR_SAMPLES`` of a q0 near a singularity (``NEAR_SINGULAR``), the path followed with the
     grid's steps bridged (``found_by`` "joint grid, bridged"); else None."""
     near = (refusal.reason == "joint limits" and (refusal.sample or 0) <= NEAR_SAMPLES
-            and np.abs(np.sin(arm.to_chain(opts.q0)[[1, 5]])).min() < NEAR_SINGULAR)
+            and pair_sines(arm, opts.q0).min() < NEAR_SINGULAR)
     jp = from_joint_grid(arm, path, opts, bridge=True) if refusal.reason == "verification" or near else None
     return None if jp is None else replace(jp, found_by="joint grid, bridged")
 

@@ -15,7 +15,7 @@ from kinematics.angles import wrap_angle
 from kinematics.arm import as_arm
 from kinematics.branches import BRANCHES
 from kinematics.ik import continue_through_singular
-from kinematics.ik.singular import PAIRS, SINGULAR_SINE, pair_turn, turn_pair
+from kinematics.ik.singular import PAIRS, SINGULAR_SINE, pair_sines, pair_turn, turn_pair
 from kinematics.validation import as_finite_array, as_index
 
 from ..path import CartesianPath
@@ -370,8 +370,8 @@ class JointPath:
         ``SPREAD_SINE`` (0 if none)."""
         span = START_SPREAD * (self.s[1] - self.s[0])
         trial = self.s[0] + span * 0.5 ** np.arange(40)
-        sines = np.abs(np.sin(arm.to_chain(self._configuration(arm, trial[:, None], False)[:, 0])[:, [1, 5]]))
-        singular = np.abs(np.sin(arm.to_chain(self.q[0])[[1, 5]])) < SINGULAR_SINE
+        sines = pair_sines(arm, self._configuration(arm, trial[:, None], False)[:, 0])
+        singular = pair_sines(arm, self.q[0]) < SINGULAR_SINE
         ok = np.all(sines[:, singular] <= SPREAD_SINE, axis=1)
         return float(trial[np.argmax(ok)] - self.s[0]) if np.any(ok) else 0.0
 

@@ -32,7 +32,7 @@ from __future__ import annotations
 import numpy as np
 
 from kinematics.angles import TWO_PI, wrap_angle
-from kinematics.ik.singular import PAIRS, SINGULAR_SINE, pair_turn, turn_pair
+from kinematics.ik.singular import PAIRS, SINGULAR_SINE, pair_sines, pair_turn, turn_pair
 
 from ..path import CartesianPath
 from .start import LEAVING_OFFSET, LEAVING_TOLERANCE, best_direction, start_rows
@@ -51,8 +51,7 @@ TURN_SLOPES, TURN_APART, MAX_TURNED = 9, 0.1, 6
 def doubly_singular(arm, q0) -> bool:
     """True if q0 (7,) is exactly singular at the shoulder and at the wrist (|sin| of theta2
     and theta6 below ``SINGULAR_SINE``)."""
-    theta = arm.to_chain(np.asarray(q0, dtype=float))
-    return bool(np.all(np.abs(np.sin(theta[[1, 5]])) < SINGULAR_SINE))
+    return bool(np.all(pair_sines(arm, q0) < SINGULAR_SINE))
 
 
 def _limit(arm, pose, psi0, eps, row, ref, keep_idx, q0):
@@ -118,7 +117,7 @@ def turned_starts(arm, path: CartesianPath, q0, use_x0: bool, max_step: float) -
     and from q0 (at most ``MAX_TURNED``). [] if q0 is not singular. ``use_x0``: the first
     sample's reference."""
     q0 = np.asarray(q0, dtype=float)
-    singular = np.abs(np.sin(arm.to_chain(q0)[[1, 5]])) < SINGULAR_SINE
+    singular = pair_sines(arm, q0) < SINGULAR_SINE
     pairs = [pair for pair, sing in zip(("shoulder", "wrist"), singular) if sing]
     if not pairs or path.n_samples < 2:
         return []
@@ -165,7 +164,7 @@ def start_motion_note(arm, start_motion, seconds: float) -> str:
     taking ``seconds``."""
     turn = start_motion[1] - start_motion[0]
     names = " and ".join(f"{arm.joint_label(j)} by {np.rad2deg(turn[j]):+.1f} deg" for j in np.flatnonzero(turn != 0))
-    singular = np.abs(np.sin(arm.to_chain(start_motion[0])[[1, 5]])) < SINGULAR_SINE
+    singular = pair_sines(arm, start_motion[0]) < SINGULAR_SINE
     if singular.all():
         why = "q0 is singular at the shoulder and the wrist (q2 = q6 = 0): no path leaves it continuously"
     else:

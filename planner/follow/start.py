@@ -9,7 +9,7 @@ from scipy.optimize import minimize_scalar
 from kinematics.angles import TWO_PI, wrap_angle
 from kinematics.branches import branch_index, branch_name
 from kinematics.ik import continue_through_singular
-from kinematics.ik.singular import SINGULAR_SINE
+from kinematics.ik.singular import SINGULAR_SINE, pair_sines
 from kinematics.numerical import dls_ik
 
 from ..errors import InfeasiblePathError
@@ -61,10 +61,9 @@ def start_of(arm, smp: Samples, opts: FollowOptions):
 def start_rows(arm, q0) -> list:
     """The branch rows a start configuration lies on: one, or two (four) where the shoulder
     and/or the wrist is exactly singular (|sin| below SINGULAR_SINE: either sign is q0's)."""
-    theta = arm.to_chain(q0)
     signs = [np.array(arm.branch(q0))]
-    for axis, joint in ((0, 1), (2, 5)):
-        if abs(np.sin(theta[joint])) < SINGULAR_SINE:
+    for axis, sine in zip((0, 2), pair_sines(arm, q0)):
+        if sine < SINGULAR_SINE:
             signs += [np.where(np.arange(3) == axis, -b, b) for b in signs]
     return sorted({branch_index(b) for b in signs})
 
@@ -85,8 +84,7 @@ def leaving_chi(arm, smp: Samples, row, chi0, q0, max_step) -> float:
     chi = chi0 + np.linspace(-max_step, max_step, LEAVING_SAMPLES)
     poses = np.broadcast_to(smp.poses[1], (len(chi), 4, 4))
     q = arm.ik_branch(poses, chi - smp.c[1], row, ref)
-    theta = arm.to_chain(q)
-    for k in np.flatnonzero(np.abs(np.sin(theta[:, [1, 5]])).min(axis=1) < SINGULAR_SINE):
+    for k in np.flatnonzero(pair_sines(arm, q).min(axis=1) < SINGULAR_SINE):
         q[k] = continue_through_singular(arm, np.stack([q0, q[k]]))[1]  # still singular: continue q0's split
     step = np.abs(wrap_angle(q - q0)).max(axis=1)
     return float(chi[np.argmin(np.where(np.isfinite(step), step, np.inf))])

@@ -10,7 +10,7 @@ import numpy as np
 from kinematics.angles import wrap_angle
 from kinematics.branches import BRANCHES
 from kinematics.ik import continue_through_singular
-from kinematics.ik.singular import SINGULAR_SINE
+from kinematics.ik.singular import SINGULAR_SINE, pair_sines
 from kinematics.obstacles import body_clearance
 from kinematics.self_motion import self_motion_rates
 
@@ -143,7 +143,7 @@ def _ends_from_inside(arm, samples, q, chi, row) -> np.ndarray:
     """q (N, 7) with an exactly singular first (last) sample's coupled joints matched to the path
     just after (before) it, as the timing's samples meet them, instead of to the next sample."""
     N = len(q)
-    sines = np.abs(np.sin(arm.to_chain(q[[0, -1]])[:, [1, 5]]))
+    sines = pair_sines(arm, q[[0, -1]])
     if N < 2 or not np.any(sines < SINGULAR_SINE):
         return q
     q = q.copy()
