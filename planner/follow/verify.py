@@ -1,4 +1,4 @@
-"""The last stage of following: the QP on one branch, IK at every sample, and the checks a
+"""Stage 5 of following: the QP on one branch, IK at every sample, and the checks a
 joint path must pass before it is returned."""
 
 from __future__ import annotations
