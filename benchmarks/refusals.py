@@ -6,9 +6,10 @@ The search is the test oracle ``tests/dense_search.py`` (its docstring): the pat
 (five times the suite's samples), 4096 arm angles per sample, exact IK of q0's branch at every
 point inside the limits, a step allowed where psi moves at most ``max_psi_step`` per 5 mm and
 every joint at most 0.2 rad, a larger step halved in (s, psi) down to 2**-14 of an interval; a
-start singular at a pair searched on every branch q0 lies on, the pair free to turn first.
-It does not search a change of branch through a singular point mid-path, nor a stop of the
-TCP. The greedy numerical follower (:func:`kinematics.numerical.greedy_follow`) runs on the
+start singular at a pair searched on every branch q0 lies on, the pair free to turn first;
+a change of branch mid-path, by a straight segment through a shoulder or wrist singular point
+of the path (found by Newton's method), onto the branch it leads to. It does not search a stop
+of the TCP. The greedy numerical follower (:func:`kinematics.numerical.greedy_follow`) runs on the
 same refusals, as the baseline of the same run.
 
 Run: python benchmarks/refusals.py [--quick]   (about 3 s per refused line)
