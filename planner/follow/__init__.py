@@ -15,8 +15,9 @@ A reading order, by what each module owns:
   the checks); ``joint_path`` (:class:`JointPath`, the IK of one branch along a path);
 - the fallbacks from q0: ``greedy`` (the greedy numerical follower's arm angles as the QP's
   seed, with ``crossings``, the singular points where a branch may change), ``joint_grid``
-  (a corridor on a grid of exact IK that bounds every joint's step) and ``bridge`` (its steps
-  halved where the joints turn fast but continuously).
+  (a corridor on a grid of exact IK that bounds every joint's step), ``bridge`` (its steps
+  halved where the joints turn fast but continuously) and ``grid_crossing`` (the grid across
+  the path's singular points, onto the branch they lead to).
 """
 
 from .follow import follow_path

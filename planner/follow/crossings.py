@@ -25,11 +25,14 @@ from scipy.optimize import minimize_scalar
 from kinematics.feasibility.sinusoids import joint_sinusoids
 from kinematics.geometry import self_motion_geometry
 
-__all__ = ["Crossing", "crossing_between", "singular_arm_angle", "TOUCH_GAP"]
+__all__ = ["Crossing", "crossing_between", "crossings_on", "singular_arm_angle", "TOUCH_GAP", "NEAR_GAP"]
 
 #: g must fall below this for a touching point (|theta| about 1.4e-7 rad); Newton on the
 #: tilt then locates it to rounding.
 TOUCH_GAP = 1e-14
+#: A sample where g has a local minimum below this (|theta| about 0.3 rad) has its two intervals
+#: searched for a singular point by :func:`crossings_on`.
+NEAR_GAP = 0.05
 _ELBOW_ROW = (0, 4)  # rows of BRANCHES with elbow -1 and +1 (cos theta2, cos theta6 depend on the elbow only)
 
 
@@ -112,3 +115,25 @@ def crossing_between(arm, path, s_a: float, s_b: float, reference: str, joint: i
             psi = float(_gaps(arm, path.pose_at(np.array([res.x])), reference)[1][0, e, j, kind])
             best = Crossing(float(res.x), psi, reference, joint, elbow, kind, float(res.fun))
     return None if best is None else _newton(arm, path, best, s_a, s_b)
+
+
+def crossings_on(arm, path, use_x, elbow: int) -> list:
+    """[(k, crossing)]: the shoulder and wrist singular points (theta = 0 or pi) of the path
+    for elbow sign ``elbow``, each in the interval from sample k to k + 1; ``use_x`` (N,) the
+    reference per sample. Searched (:func:`crossing_between`) in the two intervals beside each
+    sample where g has a local minimum below ``NEAR_GAP``."""
+    e = 0 if elbow < 0 else 1
+    g = np.full((path.n_samples, 2), np.inf)
+    for flag, ref in ((False, "z"), (True, "x")):
+        at = np.flatnonzero(use_x == flag)
+        if len(at):
+            g[at] = _gaps(arm, path.poses[at], ref)[0][:, e].min(axis=-1)  # (either kind)
+    found = []
+    for j, joint in enumerate((1, 5)):
+        v = np.concatenate([[np.inf], g[:, j], [np.inf]])
+        low = np.flatnonzero((v[1:-1] < NEAR_GAP) & (v[1:-1] <= v[:-2]) & (v[1:-1] <= v[2:]))
+        for k in np.unique(np.clip(np.concatenate([low - 1, low]), 0, path.n_samples - 2)):
+            c = crossing_between(arm, path, path.s[k], path.s[k + 1], "x" if use_x[k] else "z", joint, elbow)
+            if c is not None and path.s[k] < c.s < path.s[k + 1]:
+                found.append((int(k), c))
+    return sorted(found, key=lambda kc: kc[1].s)

@@ -27,10 +27,13 @@ d. after a jump: :func:`planner.follow.joint_grid.from_joint_grid`, the QP seede
 8. the greedy seed once more, the path cut into ``GREEDY_PARTS`` where the greedy follower
    steps too far, while the step shrinks (a near-singular start's pair that swings within
    the first samples);
-9. last (:func:`_or_bridged`, after a singular q0's turned starts too), after a jump, or after
+9. (:func:`_or_last_stages`, after a singular q0's turned starts too) after a jump, or after
    the exact sets' refusal next to a q0 near a singularity (``NEAR_SAMPLES``,
    ``NEAR_SINGULAR``; their rule that chi_k, chi_k+1 share a run of sample k): the joint
-   grid, bridged.
+   grid, bridged;
+10. last, after a jump or the exact sets' refusal, where the path passes a shoulder or wrist
+    singular point: the joint grid across it (:mod:`planner.follow.grid_crossing`), onto the
+    branch with that pair's sign flipped.
 
 A singular q0's first step leaves it as the damped least squares step from q0 does
 (:func:`planner.follow.start.leaving_chi`). A q0 singular at both pairs that no direction
@@ -57,6 +60,7 @@ from ..errors import InfeasiblePathError
 from ..path import CartesianPath
 from .attempt import attempt, follow_refining
 from .greedy import from_greedy
+from .grid_crossing import from_grid_crossing
 from .joint_grid import bridged_after, from_joint_grid
 from .joint_path import JointPath
 from .options import FollowOptions
@@ -105,16 +109,19 @@ def follow_path(arm: SRSArm, path: CartesianPath, options: FollowOptions | None 
     if opts.q0 is None:
         return _follow_from(arm, path, opts)
     follow = _follow_singular if len(start_rows(arm, opts.q0)) > 1 else _follow_from
-    jp, planning = in_windows_about(arm, opts.q0, lambda a: _or_bridged(a, path, opts, follow))  # (ranges wider than a turn)
+    jp, planning = in_windows_about(arm, opts.q0, lambda a: _or_last_stages(a, path, opts, follow))  # (ranges wider than a turn)
     return jp if planning is arm else replace(jp, joint_center=planning.joint_center.copy())
 
 
-def _or_bridged(arm, path: CartesianPath, opts: FollowOptions, follow) -> JointPath:
-    """``follow(arm, path, opts)`` from q0, else stage 9: the joint grid with its steps bridged."""
+def _or_last_stages(arm, path: CartesianPath, opts: FollowOptions, follow) -> JointPath:
+    """``follow(arm, path, opts)`` from q0, else stage 9, the joint grid with its steps bridged,
+    else stage 10, the joint grid across the path's singular points."""
     try:
         return follow(arm, path, opts)
     except InfeasiblePathError as exc:
         jp = bridged_after(arm, path, opts, exc)
+        if jp is None and exc.reason in ("verification", "joint limits"):
+            jp = from_grid_crossing(arm, path, opts)
         if jp is None:
             raise
         return jp

@@ -31,7 +31,7 @@ from .samples import MAX_REFINEMENTS, MIN_STEP_RATIO, REFINE_PARTS, REFINE_PROGR
 from .start import leaves
 from .verify import FK_TOLERANCE, Candidate, largest_joint_step, optimise, verify
 
-__all__ = ["from_greedy", "on_one_branch", "TRUST_RADII"]
+__all__ = ["from_greedy", "on_one_branch", "through_crossings", "sample_signs", "TRUST_RADII"]
 
 #: Where the QP's answer on a seed's branch makes the joints jump, the QP is solved again with
 #: chi within each of these (radians) of the seed's in turn, until one verifies (the seed's
@@ -47,7 +47,7 @@ CROSSING_MERGE = 0.01
 GREEDY_PARTS, GREEDY_ROUNDS = 4, 3
 
 
-def _sample_signs(arm, q) -> np.ndarray:
+def sample_signs(arm, q) -> np.ndarray:
     """(N, 3) the branch of every joint vector, an exactly singular one taking its neighbour's."""
     signs = np.array(arm.branch(q))
     sines = pair_sines(arm, q)
@@ -71,13 +71,13 @@ def from_greedy(arm, path: CartesianPath, opts: FollowOptions, adaptive: bool = 
             memo["greedy"] = g
     if not g.ok:
         return None
-    signs = _sample_signs(arm, g.q)
+    signs = sample_signs(arm, g.q)
     if opts.branch is not None and branch_index(signs[0]) != opts.branch:
         return None
     switch = np.flatnonzero(np.any(signs[1:] != signs[:-1], axis=1))
     if len(switch) == 0:
         return on_one_branch(arm, path, opts, g.q, branch_index(signs[0]))
-    return _through(arm, path, opts, g.q, signs, switch)
+    return through_crossings(arm, path, opts, g.q, signs, switch)
 
 
 def _greedy_on(arm, path: CartesianPath, opts: FollowOptions, first=None) -> tuple:
@@ -135,9 +135,12 @@ def on_one_branch(arm, path, opts, q, row) -> JointPath | None:
     return replace(joint_path_of(path, smp, out, row, feasible, slope), arm_angle_optimised=optimised)
 
 
-def _through(arm, path, opts, q, signs, switch) -> JointPath | None:
-    """The greedy path through the singular points between the samples ``switch`` and the next
-    (one per flipped sign: a shoulder and a wrist point may share an interval)."""
+def through_crossings(arm, path, opts, q, signs, switch) -> JointPath | None:
+    """A joint path q (N, 7) from q0 (the greedy follower's, or
+    :mod:`planner.follow.grid_crossing`'s) with the branches ``signs`` (N, 3), through the
+    singular points between the samples ``switch`` and the next (one per flipped sign: a
+    shoulder and a wrist point may share an interval; see the module docstring), verified;
+    None where a point is not found or it does not verify."""
     smp0 = sample_path(arm, path, opts)
     crossings = []  # (crossing, sample before it, sign column)
     for k in switch:
@@ -152,7 +155,7 @@ def _through(arm, path, opts, q, signs, switch) -> JointPath | None:
     merged = _without_next_to(path, crossings)
     if merged is not None:  # the crossing instead of the sample beside it, then as any other
         fewer, keep = merged
-        return _through(arm, fewer, opts, q[keep], signs[keep], np.flatnonzero(np.any(signs[keep][1:] != signs[keep][:-1], axis=1)))
+        return through_crossings(arm, fewer, opts, q[keep], signs[keep], np.flatnonzero(np.any(signs[keep][1:] != signs[keep][:-1], axis=1)))
     fine = path.with_samples([c.s for c, _, _ in crossings])
     smp = sample_path(arm, fine, opts)
     old = np.searchsorted(fine.s, path.s)

@@ -44,7 +44,8 @@ from .options import FollowOptions
 from .samples import MAX_REFINEMENTS, MIN_STEP_RATIO, REFINE_PARTS, sample_path
 from .start import start_of
 
-__all__ = ["from_joint_grid", "bridged_after", "GRID_CELLS", "FINE_PARTS", "FINE_HALF_WIDTH", "NEAR_SAMPLES", "NEAR_SINGULAR"]
+__all__ = ["from_joint_grid", "bridged_after", "refined_search", "bridged_steps", "with_bridges", "Grid", "GridJoints",
+           "GRID_MAX_SAMPLES", "GRID_CELLS", "FINE_PARTS", "FINE_HALF_WIDTH", "NEAR_SAMPLES", "NEAR_SINGULAR"]
 
 #: Grid points of chi per sample (0.01 rad apart; 0.005 followed the same lines of the suites
 #: of ``benchmarks/planner.py`` at twice the cost).
@@ -80,7 +81,7 @@ IK_CHUNK = 8192
 
 
 @dataclass(frozen=True)
-class _Grid:
+class Grid:
     """The grid points (chi - chi0, radians, (M,)): the ``GRID_CELLS`` coarse ones first (chi0
     at ``GRID_CELLS // 2``), then the fine ones between them near chi0; and the steps a grid path
     may take, as families ``(points, periodic, window)``: from ``points[p - d]`` to
@@ -96,7 +97,7 @@ class _Grid:
     reach: float
 
     @classmethod
-    def build(cls, max_psi_step: float) -> _Grid:
+    def build(cls, max_psi_step: float) -> Grid:
         """The grid whose steps move chi by at most ``max_psi_step``."""
         h = 2.0 * np.pi / GRID_CELLS
         half = int(round(FINE_HALF_WIDTH / h)) * FINE_PARTS  # fine points each side of chi0
@@ -124,14 +125,14 @@ class _Grid:
                     yield points[src[inside]], points[to[inside]]
 
 
-class _GridJoints:
+class GridJoints:
     """The joints (N, M, 7) of the branches ``rows`` at every sample and grid point that a grid
     path from chi0 may reach (within ``k grid.reach`` of chi0 at sample k; NaN elsewhere and
     where unreachable), by exact IK a block of samples at a time as the search gets there (a
     search that stops early, as most refused ones do, solves no further), and whether they are
     inside the limits with ``margin``."""
 
-    def __init__(self, arm, smp, rows, chi0: float, grid: _Grid, margin: float):
+    def __init__(self, arm, smp, rows, chi0: float, grid: Grid, margin: float):
         self.arm, self.smp, self.rows, self.chi0, self.grid, self.margin = arm, smp, list(rows), chi0, grid, margin
         N, M = len(smp.c), len(grid.offsets)
         self.q = np.full((len(self.rows), N, M, 7), np.nan)
@@ -170,7 +171,7 @@ class _GridJoints:
         self.done = k1
 
 
-def grid_path(joints: _GridJoints, i: int, q0: np.ndarray, opts: FollowOptions, bridge: bool = False) -> tuple:
+def grid_path(joints: GridJoints, i: int, q0: np.ndarray, opts: FollowOptions, bridge: bool = False) -> tuple:
     """(joints (N, 7) with q0 first, or None; the first sample no grid path reaches, or -1; the
     bridges on the path, {sample k: the :class:`~planner.follow.bridge.Bridge` from k-1 into
     k}): the least-joint-motion grid path of branch ``joints.rows[i]`` (see the module
@@ -182,7 +183,7 @@ def grid_path(joints: _GridJoints, i: int, q0: np.ndarray, opts: FollowOptions, 
     cost = np.where(ok1 & (first.max(axis=1) <= opts.max_joint_step), np.sum(first**2, axis=1), np.inf)
     if bridge and not np.isfinite(cost).any():
         start = np.full(M, GRID_CELLS // 2)  # (every step from chi0's point, whose joints are q0)
-        cost = _bridged(joints, i, 0, start, np.arange(M), np.zeros(M), np.broadcast_to(q0, (M, 7)), q1, ok1, opts, spans)[0]
+        cost = bridged_steps(joints, i, 0, start, np.arange(M), np.zeros(M), np.broadcast_to(q0, (M, 7)), q1, ok1, opts, spans)[0]
     if not np.isfinite(cost).any():
         return None, 1, {}
     back = np.zeros((N, M), dtype=np.int64)
@@ -203,7 +204,7 @@ def grid_path(joints: _GridJoints, i: int, q0: np.ndarray, opts: FollowOptions, 
             best[to[better]], arg[to[better]] = c[better], src[better]
         if bridge and not np.isfinite(best).any():
             src, to = (np.concatenate(x) for x in zip(*steps))
-            best, arg = _bridged(joints, i, k, src, to, cost[src], qk[src], qn, okn, opts, spans)
+            best, arg = bridged_steps(joints, i, k, src, to, cost[src], qk[src], qn, okn, opts, spans)
         cost, back[k + 1] = best, arg
         if not np.isfinite(cost).any():
             return None, k + 1, {}
@@ -216,7 +217,7 @@ def grid_path(joints: _GridJoints, i: int, q0: np.ndarray, opts: FollowOptions, 
     return path, -1, {k: spans[k, p] for k, p in enumerate(idx) if (k, p) in spans}
 
 
-def _bridged(joints: _GridJoints, i: int, k: int, src, to, cost, q_src, qn, okn, opts, spans: dict) -> tuple:
+def bridged_steps(joints: GridJoints, i: int, k: int, src, to, cost, q_src, qn, okn, opts, spans: dict) -> tuple:
     """(cost (M,), the point each came from (M,)) of sample k+1 by bridges
     (:mod:`planner.follow.bridge`) of the steps ``src -> to`` (points) with the sources' costs
     and joints (one per step); at most ``MAX_BRIDGES`` targets, those of the smallest joint
@@ -250,26 +251,40 @@ def from_joint_grid(arm, path: CartesianPath, opts: FollowOptions, bridge: bool 
     (each branch q0 lies on, the sampling refined where no grid path continues; with
     ``bridge``, the steps no grid step takes bridged first), or None (also for a path of more
     than ``GRID_MAX_SAMPLES`` samples)."""
-    reached, stalled = -np.inf, 0  # the furthest s no grid path reached; rounds since it moved
-    grid = _Grid.build(opts.max_psi_step)
-    for _ in range(MAX_REFINEMENTS + 1):
-        if path.n_samples > GRID_MAX_SAMPLES:
-            return None
-        smp = sample_path(arm, path, opts)
-        rows, start = start_of(arm, smp, opts)
-        grid_joints = _GridJoints(arm, smp, rows, start[1], grid, opts.joint_margin)
+    grid = Grid.build(opts.max_psi_step)
+
+    def search(path, smp, rows, start):
+        grid_joints = GridJoints(arm, smp, rows, start[1], grid, opts.joint_margin)
         dead = []
         for i, row in enumerate(rows):
             joints, k, spans = grid_path(grid_joints, i, opts.q0, opts, bridge)
             if joints is None:
                 dead.append(k)
                 continue
-            bridged, joints = _with_bridges(path, joints, spans)
+            bridged, joints = with_bridges(path, joints, spans)
             jp = on_one_branch(arm, bridged, opts, joints, row)
             if jp is not None:
-                return jp
-        if not dead:
-            return None  # grid paths were found but none verifies: cutting would not help
+                return jp, []
+        return None, dead
+
+    return refined_search(arm, path, opts, search)
+
+
+def refined_search(arm, path: CartesianPath, opts: FollowOptions, search) -> JointPath | None:
+    """``search(path, samples, rows, start)`` (-> (the JointPath or None, the first samples no
+    grid path reaches, one per search that died)) on the path as sampled and, where no grid
+    path continues past a sample, with the intervals before it cut (the module docstring);
+    None where it finds nothing, no search died (grid paths were found but none verifies:
+    cutting would not help), or the path has more than ``GRID_MAX_SAMPLES`` samples."""
+    reached, stalled = -np.inf, 0  # the furthest s no grid path reached; rounds since it moved
+    for _ in range(MAX_REFINEMENTS + 1):
+        if path.n_samples > GRID_MAX_SAMPLES:
+            return None
+        smp = sample_path(arm, path, opts)
+        rows, start = start_of(arm, smp, opts)
+        jp, dead = search(path, smp, rows, start)
+        if jp is not None or not dead:
+            return jp
         k = max(dead)
         stalled = stalled + 1 if path.s[k] <= reached and k > 1 else 0  # (the start may need many cuts)
         if stalled == STALLED_ROUNDS:
@@ -294,7 +309,7 @@ def bridged_after(arm, path: CartesianPath, opts: FollowOptions, refusal) -> Joi
     return None if jp is None else replace(jp, found_by="joint grid, bridged")
 
 
-def _with_bridges(path: CartesianPath, q: np.ndarray, spans: dict) -> tuple:
+def with_bridges(path: CartesianPath, q: np.ndarray, spans: dict) -> tuple:
     """(the path, joints (N', 7)) with the samples of the bridges ``spans`` inserted."""
     if not spans:
         return path, q

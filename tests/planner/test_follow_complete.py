@@ -1,10 +1,12 @@
 """Following from q0 is complete against a dense search (issue 14: "a path is refused only when
 the joints really jump"): on random short lines from q0 (generic, and with q2 and q6 within
 1e-4..0.05 rad of 0), wherever the test oracle ``tests/dense_search.py`` (exact IK of q0's
-branch on a grid of 4096 arm angles at 1 mm, fast steps halved down to 2**-14 of an interval)
-finds a continuous joint path within the limits, ``follow_path(q0=q0)`` follows the line, and
-its path passes the checks of a followed path. (Its first deep run on the suites found
-near-singular line 20, now followed by the last stage, the joint grid with its steps bridged.)
+branch on a grid of 4096 arm angles at 1 mm, fast steps halved down to 2**-14 of an interval,
+and through the path's singular points onto the branches they lead to) finds a continuous
+joint path within the limits, ``follow_path(q0=q0)`` follows the line, and its path passes the
+checks of a followed path. (Its first deep run on the suites found near-singular line 20, now
+followed by the joint grid with its steps bridged; its pass through singular points found
+near-singular line 48, now followed by the joint grid across them.)
 """
 
 import numpy as np

@@ -1,0 +1,153 @@
+"""The joint grid across singular points: from q0, a grid path that changes branch where the
+path passes a shoulder or wrist singular point (the last resort from a start configuration).
+
+The grid of :mod:`planner.follow.joint_grid` keeps to the branches q0 lies on. But where the
+path's poses pass a singular point (s*, psi*) of q0's elbow (theta2 or theta6 = 0 or pi,
+:func:`planner.follow.crossings.crossings_on`), a continuous joint path may go through it onto
+the branch with that pair's sign flipped, and continue where no path of one branch does (the
+dense search of ``tests/dense_search.py`` found such a line among the refusals of
+``benchmarks/planner.py``: near-singular line 48, through the shoulder point at s = 0.267).
+Here the grid's dynamic programming runs over (branch, grid point): q0's branch and those its
+path's points lead to, a step changing branch only across an interval that holds a point of
+that pair, every step (a change included) within ``max_joint_step`` for every joint. The grid
+path of least joint motion then goes through the points as the greedy follower's does
+(:func:`planner.follow.greedy.through_crossings`: each point a sample at its singular arm
+angle, the branch flipped there, verified); its arm angle is the grid's, without the QP.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from kinematics.branches import BRANCHES, branch_index
+
+from ..path import CartesianPath
+from .crossings import crossings_on
+from .greedy import sample_signs, through_crossings
+from .joint_grid import GRID_CELLS, GRID_MAX_SAMPLES, Grid, GridJoints, bridged_steps, refined_search, with_bridges
+from .joint_path import JointPath
+from .options import FollowOptions
+from .samples import sample_path
+from .start import start_of
+
+__all__ = ["from_grid_crossing"]
+
+
+def _flip(row: int, col: int) -> int:
+    """The branch row with the sign of column ``col`` (0 shoulder, 2 wrist) flipped."""
+    signs = BRANCHES[row].copy()
+    signs[col] *= -1
+    return branch_index(signs)
+
+
+def from_grid_crossing(arm, path: CartesianPath, opts: FollowOptions) -> JointPath | None:
+    """The path followed from ``opts.q0`` by the least-joint-motion grid path across the
+    path's singular points (see the module docstring; the sampling refined where no grid path
+    continues, as the joint grid's), or None: also where q0 is singular (its turned starts do
+    that), the branch is fixed, the path has no singular point or more than
+    ``GRID_MAX_SAMPLES`` samples."""
+    if opts.branch is not None or path.n_samples > GRID_MAX_SAMPLES:
+        return None
+    smp = sample_path(arm, path, opts)
+    rows, _ = start_of(arm, smp, opts)
+    if len(rows) != 1:
+        return None
+    crossings = [c for _, c in crossings_on(arm, path, smp.use_x, int(BRANCHES[rows[0]][1]))]
+    if not crossings:
+        return None
+    for col in sorted({_column(c) for c in crossings}):
+        rows = rows + [_flip(r, col) for r in rows]
+    grid = Grid.build(opts.max_psi_step)
+
+    def search(path, smp, _, start):
+        changes = {}  # interval k: the (row, row) index pairs a step across it may change between
+        for c in crossings:
+            k = int(np.searchsorted(path.s, c.s)) - 1
+            changes.setdefault(k, []).extend((i, rows.index(_flip(r, _column(c)))) for i, r in enumerate(rows))
+        q, spans = _grid_path(GridJoints(arm, smp, rows, start[1], grid, opts.joint_margin), changes, opts)
+        if q is None:
+            return None, [spans]
+        path, q = with_bridges(path, q, spans)
+        signs = sample_signs(arm, q)
+        switch = np.flatnonzero(np.any(signs[1:] != signs[:-1], axis=1))
+        return (through_crossings(arm, path, opts, q, signs, switch) if len(switch) else None), []
+
+    jp = refined_search(arm, path, opts, search)
+    return None if jp is None else replace(jp, found_by="joint grid through singular points")
+
+
+def _column(crossing) -> int:
+    """The column of the branch signs (0 shoulder, 2 wrist) that a crossing flips."""
+    return 0 if crossing.joint == 1 else 2
+
+
+def _grid_path(joints: GridJoints, changes: dict, opts: FollowOptions) -> tuple:
+    """(the joints (N, 7), q0 first, and the bridges on the path ({sample k: the Bridge from
+    k-1 into k}, :func:`planner.follow.joint_grid.with_bridges`) of the least-joint-motion
+    grid path over (branch, point): within each branch of ``joints.rows`` by the grid's steps
+    (bridged where none reaches a sample, as in the joint grid's last stage), and from branch
+    i to i2 across interval k where ``(i, i2)`` is in ``changes[k]``; or (None, the first
+    sample none reaches)."""
+    R, N, M = joints.q.shape[:3]
+    q0 = opts.q0
+    spans = [{} for _ in range(R)]  # per branch, (sample, point): the bridge into it
+    cost = np.full((R, M), np.inf)
+    for i in {0} | {i2 for i1, i2 in changes.get(0, []) if i1 == 0}:
+        q1, ok1 = joints.at(i, 1)
+        first = np.abs(q1 - q0)
+        cost[i] = np.where(ok1 & (first.max(axis=1) <= opts.max_joint_step), np.sum(first**2, axis=1), np.inf)
+    if not np.isfinite(cost).any():
+        q1, ok1 = joints.at(0, 1)
+        start = np.full(M, GRID_CELLS // 2)  # (every step from chi0's point, whose joints are q0)
+        cost[0] = bridged_steps(joints, 0, 0, start, np.arange(M), np.zeros(M), np.broadcast_to(q0, (M, 7)), q1, ok1, opts,
+                                spans[0])[0]
+        if not np.isfinite(cost).any():
+            return None, 1
+    back = np.zeros((N, R, M), dtype=np.int64)  # (branch index * M + point) of the sample before
+    back[1] = GRID_CELLS // 2  # (sample 0: chi0's point on branch 0; its joints are q0)
+    steps = list(joints.grid.steps())
+    for k in range(1, N - 1):
+        best, arg = _steps(joints, k, cost, [(i, i) for i in range(R)] + changes.get(k, []), steps, opts)
+        if not np.isfinite(best).any():
+            src, to = (np.concatenate(x) for x in zip(*steps))
+            for i in np.flatnonzero(np.isfinite(cost).any(axis=1)):
+                qk, _ = joints.at(i, k)
+                qn, okn = joints.at(i, k + 1)
+                best[i], a = bridged_steps(joints, i, k, src, to, cost[i, src], qk[src], qn, okn, opts, spans[i])
+                arg[i] = i * M + a
+        cost, back[k + 1] = best, arg
+        if not np.isfinite(cost).any():
+            return None, k + 1
+    at = int(np.argmin(cost))
+    branch, point = np.zeros(N, dtype=np.int64), np.full(N, GRID_CELLS // 2)
+    branch[-1], point[-1] = divmod(at, M)
+    for k in range(N - 1, 0, -1):
+        branch[k - 1], point[k - 1] = divmod(int(back[k, branch[k], point[k]]), M)
+    q = joints.q[branch, np.arange(N), point]
+    q[0] = q0
+    return q, {k: spans[b][k, p] for k, (b, p) in enumerate(zip(branch, point)) if (k, p) in spans[b]}
+
+
+def _steps(joints: GridJoints, k: int, cost, pairs: list, steps: list, opts: FollowOptions) -> tuple:
+    """(cost (R, M), the (branch index * M + point) each came from) at sample k+1 by the grid
+    steps from sample k within and between the branches of ``pairs`` ((i, i2) index pairs)."""
+    R, _, M = joints.q.shape[:3]
+    best, arg = np.full((R, M), np.inf), np.zeros((R, M), dtype=np.int64)
+    for i, i2 in pairs:
+        live = np.isfinite(cost[i])
+        if not live.any():
+            continue
+        qk, _ = joints.at(i, k)
+        qn, okn = joints.at(i2, k + 1)
+        for src, to in steps:  # (within one shift every point is reached once)
+            use = live[src] & okn[to]
+            if not np.any(use):
+                continue
+            src, to = src[use], to[use]
+            step = np.abs(qn[to] - qk[src])
+            c = np.where(step.max(axis=1) <= opts.max_joint_step, cost[i, src] + np.sum(step**2, axis=1), np.inf)
+            better = c < best[i2, to]
+            best[i2, to[better]], arg[i2, to[better]] = c[better], i * M + src[better]
+    return best, arg
