@@ -168,31 +168,41 @@ def through_crossings(arm, path, opts, q, signs, switch) -> JointPath | None:
         new_signs[(fine.s >= c.s) & (prev == k), col] *= -1  # flipped from the point to the next old sample
         star = singular_arm_angle(arm, smp.poses[at], "x" if smp.use_x[at] else "z", c) + smp.c[at]
         chi[at] = star + 2 * np.pi * np.round((chi[at - 1] - star) / (2 * np.pi))
-    force = _singular_mask(fine.n_samples, crossings, kc)
-    row = branch_index(new_signs[0])
-    out = verify(arm, smp, row, chi, opts.q0, opts.max_joint_step, branch=new_signs, force=force)
-    for _ in range(MAX_REFINEMENTS):
-        if out.ok or not len(out.fast):
-            break
-        # where the joints step too far between samples, look closer along the arm-angle spline
-        # (the path's own continuous interpretation, which the timing follows)
+    return _verified_through(arm, opts, fine, chi, new_signs, crossings, kc)
+
+
+def _verified_through(arm, opts, fine: CartesianPath, chi, signs, crossings, kc) -> JointPath | None:
+    """The joint path at chi (N,) on ``fine`` with the branches ``signs`` (N, 3) through the
+    crossing samples ``kc``, verified (and the crossings' joints their limits along the path,
+    :func:`_limits_at_crossings`); where the joints step too far between samples (next to a
+    crossing too, once its joints are their limits), the intervals are cut finer along the
+    arm-angle spline (the path's own continuous interpretation, which the timing follows),
+    at most ``MAX_REFINEMENTS`` times. None if it does not verify."""
+    row = branch_index(signs[0])
+    for attempt in range(MAX_REFINEMENTS + 1):
+        smp = sample_path(arm, fine, opts)
+        out = verify(arm, smp, row, chi, opts.q0, opts.max_joint_step, branch=signs, force=_singular_mask(fine.n_samples, crossings, kc))
+        fast = out.fast
+        if out.ok:
+            slope, why = leaves(arm, fine, smp, out, row, opts.q0)
+            if why:
+                return None
+            feasible = np.zeros(8, bool)
+            feasible[row] = True
+            jp = replace(joint_path_of(fine, smp, out, row, feasible, slope, branches=signs, crossings=np.sort(kc)),
+                         arm_angle_optimised=False)  # (the seed's arm angle through the points, no QP)
+            jp, fast = _limits_at_crossings(arm, jp, opts.max_joint_step)
+            if jp is not None:
+                return jp
+        if not len(fast) or attempt == MAX_REFINEMENTS:
+            return None
         spline = CubicSpline(fine.s, chi)
-        cut = np.unique(np.clip(np.concatenate([out.fast - 1, out.fast, out.fast + 1]), 0, fine.n_samples - 2))
+        cut = np.unique(np.clip(np.concatenate([fast - 1, fast, fast + 1]), 0, fine.n_samples - 2))
         finer = fine.refined(cut, REFINE_PARTS)
         at = np.searchsorted(fine.s, finer.s, side="right") - 1
         kc = np.searchsorted(finer.s, fine.s[kc])
-        fine, chi, new_signs = finer, spline(finer.s), new_signs[at]
-        force = _singular_mask(fine.n_samples, crossings, kc)
-        smp = sample_path(arm, fine, opts)
-        out = verify(arm, smp, row, chi, opts.q0, opts.max_joint_step, branch=new_signs, force=force)
-    slope, why = leaves(arm, fine, smp, out, row, opts.q0) if out.ok else (None, out.failure)
-    if why:
-        return None
-    feasible = np.zeros(8, bool)
-    feasible[row] = True
-    jp = replace(joint_path_of(fine, smp, out, row, feasible, slope, branches=new_signs, crossings=np.sort(kc)),
-                 arm_angle_optimised=False)  # (the greedy follower's arm angle through the points, no QP)
-    return _limits_at_crossings(arm, jp, opts.max_joint_step)
+        fine, chi, signs = finer, spline(finer.s), signs[at]
+    return None
 
 
 def _without_next_to(path, crossings) -> tuple | None:
@@ -223,13 +233,15 @@ def _singular_mask(n: int, crossings, kc) -> np.ndarray:
     return force
 
 
-def _limits_at_crossings(arm, jp: JointPath, max_joint_step: float) -> JointPath | None:
-    """``jp`` with the joints of each crossing sample replaced by their limit along the path
+def _limits_at_crossings(arm, jp: JointPath, max_joint_step: float) -> tuple:
+    """(``jp`` with the joints of each crossing sample replaced by their limit along the path
     (the mean of the joints ``START_BLEND`` of an interval before and after it, where the
     blend of :meth:`~planner.follow.JointPath.configuration_at` starts); None where the two
     differ by more than the joints move over such a stretch (a jump at the point, not a pass
     through it), or the path with the limits fails the checks of every sample (joint limits,
-    ``max_joint_step``, FK to ``FK_TOLERANCE``)."""
+    ``max_joint_step``, FK to ``FK_TOLERANCE``); and the intervals (indices) where a joint
+    then steps beyond ``max_joint_step`` (none where it failed for another reason))."""
+    none = np.zeros(0, dtype=np.int64)
     q = jp.q.copy()
     for k in jp.crossings:
         d = START_BLEND * min(jp.s[k] - jp.s[k - 1], jp.s[k + 1] - jp.s[k])
@@ -237,12 +249,14 @@ def _limits_at_crossings(arm, jp: JointPath, max_joint_step: float) -> JointPath
         gap = a1 - b1
         rate = np.abs(a2 - a1) + np.abs(b1 - b2)  # what the joints move over d
         if np.any(np.abs(gap) > 10.0 * rate + 1e-6):
-            return None  # a jump at the point, not a pass through it
+            return None, none  # a jump at the point, not a pass through it
         q[k] = arm.wrap_joints(b1 + 0.5 * gap)
     fk = arm.fk(q[jp.crossings])
     pose = jp.poses[jp.crossings]
     if max(np.abs(fk[:, :3, 3] - pose[:, :3, 3]).max(), np.abs(fk[:, :3, :3] - pose[:, :3, :3]).max()) > FK_TOLERANCE:
-        return None
-    if not np.all(arm.within_limits(q)) or largest_joint_step(q) > max_joint_step:
-        return None
-    return replace(jp, q=q)
+        return None, none
+    if not np.all(arm.within_limits(q)):
+        return None, none
+    if largest_joint_step(q) > max_joint_step:
+        return None, np.flatnonzero(np.abs(np.diff(q, axis=0)).max(axis=1) > max_joint_step)
+    return replace(jp, q=q), none

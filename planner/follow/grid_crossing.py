@@ -25,7 +25,7 @@ from kinematics.branches import BRANCHES, branch_index
 
 from ..path import CartesianPath
 from .crossings import crossings_on
-from .greedy import sample_signs, through_crossings
+from .greedy import on_one_branch, sample_signs, through_crossings
 from .joint_grid import GRID_CELLS, GRID_MAX_SAMPLES, Grid, GridJoints, bridged_steps, refined_search, with_bridges
 from .joint_path import JointPath
 from .options import FollowOptions
@@ -72,10 +72,13 @@ def from_grid_crossing(arm, path: CartesianPath, opts: FollowOptions) -> JointPa
         path, q = with_bridges(path, q, spans)
         signs = sample_signs(arm, q)
         switch = np.flatnonzero(np.any(signs[1:] != signs[:-1], axis=1))
-        return (through_crossings(arm, path, opts, q, signs, switch) if len(switch) else None), []
+        if len(switch):
+            jp, how = through_crossings(arm, path, opts, q, signs, switch), "through"
+        else:  # (around the points, on q0's branch: a pair swinging fast near one)
+            jp, how = on_one_branch(arm, path, opts, q, branch_index(signs[0])), "around"
+        return (None if jp is None else replace(jp, found_by=f"joint grid {how} singular points")), []
 
-    jp = refined_search(arm, path, opts, search)
-    return None if jp is None else replace(jp, found_by="joint grid through singular points")
+    return refined_search(arm, path, opts, search)
 
 
 def _column(crossing) -> int:
@@ -86,10 +89,11 @@ def _column(crossing) -> int:
 def _grid_path(joints: GridJoints, changes: dict, opts: FollowOptions) -> tuple:
     """(the joints (N, 7), q0 first, and the bridges on the path ({sample k: the Bridge from
     k-1 into k}, :func:`planner.follow.joint_grid.with_bridges`) of the least-joint-motion
-    grid path over (branch, point): within each branch of ``joints.rows`` by the grid's steps
-    (bridged where none reaches a sample, as in the joint grid's last stage), and from branch
-    i to i2 across interval k where ``(i, i2)`` is in ``changes[k]``; or (None, the first
-    sample none reaches)."""
+    grid path over (branch, point): within each branch of ``joints.rows`` by the grid's steps,
+    and from branch i to i2 across interval k where ``(i, i2)`` is in ``changes[k]``; across
+    such an interval (where a pair may swing fast, passing near the point) and where no step
+    reaches a sample, the points no step reaches bridged (as in the joint grid's stage 9). Or
+    (None, the first sample none reaches)."""
     R, N, M = joints.q.shape[:3]
     q0 = opts.q0
     spans = [{} for _ in range(R)]  # per branch, (sample, point): the bridge into it
@@ -98,25 +102,21 @@ def _grid_path(joints: GridJoints, changes: dict, opts: FollowOptions) -> tuple:
         q1, ok1 = joints.at(i, 1)
         first = np.abs(q1 - q0)
         cost[i] = np.where(ok1 & (first.max(axis=1) <= opts.max_joint_step), np.sum(first**2, axis=1), np.inf)
+    start = np.full(M, GRID_CELLS // 2)  # (every step from chi0's point, whose joints are q0)
+    _bridge_into(joints, 0, cost, np.zeros((R, M), dtype=np.int64), (start, np.arange(M)), np.zeros(M),
+                 np.broadcast_to(q0, (M, 7)), 0 in changes or not np.isfinite(cost).any(), opts, spans, rows=[0])
     if not np.isfinite(cost).any():
-        q1, ok1 = joints.at(0, 1)
-        start = np.full(M, GRID_CELLS // 2)  # (every step from chi0's point, whose joints are q0)
-        cost[0] = bridged_steps(joints, 0, 0, start, np.arange(M), np.zeros(M), np.broadcast_to(q0, (M, 7)), q1, ok1, opts,
-                                spans[0])[0]
-        if not np.isfinite(cost).any():
-            return None, 1
+        return None, 1
     back = np.zeros((N, R, M), dtype=np.int64)  # (branch index * M + point) of the sample before
     back[1] = GRID_CELLS // 2  # (sample 0: chi0's point on branch 0; its joints are q0)
     steps = list(joints.grid.steps())
+    every = tuple(np.concatenate(x) for x in zip(*steps))
     for k in range(1, N - 1):
         best, arg = _steps(joints, k, cost, [(i, i) for i in range(R)] + changes.get(k, []), steps, opts)
-        if not np.isfinite(best).any():
-            src, to = (np.concatenate(x) for x in zip(*steps))
-            for i in np.flatnonzero(np.isfinite(cost).any(axis=1)):
-                qk, _ = joints.at(i, k)
-                qn, okn = joints.at(i, k + 1)
-                best[i], a = bridged_steps(joints, i, k, src, to, cost[i, src], qk[src], qn, okn, opts, spans[i])
-                arg[i] = i * M + a
+        for i in np.flatnonzero(np.isfinite(cost).any(axis=1)):
+            qk, _ = joints.at(i, k)
+            _bridge_into(joints, k, best, arg, every, cost[i], qk, k in changes or not np.isfinite(best).any(), opts, spans,
+                         rows=[i])
         cost, back[k + 1] = best, arg
         if not np.isfinite(cost).any():
             return None, k + 1
@@ -128,6 +128,25 @@ def _grid_path(joints: GridJoints, changes: dict, opts: FollowOptions) -> tuple:
     q = joints.q[branch, np.arange(N), point]
     q[0] = q0
     return q, {k: spans[b][k, p] for k, (b, p) in enumerate(zip(branch, point)) if (k, p) in spans[b]}
+
+
+def _bridge_into(joints: GridJoints, k: int, best, arg, steps: tuple, cost, q_src, wanted: bool, opts, spans: list, rows) -> None:
+    """Where ``wanted``, the points of sample k+1 on the branches ``rows`` (indices) that no
+    step reaches (``best`` inf) reached by bridges of the steps ``steps`` = (from points, to
+    points) from sample k (costs ``cost`` (M,), joints ``q_src`` (M, 7)): ``best`` and ``arg``
+    (R, M) updated in place, the bridges in ``spans``."""
+    if not wanted:
+        return
+    M = joints.q.shape[2]
+    src, to = steps
+    for i in rows:
+        qn, okn = joints.at(i, k + 1)
+        open_ = ~np.isfinite(best[i, to])
+        if not open_.any():
+            continue
+        b, a = bridged_steps(joints, i, k, src[open_], to[open_], cost[src[open_]], q_src[src[open_]], qn, okn, opts, spans[i])
+        better = b < best[i]
+        best[i, better], arg[i, better] = b[better], i * M + a[better]
 
 
 def _steps(joints: GridJoints, k: int, cost, pairs: list, steps: list, opts: FollowOptions) -> tuple:

@@ -13,7 +13,7 @@ of samples at a time, so a search that dies early solves no further), and a grid
 one sample to the next only where chi moves at most ``max_psi_step`` and *every joint* at most
 ``max_joint_step``, inside the joint limits with the margin. The path of least joint motion
 (sum of squared joint steps; from q0 itself at sample 0) is found by dynamic programming over
-the samples, in O(samples x window x cells). With ``bridge`` (the last stage of following
+the samples, in O(samples x window x cells). With ``bridge`` (stage 9 of following
 from q0), where no grid step reaches a sample, the steps into it (to the ``MAX_BRIDGES`` points
 of the smallest joint steps, each from its source of the smallest) are bridged
 (:mod:`planner.follow.bridge`: the straight segment in (s, chi) halved where its joints step too
