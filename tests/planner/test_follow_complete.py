@@ -40,6 +40,8 @@ def _short_line(seed: int):
 @example(17)  # the exact sets refused it at sample 1, a continuous path exists: stage 9 follows it
 @example(265)  # refused for a jump; the q7 swing near the wrist point at s = 0.011 (stage 10, around it)
 @example(338)  # refused for a jump; only through the wrist and shoulder points at s = 0.029, 0.036 (stage 10)
+@example(844)  # from near both singularities, only straight through the wrist point at s = 0.0097 (stage 10)
+@example(926)  # the same, |sin q2|, |sin q6| 0.0005, 0.001: through the wrist point at s = 0.0091 (stage 10)
 def test_a_line_the_dense_search_follows_from_q0_is_followed(seed):
     line = _short_line(seed)
     if line is None:
@@ -63,19 +65,3 @@ def test_a_refusal_at_the_last_sample_names_the_last_segment():
     assert exc.reason == "joint limits" and exc.sample == path.n_samples - 1 and exc.waypoint == 0
     assert f"to sample {exc.sample} (s = 1.0000, on the segment from waypoint 0)" in str(exc)
 
-
-@pytest.mark.xfail(strict=True, reason="a known gap: a pass through the wrist singular point in the first interval that the "
-                                       "joint grid across singular points does not find (the oracle's path through it is one "
-                                       "of its 4096 arm angles wide)")
-@pytest.mark.parametrize("seed", [844, 926])
-def test_known_gaps_through_a_singular_point_near_the_start(seed):
-    """Refused for a jump; the dense search follows each only through the wrist singular point
-    in the first interval, from a start near the shoulder and wrist singularities (|sin q2|,
-    |sin q6| 0.012, 0.007 and 0.0005, 0.001).
-    (Strict: when the planner follows them, this fails, and the seeds move to the property's
-    examples.)"""
-    q0, path = _short_line(seed)
-    try:
-        follow_path(ARM, path, q0=q0)
-    except InfeasiblePathError:
-        assert not dense_search(ARM, q0, path)
