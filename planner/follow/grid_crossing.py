@@ -181,9 +181,9 @@ def _through_into(joints: GridJoints, k: int, best, arg, cost, q_src, crossing, 
     samples it inserts are its span. (A direct grid step across the interval passes the point
     at up to half a cell, where the pair swings by up to pi.)"""
     smp, grid = joints.smp, joints.grid
-    if smp.use_x[k] != smp.use_x[k + 1] or smp.c[k] != smp.c[k + 1]:
-        return
     s = smp.path.s
+    if smp.use_x[k] != smp.use_x[k + 1] or smp.c[k] != smp.c[k + 1] or not s[k] < crossing.s < s[k + 1]:
+        return  # (a reference switch: no straight line in chi; a point on a sample: no interval to pass it in)
     star = singular_arm_angle(joints.arm, smp.path.pose_at(np.array([crossing.s]))[0], "x" if smp.use_x[k] else "z",
                               crossing) + smp.c[k]
     chi = joints.chi0 + grid.offsets
@@ -239,9 +239,8 @@ def _through_line(joints: GridJoints, k: int, branches: tuple, s_star: float, a:
         ok &= np.array([g is not None for g in got])
         for j in np.flatnonzero(ok):
             out[j].append(got[j])
-    e = len(legs) - 1  # (the exit, between the second and third legs, is a sample too)
     return [(float(across[j] + sum(g.cost for g in out[j])), _joined(out[j], ends[2][0][j], ends[2][1][j], q[2][j]))
-            if ok[j] and len(out[j]) == e + 1 else (np.inf, None) for j in range(n)]
+            if ok[j] else (np.inf, None) for j in range(n)]
 
 
 def _joined(legs: list, s_e: float, chi_e: float, q_e) -> Bridge:
