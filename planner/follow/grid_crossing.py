@@ -72,7 +72,7 @@ def from_grid_crossing(arm, path: CartesianPath, opts: FollowOptions) -> JointPa
         rows = rows + [_flip(r, col) for r in rows]
     grid = Grid.build(opts.max_psi_step)
 
-    def search(path, smp, _, start):
+    def search(path, smp, _, start, memo):
         changes = {}  # interval k: the (row, row) index pairs a step across it may change between
         points = {}  # interval k: [(crossing, its (row, row) index pairs)]
         for c in crossings:
@@ -80,7 +80,8 @@ def from_grid_crossing(arm, path: CartesianPath, opts: FollowOptions) -> JointPa
             pairs = [(i, rows.index(_flip(r, _column(c)))) for i, r in enumerate(rows)]
             changes.setdefault(k, []).extend(pairs)
             points.setdefault(k, []).append((c, pairs))
-        q, spans = _grid_path(GridJoints(arm, smp, rows, start[1], grid, opts.joint_margin), changes, points, opts)
+        q, spans = _grid_path(GridJoints(arm, smp, rows, start[1], grid, opts.joint_margin, memo), changes, points,
+                               opts)
         if q is None:
             return None, [spans]
         path, q = with_bridges(path, q, spans)
@@ -262,13 +263,7 @@ def _steps(joints: GridJoints, k: int, cost, pairs: list, steps: list, opts: Fol
             continue
         qk, _ = joints.at(i, k)
         qn, okn = joints.at(i2, k + 1)
-        for src, to in steps:  # (within one shift every point is reached once)
-            use = live[src] & okn[to]
-            if not np.any(use):
-                continue
-            src, to = src[use], to[use]
-            step = np.abs(qn[to] - qk[src])
-            c = np.where(step.max(axis=1) <= opts.max_joint_step, cost[i, src] + np.sum(step**2, axis=1), np.inf)
-            better = c < best[i2, to]
-            best[i2, to[better]], arg[i2, to[better]] = c[better], i * M + src[better]
+        b, a = joints.grid.step_costs(qk, qn, okn, cost[i], opts.max_joint_step)
+        better = b < best[i2]  # (ties to the earlier pair)
+        best[i2, better], arg[i2, better] = b[better], i * M + a[better]
     return best, arg

@@ -95,6 +95,9 @@ class Grid:
     families: tuple
     #: The largest step of chi (radians) any family allows.
     reach: float
+    #: Every step at once, as (from points, to points, shift) in the order of :meth:`steps`
+    #: (shift: the index of its family's shift there).
+    packed: tuple = ()
 
     @classmethod
     def build(cls, max_psi_step: float) -> Grid:
@@ -109,7 +112,34 @@ class Grid:
         offsets = np.concatenate([(np.arange(GRID_CELLS) - GRID_CELLS // 2) * h, extra * (h / FINE_PARTS)])
         w = max(1, int(max_psi_step // h))
         wf = max(1, min(FINE_PARTS // 2, int(max_psi_step // (h / FINE_PARTS))))  # (longer steps: by the coarse points)
-        return cls(offsets, ((np.arange(GRID_CELLS), True, w), (fine, False, wf)), max(w * h, wf * h / FINE_PARTS))
+        grid = cls(offsets, ((np.arange(GRID_CELLS), True, w), (fine, False, wf)), max(w * h, wf * h / FINE_PARTS))
+        steps = list(grid.steps())
+        shift = np.concatenate([np.full(len(to), j) for j, (_, to) in enumerate(steps)])
+        return replace(grid, packed=(*(np.concatenate(x) for x in zip(*steps)), shift))
+
+    def step_costs(self, qk, qn, okn, cost, max_step: float) -> tuple:
+        """(cost (M,), the point each came from (M,), 0 where none) of the points of a sample
+        (joints ``qn`` (M, 7), inside the limits ``okn``) by the steps from the sample before
+        (joints ``qk``, costs ``cost`` (M,), inf where not reached) on which every joint moves
+        at most ``max_step``: the least of the sources' cost plus the squared joint step,
+        ties to the first step in the order of :meth:`steps`, as one shift at a time would
+        give them (all steps at once, in a table of shift x point: see :class:`GridJoints`)."""
+        src, to, shift = self.packed
+        M = len(self.offsets)
+        best, arg = np.full(M, np.inf), np.zeros(M, dtype=np.int64)
+        use = np.isfinite(cost)[src] & okn[to]
+        if not use.any():
+            return best, arg
+        src, to, shift = src[use], to[use], shift[use]
+        step = np.abs(qn[to] - qk[src])  # (plain: a value wrapped at its window's edge jumps)
+        c = np.where(step.max(axis=1) <= max_step, cost[src] + np.sum(step**2, axis=1), np.inf)
+        table = np.full((int(self.packed[2][-1]) + 1, M), np.inf)
+        table[shift, to] = c  # (within one shift every point is reached once)
+        origin = np.zeros(table.shape, dtype=np.int64)
+        origin[shift, to] = src
+        first = np.argmin(table, axis=0)  # (the first least: ties to the earlier shift)
+        best = table[first, np.arange(M)]
+        return best, np.where(np.isfinite(best), origin[first, np.arange(M)], 0)
 
     def steps(self):
         """Every allowed step as (from points, to points), one shift of one family at a time."""
@@ -130,15 +160,23 @@ class GridJoints:
     path from chi0 may reach (within ``k grid.reach`` of chi0 at sample k; NaN elsewhere and
     where unreachable), by exact IK a block of samples at a time as the search gets there (a
     search that stops early, as most refused ones do, solves no further), and whether they are
-    inside the limits with ``margin``."""
+    inside the limits with ``margin``. ``memo``: (the last round's, this round's) dicts of the
+    rounds of one :func:`refined_search` (the path cut finer each round keeps most of its
+    samples), holding each solved sample's joints by its pose, reference, offset, branches and
+    chi0; a sample the last round solved at every point it needs is not solved again. (With
+    :meth:`Grid.step_costs` and the scan of :func:`~planner.follow.crossings.crossings_on`:
+    the grid across singular points takes 1.6-1.9 s instead of 3.0-3.2 s on the 5 refusals of
+    benchmarks/planner.py's 3-waypoint paths from q0 that it searches, 3 rounds each; the
+    suites' joint paths bit for bit.)"""
 
-    def __init__(self, arm, smp, rows, chi0: float, grid: Grid, margin: float):
+    def __init__(self, arm, smp, rows, chi0: float, grid: Grid, margin: float, memo: tuple | None = None):
         self.arm, self.smp, self.rows, self.chi0, self.grid, self.margin = arm, smp, list(rows), chi0, grid, margin
         N, M = len(smp.c), len(grid.offsets)
         self.q = np.full((len(self.rows), N, M, 7), np.nan)
         self.ok = np.zeros((len(self.rows), N, M), dtype=bool)
         self.done = 0  # samples solved
         self.block = max(1, IK_CHUNK // M)
+        self.last, self.now = ({}, {}) if memo is None else memo
 
     def at(self, i: int, k: int) -> tuple:
         """(joints (M, 7), within the limits (M,)) of branch ``rows[i]`` at sample k."""
@@ -146,10 +184,20 @@ class GridJoints:
             self._solve(self.done, min(len(self.smp.c), max(k + 1, self.done + self.block)))
         return self.q[i, k], self.ok[i, k]
 
+    def _key(self, k: int) -> tuple:
+        smp = self.smp
+        return smp.poses[k].tobytes(), bool(smp.use_x[k]), float(smp.c[k]), tuple(self.rows), self.chi0
+
     def _solve(self, k0: int, k1: int) -> None:
-        """IK of samples k0..k1-1 at their reachable grid points, per reference."""
+        """IK of samples k0..k1-1 at their reachable grid points, per reference (those in the
+        memo with every such point copied from it)."""
         arm, smp, g = self.arm, self.smp, self.grid
         reach = np.abs(g.offsets) <= g.reach * np.arange(k0, k1)[:, None] + 1e-9
+        for k in range(k0, k1):
+            known = self.last.get(self._key(k))
+            if known is not None and np.all(known[0][reach[k - k0]]):
+                self.q[:, k, reach[k - k0]] = known[1][:, reach[k - k0]]
+                reach[k - k0] = False
         ks, cells = np.nonzero(reach)
         ks += k0
         chi = self.chi0 + g.offsets[cells]
@@ -165,6 +213,8 @@ class GridJoints:
             sol = arm.ik(poses, psi, ref).q  # (len(at), 8, 7)
             for i, row in enumerate(self.rows):
                 self.q[i, kk, cc] = sol[:, row]
+        for k in range(k0, k1):  # (views: the next round keeps this one's joints, no copy)
+            self.now[self._key(k)] = (np.abs(g.offsets) <= g.reach * k + 1e-9, self.q[:, k])
         q = self.q[:, k0:k1]
         lo, hi = arm.joint_window
         self.ok[:, k0:k1] = np.all((q >= lo + self.margin) & (q <= hi - self.margin), axis=-1)  # NaN: False
@@ -189,19 +239,9 @@ def grid_path(joints: GridJoints, i: int, q0: np.ndarray, opts: FollowOptions, b
     back = np.zeros((N, M), dtype=np.int64)
     steps = list(joints.grid.steps())
     for k in range(1, N - 1):
-        best, arg = np.full(M, np.inf), np.zeros(M, dtype=np.int64)
-        live = np.isfinite(cost)
         qk, _ = joints.at(i, k)
         qn, okn = joints.at(i, k + 1)
-        for src, to in steps:  # (within one shift every point is reached once)
-            use = live[src] & okn[to]
-            if not np.any(use):
-                continue
-            src, to = src[use], to[use]
-            step = np.abs(qn[to] - qk[src])  # (plain: a value wrapped at its window's edge jumps)
-            c = np.where(step.max(axis=1) <= opts.max_joint_step, cost[src] + np.sum(step**2, axis=1), np.inf)
-            better = c < best[to]
-            best[to[better]], arg[to[better]] = c[better], src[better]
+        best, arg = joints.grid.step_costs(qk, qn, okn, cost, opts.max_joint_step)
         if bridge and not np.isfinite(best).any():
             src, to = (np.concatenate(x) for x in zip(*steps))
             best, arg = bridged_steps(joints, i, k, src, to, cost[src], qk[src], qn, okn, opts, spans)
@@ -253,8 +293,8 @@ def from_joint_grid(arm, path: CartesianPath, opts: FollowOptions, bridge: bool 
     than ``GRID_MAX_SAMPLES`` samples)."""
     grid = Grid.build(opts.max_psi_step)
 
-    def search(path, smp, rows, start):
-        grid_joints = GridJoints(arm, smp, rows, start[1], grid, opts.joint_margin)
+    def search(path, smp, rows, start, memo):
+        grid_joints = GridJoints(arm, smp, rows, start[1], grid, opts.joint_margin, memo)
         dead = []
         for i, row in enumerate(rows):
             joints, k, spans = grid_path(grid_joints, i, opts.q0, opts, bridge)
@@ -271,18 +311,22 @@ def from_joint_grid(arm, path: CartesianPath, opts: FollowOptions, bridge: bool 
 
 
 def refined_search(arm, path: CartesianPath, opts: FollowOptions, search) -> JointPath | None:
-    """``search(path, samples, rows, start)`` (-> (the JointPath or None, the first samples no
-    grid path reaches, one per search that died)) on the path as sampled and, where no grid
+    """``search(path, samples, rows, start, memo)`` (-> (the JointPath or None, the first
+    samples no grid path reaches, one per search that died); ``memo`` for its
+    :class:`GridJoints`) on the path as sampled and, where no grid
     path continues past a sample, with the intervals before it cut (the module docstring);
     None where it finds nothing, no search died (grid paths were found but none verifies:
     cutting would not help), or the path has more than ``GRID_MAX_SAMPLES`` samples."""
     reached, stalled = -np.inf, 0  # the furthest s no grid path reached; rounds since it moved
+    last = {}  # (the last round's solved samples: GridJoints' memo)
     for _ in range(MAX_REFINEMENTS + 1):
         if path.n_samples > GRID_MAX_SAMPLES:
             return None
         smp = sample_path(arm, path, opts)
         rows, start = start_of(arm, smp, opts)
-        jp, dead = search(path, smp, rows, start)
+        now = {}
+        jp, dead = search(path, smp, rows, start, (last, now))
+        last = now
         if jp is not None or not dead:
             return jp
         k = max(dead)
