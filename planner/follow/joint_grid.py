@@ -65,7 +65,10 @@ FINE_HALF_WIDTH = 0.05
 #: the search stops.
 STALLED_ROUNDS = 2
 #: Samples of the longest path (after cutting) searched: the grid's joints take
-#: samples x points x 7 floats per branch, 16 MB at this size (a 313-sample search peaks at 27 MB).
+#: samples x points x 7 floats per branch, 16 MB at this size (a 313-sample search peaked at 27
+#: MB; a round keeps the last round's joints as well, GridJoints' memo: on the 3-waypoint
+#: refusals of benchmarks/planner.py the grid of one branch peaks at 22-26 MB instead of
+#: 16-18 MB, the grid across singular points, 2-4 branches, at 42-89 MB instead of 31-57 MB).
 GRID_MAX_SAMPLES = 400
 #: Grid points of a sample that no grid step reaches tried as the end of a bridge (those of the
 #: smallest joint steps).
