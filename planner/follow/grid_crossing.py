@@ -15,7 +15,8 @@ point depend on the direction of approach in (s, chi), so a pass must not bend t
 start near both singularities that is the only way past a point in the first samples). The grid
 path of least joint motion then goes through the points as the greedy follower's does
 (:func:`planner.follow.greedy.through_crossings`: each point a sample at its singular arm
-angle, the branch flipped there, verified); its arm angle is the grid's, without the QP.
+angle, the branch flipped there, verified), its arm angle the grid's, without the QP; one that
+stays on q0's branch (around the points: a pair swinging fast near one) seeds the QP.
 """
 
 from __future__ import annotations
@@ -42,7 +43,7 @@ __all__ = ["from_grid_crossing", "THROUGH"]
 
 #: A pass through a singular point crosses it between the points this fraction of the line's
 #: halves from it (either side; their joints within ``max_joint_step`` of each other, the pair's
-#: sine there 100 times IK's ``SINGULAR_JOINT``: nearer, IK splits the pair as at the point).
+#: sine there above 100 times IK's ``SINGULAR_JOINT``: nearer, IK splits the pair as at the point).
 THROUGH = 1e-4
 
 

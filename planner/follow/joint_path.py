@@ -117,7 +117,8 @@ class JointPath:
         by the greedy numerical follower or by the grid of exact IK, from q0), ``"greedy seed,
         cut where it stepped too far"`` (stage 8 from q0), ``"joint grid, bridged"`` (stage 9,
         samples inserted where a pair swings fast), ``"joint grid through singular points"``
-        (the last, a change of branch at a singular point of the path), each prefixed
+        (stage 10, a change of branch at a singular point of the path; ``"around"`` where its
+        grid path keeps q0's branch, a pair swinging fast near one), each prefixed
         ``"every interval cut, "`` after stage 7; from q0 with ``prefer="auto"`` the first two
         name the preference too (``"q0's arm angle held, as sampled"``, ``"arm angle
         mid-range, refined"``); ``"shoulder pair turned first, "`` (``"wrist pair"``,

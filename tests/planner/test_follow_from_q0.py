@@ -194,7 +194,7 @@ WHOLE_PATH_FINER = (
 
 
 #: Every JointPath.found_by that follow_path gives.
-FOUND_BY = re.compile(r"((shoulder pair|wrist pair|both pairs) turned first, )?(every interval cut, )?(((q0's arm angle held|arm angle mid-range), )?(as sampled|refined)|greedy seed(, cut where it stepped too far)?|joint grid(, bridged)?)")
+FOUND_BY = re.compile(r"((shoulder pair|wrist pair|both pairs) turned first, )?(every interval cut, )?(((q0's arm angle held|arm angle mid-range), )?(as sampled|refined)|greedy seed(, cut where it stepped too far)?|joint grid(, bridged| (through|around) singular points)?)")
 
 
 def test_found_by_names_the_stage_that_found_the_path():
