@@ -130,10 +130,9 @@ def _grid_path(joints: GridJoints, changes: dict, points: dict, opts: FollowOpti
         return None, 1
     back = np.zeros((N, R, M), dtype=np.int64)  # (branch index * M + point) of the sample before
     back[1] = GRID_CELLS // 2  # (sample 0: chi0's point on branch 0; its joints are q0)
-    steps = list(joints.grid.steps())
-    every = tuple(np.concatenate(x) for x in zip(*steps))
+    every = joints.grid.packed[:2]  # (every step: from points, to points)
     for k in range(1, N - 1):
-        best, arg = _steps(joints, k, cost, [(i, i) for i in range(R)] + changes.get(k, []), steps, opts)
+        best, arg = _steps(joints, k, cost, [(i, i) for i in range(R)] + changes.get(k, []), opts)
         for c, pairs in points.get(k, []):
             _through_into(joints, k, best, arg, cost, joints.q[:, k], c, pairs, opts, spans)
         for i in np.flatnonzero(np.isfinite(cost).any(axis=1)):
@@ -253,7 +252,7 @@ def _joined(legs: list, s_e: float, chi_e: float, q_e) -> Bridge:
                   np.vstack([first.q, second.q, q_e[None], third.q]), first.cost + second.cost + third.cost)
 
 
-def _steps(joints: GridJoints, k: int, cost, pairs: list, steps: list, opts: FollowOptions) -> tuple:
+def _steps(joints: GridJoints, k: int, cost, pairs: list, opts: FollowOptions) -> tuple:
     """(cost (R, M), the (branch index * M + point) each came from) at sample k+1 by the grid
     steps from sample k within and between the branches of ``pairs`` ((i, i2) index pairs)."""
     R, _, M = joints.q.shape[:3]

@@ -30,6 +30,7 @@ verified like any planned path).
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from functools import cached_property
 
 import numpy as np
 
@@ -98,9 +99,6 @@ class Grid:
     families: tuple
     #: The largest step of chi (radians) any family allows.
     reach: float
-    #: Every step at once, as (from points, to points, shift) in the order of :meth:`steps`
-    #: (shift: the index of its family's shift there).
-    packed: tuple = ()
 
     @classmethod
     def build(cls, max_psi_step: float) -> Grid:
@@ -115,10 +113,15 @@ class Grid:
         offsets = np.concatenate([(np.arange(GRID_CELLS) - GRID_CELLS // 2) * h, extra * (h / FINE_PARTS)])
         w = max(1, int(max_psi_step // h))
         wf = max(1, min(FINE_PARTS // 2, int(max_psi_step // (h / FINE_PARTS))))  # (longer steps: by the coarse points)
-        grid = cls(offsets, ((np.arange(GRID_CELLS), True, w), (fine, False, wf)), max(w * h, wf * h / FINE_PARTS))
-        steps = list(grid.steps())
+        return cls(offsets, ((np.arange(GRID_CELLS), True, w), (fine, False, wf)), max(w * h, wf * h / FINE_PARTS))
+
+    @cached_property
+    def packed(self) -> tuple:
+        """Every step at once, as (from points, to points, shift) in the order of :meth:`steps`
+        (shift: the index of its family's shift there)."""
+        steps = list(self.steps())
         shift = np.concatenate([np.full(len(to), j) for j, (_, to) in enumerate(steps)])
-        return replace(grid, packed=(*(np.concatenate(x) for x in zip(*steps)), shift))
+        return (*(np.concatenate(x) for x in zip(*steps)), shift)
 
     def step_costs(self, qk, qn, okn, cost, max_step: float) -> tuple:
         """(cost (M,), the point each came from (M,), 0 where none) of the points of a sample
@@ -136,7 +139,7 @@ class Grid:
         src, to, shift = src[use], to[use], shift[use]
         step = np.abs(qn[to] - qk[src])  # (plain: a value wrapped at its window's edge jumps)
         c = np.where(step.max(axis=1) <= max_step, cost[src] + np.sum(step**2, axis=1), np.inf)
-        table = np.full((int(self.packed[2][-1]) + 1, M), np.inf)
+        table = np.full((int(self.packed[2][-1]) + 1, M), np.inf)  # (shifts, points)
         table[shift, to] = c  # (within one shift every point is reached once)
         origin = np.zeros(table.shape, dtype=np.int64)
         origin[shift, to] = src
@@ -195,11 +198,12 @@ class GridJoints:
         """IK of samples k0..k1-1 at their reachable grid points, per reference (those in the
         memo with every such point copied from it)."""
         arm, smp, g = self.arm, self.smp, self.grid
-        reach = np.abs(g.offsets) <= g.reach * np.arange(k0, k1)[:, None] + 1e-9
+        need = np.abs(g.offsets) <= g.reach * np.arange(k0, k1)[:, None] + 1e-9
+        reach = need.copy()  # (the points still to solve)
         for k in range(k0, k1):
             known = self.last.get(self._key(k))
-            if known is not None and np.all(known[0][reach[k - k0]]):
-                self.q[:, k, reach[k - k0]] = known[1][:, reach[k - k0]]
+            if known is not None and np.all(known[0][need[k - k0]]):
+                self.q[:, k, need[k - k0]] = known[1][:, need[k - k0]]
                 reach[k - k0] = False
         ks, cells = np.nonzero(reach)
         ks += k0
@@ -217,7 +221,7 @@ class GridJoints:
             for i, row in enumerate(self.rows):
                 self.q[i, kk, cc] = sol[:, row]
         for k in range(k0, k1):  # (views: the next round keeps this one's joints, no copy)
-            self.now[self._key(k)] = (np.abs(g.offsets) <= g.reach * k + 1e-9, self.q[:, k])
+            self.now[self._key(k)] = (need[k - k0], self.q[:, k])
         q = self.q[:, k0:k1]
         lo, hi = arm.joint_window
         self.ok[:, k0:k1] = np.all((q >= lo + self.margin) & (q <= hi - self.margin), axis=-1)  # NaN: False
@@ -240,13 +244,12 @@ def grid_path(joints: GridJoints, i: int, q0: np.ndarray, opts: FollowOptions, b
     if not np.isfinite(cost).any():
         return None, 1, {}
     back = np.zeros((N, M), dtype=np.int64)
-    steps = list(joints.grid.steps())
     for k in range(1, N - 1):
         qk, _ = joints.at(i, k)
         qn, okn = joints.at(i, k + 1)
         best, arg = joints.grid.step_costs(qk, qn, okn, cost, opts.max_joint_step)
         if bridge and not np.isfinite(best).any():
-            src, to = (np.concatenate(x) for x in zip(*steps))
+            src, to = joints.grid.packed[:2]
             best, arg = bridged_steps(joints, i, k, src, to, cost[src], qk[src], qn, okn, opts, spans)
         cost, back[k + 1] = best, arg
         if not np.isfinite(cost).any():
